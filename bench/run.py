@@ -1,0 +1,49 @@
+"""``make bench``: run every benchmark, write ``reports/bench/*.json`` and a Markdown table."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+OUT = Path("reports/bench")
+
+
+def render_bench() -> list[dict]:
+    rows = []
+    for variant in ("llvm_ad_rgb", "scalar_rgb"):
+        proc = subprocess.run(
+            [sys.executable, "-m", "bench.render_bench", "--variant", variant],
+            capture_output=True,
+            text=True,
+        )
+        if proc.returncode != 0:
+            rows.append({"variant": variant, "error": proc.stderr.strip().splitlines()[-1:]})
+            continue
+        rows.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+    return rows
+
+
+def main() -> None:
+    OUT.mkdir(parents=True, exist_ok=True)
+    rows = render_bench()
+    (OUT / "render.json").write_text(json.dumps({"schema": 1, "render": rows}, indent=1) + "\n")
+    lines = [
+        "| variant | image | spp | s / image (RGB + depth) | first image (JIT) | scene load s |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        if "error" in r:
+            lines.append(f"| {r['variant']} | failed: {r['error']} | | | | |")
+            continue
+        lines.append(
+            f"| {r['variant']} | {r['width']}x{r['height']} | {r['spp']} "
+            f"| {r['seconds_per_image']:.2f} "
+            f"| {r['rgb_s'][0] + r['depth_s'][0]:.2f} | {r['scene_load_s']:.2f} |"
+        )
+    table = "\n".join(lines) + "\n"
+    (OUT / "render.md").write_text(table)
+    print(table)
+
+
+if __name__ == "__main__":
+    main()

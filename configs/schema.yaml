@@ -1,0 +1,275 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: colony run configuration
+description: >
+  One mission: the building, the robots' cameras, the plan, the renderer and the
+  evaluation. Every stage reads its own section. Unknown keys are errors.
+type: object
+additionalProperties: false
+required: [run]
+
+properties:
+  run:
+    type: string
+    pattern: "^[A-Za-z0-9_.-]+$"
+    description: Name of the run; outputs go to results/<run>/, renders/<run>/, reports/<run>/.
+
+  world:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: The procedural building (world stage).
+    properties:
+      seed:
+        type: integer
+        minimum: 0
+        default: 0
+        description: Seed of the building generator; the same seed gives byte-identical outputs.
+      num_rooms:
+        type: integer
+        minimum: 1
+        maximum: 40
+        default: 4
+        description: Rooms along the corridor (alternating sides, north first).
+      room_width:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [4.0, 6.0]
+        description: Range [min, max] of a room's extent along the corridor, metres.
+      room_depth:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [4.0, 6.0]
+        description: Range [min, max] of a room's extent away from the corridor, metres.
+      corridor_width:
+        type: number
+        minimum: 1.0
+        default: 2.0
+        description: Width of the corridor, metres.
+      wall_thickness:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+        default: 0.15
+        description: Thickness of every wall, metres.
+      ceiling_height:
+        type: number
+        minimum: 2.2
+        maximum: 6.0
+        default: 2.8
+        description: Floor-to-ceiling height, metres.
+      door_width:
+        type: number
+        minimum: 0.7
+        maximum: 2.0
+        default: 1.0
+        description: Width of a door opening, metres.
+      door_height:
+        type: number
+        minimum: 1.8
+        default: 2.1
+        description: Height of a door opening (a lintel closes the wall above), metres.
+      furniture_per_room:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [3, 6]
+        description: Range [min, max] of furniture pieces per room (desks, shelves, cabinets, boxes).
+      posters_per_room:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [3, 6]
+        description: Range [min, max] of posters and pictures hung in each room.
+      texture_size:
+        type: integer
+        minimum: 64
+        maximum: 4096
+        default: 1024
+        description: Side of each square procedural texture, pixels.
+      texture_extent:
+        type: number
+        exclusiveMinimum: 0
+        default: 2.5
+        description: Metres of surface one texture tile covers (texture_size px map to this).
+      light_radiance:
+        type: number
+        exclusiveMinimum: 0
+        default: 12.0
+        description: Radiance of the ceiling area lights (linear RGB units).
+      lights_per_room:
+        type: integer
+        minimum: 1
+        maximum: 8
+        default: 2
+        description: Ceiling area lights per room (the corridor gets one per 4 m).
+      occupancy_resolution:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+        default: 0.05
+        description: Cell size of the occupancy grid, metres.
+      robot_radius:
+        type: number
+        minimum: 0
+        default: 0.2
+        description: Robot radius by which obstacles are inflated in the occupancy grid, metres.
+
+  camera:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: The single camera every robot carries.
+    properties:
+      width:
+        type: integer
+        minimum: 16
+        default: 640
+        description: Image width, pixels.
+      height:
+        type: integer
+        minimum: 16
+        default: 480
+        description: Image height, pixels.
+      hfov_deg:
+        type: number
+        exclusiveMinimum: 10
+        exclusiveMaximum: 170
+        default: 60.0
+        description: Horizontal field of view, degrees (the paper's camera has 60).
+      mount_height:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.4
+        description: Height of the camera's optical centre above the floor, metres.
+      mount_pitch_deg:
+        type: number
+        minimum: -45
+        maximum: 45
+        default: 5.0
+        description: Camera pitch, degrees; positive looks up.
+
+  plan:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Where the robots observe from (plan stage).
+    properties:
+      mode:
+        type: string
+        enum: [manual]
+        default: manual
+        description: "manual: stations are listed below."
+      seed:
+        type: integer
+        minimum: 0
+        default: 0
+        description: Seed of the prior-pose noise.
+      prior_xy_std:
+        type: number
+        minimum: 0
+        default: 0.05
+        description: Standard deviation of each robot's belief of its x and y, metres (manual mode).
+      prior_yaw_std_deg:
+        type: number
+        minimum: 0
+        default: 1.0
+        description: Standard deviation of each robot's belief of its heading, degrees (manual mode).
+      bound_sigma:
+        type: number
+        exclusiveMinimum: 0
+        default: 3.0
+        description: Prior bounds dtheta_max and dT_max as this multiple of the relative prior error's standard deviation.
+      stations:
+        type: array
+        default: []
+        description: "Manual mode: each station is two robots' viewpoints that form a stereo pair."
+        items:
+          type: object
+          additionalProperties: false
+          required: [id, left, right]
+          properties:
+            id:
+              type: string
+              pattern: "^[A-Za-z0-9_-]+$"
+              description: Station id, used in paths.
+            left: {$ref: "#/$defs/viewpoint"}
+            right: {$ref: "#/$defs/viewpoint"}
+
+  render:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: The Mitsuba renderer (render stage).
+    properties:
+      variant:
+        type: string
+        enum: [auto, llvm_ad_rgb, scalar_rgb]
+        default: auto
+        description: "Mitsuba variant; auto takes llvm_ad_rgb when a usable libLLVM is found, else scalar_rgb."
+      spp:
+        type: integer
+        minimum: 1
+        default: 64
+        description: Samples per pixel of the RGB path tracer (ldsampler rounds up to a power of 4).
+      sampler:
+        type: string
+        enum: [ldsampler, independent, multijitter, stratified]
+        default: ldsampler
+        description: Mitsuba sample generator of the RGB pass; the low-discrepancy one has the least noise per sample.
+      max_depth:
+        type: integer
+        minimum: 2
+        default: 4
+        description: Longest light path of the path tracer (2 = direct light only, 4 = two indirect bounces).
+      exposure:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: Linear scale applied to radiance before the sRGB curve.
+      seed:
+        type: integer
+        minimum: 0
+        default: 0
+        description: Seed of the path tracer's sampler.
+      near_clip:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+        description: Near-clip distance of the sensor, metres.
+
+  evaluate:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Scoring against ground truth (evaluate stage).
+    properties:
+      max_backprojected_points:
+        type: integer
+        minimum: 100
+        default: 200000
+        description: Cap on GT-depth pixels lifted per image for the mesh self-check (random, seeded).
+      mesh_tolerance:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+        description: Distance to the GT mesh below which a back-projected depth pixel counts as consistent, metres.
+
+$defs:
+  viewpoint:
+    type: object
+    additionalProperties: false
+    required: [robot, x, y, yaw_deg]
+    properties:
+      robot:
+        type: string
+        pattern: "^[A-Za-z0-9_-]+$"
+        description: Robot id.
+      x: {type: number, description: World x of the robot, metres.}
+      y: {type: number, description: World y of the robot, metres.}
+      yaw_deg: {type: number, description: Heading, degrees counter-clockwise from +x.}

@@ -1,0 +1,102 @@
+"""The ``colony`` command: one subcommand per pipeline stage.
+
+Thin on purpose: parse, load the validated config, call the stage's ``run``,
+and turn bad input into a one-line message and a non-zero exit code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Callable
+
+from pipeline import config as config_mod
+from pipeline.io import InputError
+
+log = logging.getLogger("pipeline")
+
+EXIT_BAD_INPUT = 2
+
+
+def _world(args, cfg):
+    from pipeline import world
+
+    world.run(cfg)
+
+
+def _plan(args, cfg):
+    from pipeline import plan
+
+    plan.run(cfg)
+
+
+def _render(args, cfg):
+    from pipeline import render
+
+    render.run(cfg, args.station)
+
+
+def _evaluate(args, cfg):
+    from pipeline import evaluate
+
+    evaluate.run(cfg, args.stage)
+
+
+def _report(args, cfg):
+    from pipeline import report
+
+    report.run(cfg)
+
+
+STAGES: dict[str, tuple[str, Callable]] = {
+    "world": ("generate the procedural building and its ground truth", _world),
+    "plan": ("place the stereo stations and the robots' prior poses", _plan),
+    "render": ("render one station's stereo pair and GT depth with Mitsuba", _render),
+    "evaluate": ("score a stage's outputs against ground truth", _evaluate),
+    "report": ("write the HTML report from the metrics files", _report),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``colony``."""
+    parser = argparse.ArgumentParser(prog="colony", description=__doc__.splitlines()[0])
+    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="STAGE")
+    for name, (help_text, _) in STAGES.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        p.add_argument("--config", required=True, metavar="FILE", help="run configuration (YAML)")
+        if name == "render":
+            p.add_argument(
+                "--station", required=True, metavar="ID", help="station id from stations.json"
+            )
+        if name == "evaluate":
+            from pipeline.evaluate import STAGES as EVAL_STAGES
+
+            p.add_argument(
+                "--stage", required=True, choices=EVAL_STAGES, help="which stage to score"
+            )
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``colony`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.INFO,
+        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+        datefmt="%H:%M:%S",
+        stream=sys.stderr,
+    )
+    try:
+        cfg = config_mod.load(args.config)
+        STAGES[args.command][1](args, cfg)
+    except (config_mod.ConfigError, InputError) as exc:
+        print(f"colony {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,304 @@
+"""Run configuration: schema validation of the YAML and typed, frozen stage configs.
+
+``configs/schema.yaml`` is the single source of keys, types and defaults; the
+Snakefile validates with ``snakemake.utils.validate`` against the same file.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import typing
+from dataclasses import dataclass
+from pathlib import Path
+
+import jsonschema
+import yaml
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+SCHEMA_PATH = REPO_ROOT / "configs" / "schema.yaml"
+
+
+class ConfigError(ValueError):
+    """A configuration file is missing, unreadable or does not match the schema."""
+
+
+# ---------------------------------------------------------------- typed sections
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """The procedural building."""
+
+    seed: int  #: generator seed; the same seed gives byte-identical outputs
+    num_rooms: int  #: rooms along the corridor
+    room_width: tuple[float, float]  #: range of room extent along the corridor, m
+    room_depth: tuple[float, float]  #: range of room extent away from the corridor, m
+    corridor_width: float  #: corridor width, m
+    wall_thickness: float  #: wall thickness, m
+    ceiling_height: float  #: floor-to-ceiling height, m
+    door_width: float  #: door opening width, m
+    door_height: float  #: door opening height, m
+    furniture_per_room: tuple[int, int]  #: range of furniture pieces per room
+    posters_per_room: tuple[int, int]  #: range of posters per room
+    texture_size: int  #: texture side, px
+    texture_extent: float  #: metres of surface one texture tile covers
+    light_radiance: float  #: radiance of ceiling lights
+    lights_per_room: int  #: ceiling lights per room
+    occupancy_resolution: float  #: occupancy cell size, m
+    robot_radius: float  #: obstacle inflation radius, m
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """The camera every robot carries."""
+
+    width: int  #: image width, px
+    height: int  #: image height, px
+    hfov_deg: float  #: horizontal field of view, deg
+    mount_height: float  #: optical centre above the floor, m
+    mount_pitch_deg: float  #: pitch, deg, positive up
+
+    @property
+    def hfov(self) -> float:
+        """Horizontal field of view, radians."""
+        return math.radians(self.hfov_deg)
+
+    @property
+    def pitch(self) -> float:
+        """Mount pitch, radians."""
+        return math.radians(self.mount_pitch_deg)
+
+
+@dataclass(frozen=True)
+class Viewpoint:
+    """One robot's pose at a station (manual mode)."""
+
+    robot: str  #: robot id
+    x: float  #: world x, m
+    y: float  #: world y, m
+    yaw_deg: float  #: heading, deg
+
+    @property
+    def yaw(self) -> float:
+        """Heading, radians."""
+        return math.radians(self.yaw_deg)
+
+
+@dataclass(frozen=True)
+class StationConfig:
+    """A manually placed stereo station."""
+
+    id: str  #: station id
+    left: Viewpoint  #: left (reference) viewpoint
+    right: Viewpoint  #: right viewpoint
+
+
+@dataclass(frozen=True)
+class PlanConfig:
+    """Where the robots observe from."""
+
+    mode: str  #: "manual"
+    seed: int  #: seed of the prior-pose noise
+    prior_xy_std: float  #: std of a robot's x and y belief, m
+    prior_yaw_std_deg: float  #: std of a robot's heading belief, deg
+    bound_sigma: float  #: prior bounds as this multiple of the relative error std
+    stations: tuple[StationConfig, ...]  #: manual stations
+
+
+@dataclass(frozen=True)
+class RenderConfig:
+    """The Mitsuba renderer."""
+
+    variant: str  #: auto | llvm_ad_rgb | scalar_rgb
+    spp: int  #: samples per pixel
+    sampler: str  #: Mitsuba sample generator of the RGB pass
+    max_depth: int  #: longest light path
+    exposure: float  #: linear radiance scale before sRGB
+    seed: int  #: sampler seed
+    near_clip: float  #: sensor near clip, m
+
+
+@dataclass(frozen=True)
+class EvaluateConfig:
+    """Scoring against ground truth."""
+
+    max_backprojected_points: int  #: cap on GT-depth pixels lifted per image
+    mesh_tolerance: float  #: distance to the mesh counted as consistent, m
+
+
+@dataclass(frozen=True)
+class Config:
+    """A whole run."""
+
+    run: str  #: run name
+    world: WorldConfig
+    camera: CameraConfig
+    plan: PlanConfig
+    render: RenderConfig
+    evaluate: EvaluateConfig
+    path: str = ""  #: file the config was read from
+
+    # Where each stage writes (DESIGN.md, "Artifacts").
+    @property
+    def results_dir(self) -> Path:
+        """``results/<run>``."""
+        return Path("results") / self.run
+
+    @property
+    def world_dir(self) -> Path:
+        """``results/<run>/world``."""
+        return self.results_dir / "world"
+
+    @property
+    def plan_dir(self) -> Path:
+        """``results/<run>/plan``."""
+        return self.results_dir / "plan"
+
+    @property
+    def metrics_dir(self) -> Path:
+        """``results/<run>/metrics``."""
+        return self.results_dir / "metrics"
+
+    @property
+    def renders_dir(self) -> Path:
+        """``renders/<run>``."""
+        return Path("renders") / self.run
+
+    @property
+    def report_dir(self) -> Path:
+        """``reports/<run>``."""
+        return Path("reports") / self.run
+
+    @property
+    def benchmarks_dir(self) -> Path:
+        """``results/<run>/benchmarks`` (Snakemake ``benchmark:`` files)."""
+        return self.results_dir / "benchmarks"
+
+
+# ---------------------------------------------------------------- loading
+
+
+def load_schema() -> dict:
+    """The run-configuration JSON schema (``configs/schema.yaml``)."""
+    with open(SCHEMA_PATH) as f:
+        return yaml.safe_load(f)
+
+
+def _with_defaults(validator_class):
+    """A validator class that fills in ``default`` values while it validates."""
+    validate_properties = validator_class.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for name, sub in properties.items():
+                if "default" in sub and name not in instance:
+                    instance[name] = copy.deepcopy(sub["default"])
+        yield from validate_properties(validator, properties, instance, schema)
+
+    return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
+
+
+def _key_path(error: jsonschema.ValidationError) -> str:
+    parts = [str(p) if not isinstance(p, int) else f"[{p}]" for p in error.absolute_path]
+    return ".".join(parts).replace(".[", "[") or "<top level>"
+
+
+def validate(data: object, source: str = "config") -> dict:
+    """Validate a parsed config against the schema and fill in defaults.
+
+    Raises:
+        ConfigError: naming the key path and what was expected, for the first problem found.
+    """
+    if not isinstance(data, dict):
+        raise ConfigError(
+            f"{source}: expected a mapping at the top level, got {type(data).__name__}"
+        )
+    data = copy.deepcopy(data)
+    schema = load_schema()
+    validator = _with_defaults(jsonschema.Draft202012Validator)(schema)
+    errors = sorted(validator.iter_errors(data), key=lambda e: (len(e.absolute_path), str(e.path)))
+    if errors:
+        first = errors[0]
+        raise ConfigError(f"{source}: {_key_path(first)}: {first.message}")
+    _check_ranges(data, source)
+    return data
+
+
+def _check_ranges(data: dict, source: str) -> None:
+    """Cross-field checks the schema cannot express."""
+    world = data["world"]
+    for key in ("room_width", "room_depth", "furniture_per_room", "posters_per_room"):
+        lo, hi = world[key]
+        if lo > hi:
+            raise ConfigError(f"{source}: world.{key}: minimum {lo} exceeds maximum {hi}")
+    if world["door_width"] + 0.4 > world["room_width"][0]:
+        raise ConfigError(
+            f"{source}: world.door_width: {world['door_width']} m does not fit in the narrowest "
+            f"room ({world['room_width'][0]} m) with 0.2 m of wall either side"
+        )
+    if world["door_height"] >= world["ceiling_height"]:
+        raise ConfigError(
+            f"{source}: world.door_height: {world['door_height']} must be below "
+            f"world.ceiling_height {world['ceiling_height']}"
+        )
+    if data["camera"]["mount_height"] >= world["ceiling_height"]:
+        raise ConfigError(f"{source}: camera.mount_height: must be below world.ceiling_height")
+    ids = [s["id"] for s in data["plan"]["stations"]]
+    dupes = sorted({i for i in ids if ids.count(i) > 1})
+    if dupes:
+        raise ConfigError(f"{source}: plan.stations: duplicate station ids {dupes}")
+    for i, s in enumerate(data["plan"]["stations"]):
+        if s["left"]["robot"] == s["right"]["robot"]:
+            raise ConfigError(
+                f"{source}: plan.stations[{i}]: left and right must be two different robots, "
+                f"both are {s['left']['robot']!r}"
+            )
+
+
+def _build(cls, data):
+    """Build a (nested) frozen dataclass from validated plain data."""
+    hints = typing.get_type_hints(cls)
+    kwargs = {}
+    for field in dataclasses.fields(cls):
+        if field.name not in data:
+            continue
+        kwargs[field.name] = _coerce(hints[field.name], data[field.name])
+    return cls(**kwargs)
+
+
+def _coerce(tp, value):
+    origin = typing.get_origin(tp)
+    if dataclasses.is_dataclass(tp):
+        return _build(tp, value)
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_coerce(args[0], v) for v in value)
+        return tuple(_coerce(a, v) for a, v in zip(args, value, strict=True))
+    if tp is float:
+        return float(value)
+    return value
+
+
+def from_dict(data: object, source: str = "config") -> Config:
+    """Validate plain config data and build the typed `Config`."""
+    return _build(Config, {**validate(data, source), "path": source})
+
+
+def load(path: str | Path) -> Config:
+    """Read, validate and type a YAML run configuration.
+
+    Raises:
+        ConfigError: the file is missing, is not YAML, or does not match the schema.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: config file not found")
+    try:
+        with open(path) as f:
+            data = yaml.safe_load(f)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
+    return from_dict(data, str(path))

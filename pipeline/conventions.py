@@ -1,0 +1,228 @@
+"""Frames, poses, intrinsics and depth: the one place that defines them.
+
+Every stage imports this module instead of re-deriving a camera matrix.
+
+* World frame: right-handed, metres, z up, floor at z = 0; floor plans are x-y.
+* Robot pose: ``(x, y, yaw)`` on the floor, yaw in radians counter-clockwise
+  from +x. The camera is mounted at ``height`` metres, pitched by ``pitch``
+  radians (positive looks up), looking along the robot's heading.
+* Camera frame: OpenCV (x right, y down, z forward). Poses are 4x4
+  ``T_world_cam`` (camera-to-world) matrices.
+* Pixels: OpenCV convention, pixel ``(u, v)`` has its centre at integer
+  coordinates, so the optical axis of a centred pinhole passes through
+  ``((W - 1) / 2, (H - 1) / 2)``.
+* Depth maps: float32 z-depth along the camera axis, metres, invalid = 0.
+* Occupancy grids: ``grid[iy, ix]``, cell centre at
+  ``origin + (ix + 0.5, iy + 0.5) * resolution``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_MITSUBA_FROM_OPENCV = np.diag([-1.0, -1.0, 1.0, 1.0])
+
+
+def _check_matrix(name: str, m: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    m = np.asarray(m, dtype=np.float64)
+    if m.shape != shape:
+        raise ValueError(f"{name}: expected shape {shape}, got {m.shape}")
+    return m
+
+
+def intrinsics_from_fov(width: int, height: int, hfov_rad: float) -> np.ndarray:
+    """Pinhole K for a distortion-free camera with square pixels.
+
+    Args:
+        width: image width in pixels.
+        height: image height in pixels.
+        hfov_rad: horizontal field of view in radians, in (0, pi).
+
+    Returns:
+        (3, 3) float64 intrinsic matrix with the principal point at the image centre.
+    """
+    if width <= 0 or height <= 0:
+        raise ValueError(f"image size must be positive, got {width}x{height}")
+    if not 0.0 < hfov_rad < np.pi:
+        raise ValueError(f"hfov_rad must lie in (0, pi), got {hfov_rad}")
+    f = (width / 2.0) / np.tan(hfov_rad / 2.0)
+    return np.array([[f, 0.0, (width - 1) / 2.0], [0.0, f, (height - 1) / 2.0], [0.0, 0.0, 1.0]])
+
+
+def hfov_from_intrinsics(K: np.ndarray, width: int) -> float:
+    """Horizontal field of view (rad) of a centred pinhole K of the given width."""
+    K = _check_matrix("K", K, (3, 3))
+    return float(2.0 * np.arctan((width / 2.0) / K[0, 0]))
+
+
+def robot_to_camera_pose(x: float, y: float, yaw: float, height: float, pitch: float) -> np.ndarray:
+    """Camera pose of a robot at ``(x, y, yaw)`` with the camera mount ``(height, pitch)``.
+
+    Returns:
+        (4, 4) float64 ``T_world_cam`` in the OpenCV camera convention.
+    """
+    heading = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    up = np.array([0.0, 0.0, 1.0])
+    z_cam = np.cos(pitch) * heading + np.sin(pitch) * up
+    y_cam = np.sin(pitch) * heading - np.cos(pitch) * up
+    x_cam = np.cross(y_cam, z_cam)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2] = x_cam, y_cam, z_cam
+    T[:3, 3] = (x, y, height)
+    return T
+
+
+def camera_to_robot_pose(T_world_cam: np.ndarray) -> tuple[float, float, float]:
+    """Planar robot pose ``(x, y, yaw)`` of a camera pose made by `robot_to_camera_pose`."""
+    T = _check_matrix("T_world_cam", T_world_cam, (4, 4))
+    x_cam = T[:3, 0]
+    if abs(x_cam[2]) > 1e-6:
+        raise ValueError("T_world_cam has roll: its x axis is not horizontal")
+    # x_cam = (sin yaw, -cos yaw, 0): the camera's right is 90 deg clockwise of the heading.
+    yaw = float(np.arctan2(x_cam[0], -x_cam[1]))
+    return float(T[0, 3]), float(T[1, 3]), yaw
+
+
+def mitsuba_to_world(T_world_cam: np.ndarray) -> np.ndarray:
+    """Mitsuba sensor ``to_world`` matrix for an OpenCV ``T_world_cam``.
+
+    Mitsuba's camera looks along its local +z like OpenCV, but its image x runs
+    along local -x and its image y along local +y (up); flipping the x and y
+    axes maps one convention onto the other.
+    """
+    T = _check_matrix("T_world_cam", T_world_cam, (4, 4))
+    return T @ _MITSUBA_FROM_OPENCV
+
+
+def opencv_from_mitsuba(to_world: np.ndarray) -> np.ndarray:
+    """Inverse of `mitsuba_to_world`: an OpenCV ``T_world_cam`` from a Mitsuba ``to_world``."""
+    T = _check_matrix("to_world", to_world, (4, 4))
+    return T @ _MITSUBA_FROM_OPENCV
+
+
+def invert_pose(T: np.ndarray) -> np.ndarray:
+    """Inverse of a rigid 4x4 transform."""
+    T = _check_matrix("T", T, (4, 4))
+    out = np.eye(4)
+    R = T[:3, :3]
+    out[:3, :3] = R.T
+    out[:3, 3] = -R.T @ T[:3, 3]
+    return out
+
+
+def relative_pose(T_world_a: np.ndarray, T_world_b: np.ndarray) -> np.ndarray:
+    """``T_a_b``: frame b expressed in frame a (e.g. ``T_left_right``)."""
+    return invert_pose(T_world_a) @ _check_matrix("T_world_b", T_world_b, (4, 4))
+
+
+def pixel_rays(K: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Unnormalised camera-frame rays ``K^-1 [u, v, 1]`` of every pixel centre.
+
+    Returns:
+        (H, W, 3) float64 rays whose z component is 1.
+    """
+    K = _check_matrix("K", K, (3, 3))
+    u, v = np.meshgrid(np.arange(width, dtype=np.float64), np.arange(height, dtype=np.float64))
+    x = (u - K[0, 2] - K[0, 1] * (v - K[1, 2]) / K[1, 1]) / K[0, 0]
+    y = (v - K[1, 2]) / K[1, 1]
+    return np.stack([x, y, np.ones_like(x)], axis=-1)
+
+
+def ray_distance_to_z_depth(
+    distance: np.ndarray, K: np.ndarray, near_clip: float = 0.0
+) -> np.ndarray:
+    """Convert a renderer's distance-along-the-ray map to z-depth.
+
+    Mitsuba's ``depth`` AOV for a perspective sensor measures the distance from the
+    point where each pixel's ray crosses the near-clip plane (pinned by
+    ``tests/test_conventions.py``), hence ``near_clip``.
+
+    Args:
+        distance: (H, W) ray distances; 0 (or non-finite) marks pixels with no hit.
+        K: (3, 3) intrinsics of the image.
+        near_clip: z of the plane the rays start on, metres.
+
+    Returns:
+        (H, W) float32 z-depth in metres, 0 where invalid.
+    """
+    distance = np.asarray(distance, dtype=np.float64)
+    if distance.ndim != 2:
+        raise ValueError(f"distance: expected an (H, W) array, got shape {distance.shape}")
+    h, w = distance.shape
+    norm = np.linalg.norm(pixel_rays(K, w, h), axis=-1)
+    valid = np.isfinite(distance) & (distance > 0)
+    z = np.where(valid, distance / norm + near_clip, 0.0)
+    return z.astype(np.float32)
+
+
+def backproject_depth(depth: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray | None = None):
+    """Lift a z-depth map to 3-D points.
+
+    Args:
+        depth: (H, W) z-depth in metres, 0 = invalid.
+        K: (3, 3) intrinsics.
+        T_world_cam: optional (4, 4) pose; points stay in the camera frame without it.
+
+    Returns:
+        (points, pixels): (N, 3) float64 points of the valid pixels and their
+        (N, 2) int pixel coordinates ``(u, v)``.
+    """
+    depth = np.asarray(depth)
+    if depth.ndim != 2:
+        raise ValueError(f"depth: expected an (H, W) array, got shape {depth.shape}")
+    h, w = depth.shape
+    rays = pixel_rays(K, w, h)
+    valid = depth > 0
+    v, u = np.nonzero(valid)
+    points = rays[valid] * depth[valid][:, None].astype(np.float64)
+    if T_world_cam is not None:
+        T = _check_matrix("T_world_cam", T_world_cam, (4, 4))
+        points = points @ T[:3, :3].T + T[:3, 3]
+    return points, np.stack([u, v], axis=1)
+
+
+def project_points(points_world: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray):
+    """Project world points into a camera.
+
+    Args:
+        points_world: (N, 3) points in the world frame.
+        K: (3, 3) intrinsics.
+        T_world_cam: (4, 4) camera pose.
+
+    Returns:
+        (uv, z): (N, 2) float64 pixel coordinates and (N,) z-depths in the camera.
+    """
+    pts = np.asarray(points_world, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise ValueError(f"points_world: expected (N, 3), got {pts.shape}")
+    K = _check_matrix("K", K, (3, 3))
+    T_cam_world = invert_pose(T_world_cam)
+    pc = pts @ T_cam_world[:3, :3].T + T_cam_world[:3, 3]
+    z = pc[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uvw = pc @ K.T
+        uv = uvw[:, :2] / uvw[:, 2:3]
+    return uv, z
+
+
+def yaw_rotation(yaw: float) -> np.ndarray:
+    """(3, 3) rotation about world z by ``yaw`` radians."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def wrap_angle(a):
+    """Wrap angles (rad) to [-pi, pi)."""
+    return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def world_to_grid(xy: np.ndarray, origin: np.ndarray, resolution: float) -> np.ndarray:
+    """Occupancy-grid indices ``(ix, iy)`` of world points ``(N, 2)``."""
+    xy = np.asarray(xy, dtype=np.float64)
+    return np.floor((xy - np.asarray(origin, dtype=np.float64)) / resolution).astype(np.int64)
+
+
+def grid_to_world(ij: np.ndarray, origin: np.ndarray, resolution: float) -> np.ndarray:
+    """World coordinates of the centres of grid cells ``(ix, iy)`` ``(N, 2)``."""
+    ij = np.asarray(ij, dtype=np.float64)
+    return np.asarray(origin, dtype=np.float64) + (ij + 0.5) * resolution

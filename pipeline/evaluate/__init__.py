@@ -1,0 +1,33 @@
+"""Evaluate stage: score a stage's outputs against ground truth.
+
+``colony evaluate --config F --stage S`` writes ``results/<run>/metrics/<S>.json``:
+flat numbers first, arrays for the report's plots beside them. The report
+reads only these files; nothing here draws.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from pipeline.config import Config
+from pipeline.io import write_json
+
+log = logging.getLogger(__name__)
+
+STAGES = ("world", "render")
+
+
+def run(cfg: Config, stage: str) -> Path:
+    """Compute the metrics of one stage and write ``metrics/<stage>.json``."""
+    if stage == "world":
+        from pipeline.evaluate.world import world_metrics as compute
+    elif stage == "render":
+        from pipeline.evaluate.render import render_metrics as compute
+    else:
+        raise ValueError(f"unknown stage {stage!r}; expected one of {STAGES}")
+    metrics = compute(cfg)
+    out = cfg.metrics_dir / f"{stage}.json"
+    write_json(out, {"stage": stage, "run": cfg.run, **metrics})
+    log.info("evaluate %s: wrote %s", stage, out)
+    return out

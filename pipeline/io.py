@@ -1,0 +1,248 @@
+"""File formats shared by the stages, and all-or-nothing output directories.
+
+JSON with a schema field, PLY meshes and clouds, images and depth maps.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+SCHEMA_VERSION = 1
+
+
+class InputError(ValueError):
+    """An input file is missing, corrupt or of the wrong form."""
+
+
+def _to_plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _to_plain(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_to_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _to_plain(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, float) and not np.isfinite(obj):
+        raise ValueError(f"refusing to write a non-finite number ({obj}) to JSON")
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def write_json(path: str | Path, data: dict) -> None:
+    """Write ``data`` as indented JSON with a leading ``"schema"`` field (atomic rename)."""
+    path = Path(path)
+    payload = {"schema": SCHEMA_VERSION, **{k: v for k, v in data.items() if k != "schema"}}
+    text = json.dumps(_to_plain(payload), indent=1, allow_nan=False) + "\n"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def read_json(path: str | Path) -> dict:
+    """Read a JSON artifact, checking that it exists, parses, and has a known schema.
+
+    Raises:
+        InputError: naming the file and what is wrong with it.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: file not found")
+    try:
+        data = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: not valid JSON: {exc}") from exc
+    if not isinstance(data, dict) or data.get("schema") != SCHEMA_VERSION:
+        raise InputError(f'{path}: expected a JSON object with "schema": {SCHEMA_VERSION}')
+    return data
+
+
+@contextlib.contextmanager
+def staged_outputs(out_dir: str | Path, replace_dir: bool = False) -> Iterator[Path]:
+    """Write a stage's outputs into a scratch directory, publish them only on success.
+
+    On success every file written under the yielded directory replaces its
+    namesake in ``out_dir`` (or, with ``replace_dir``, the whole of ``out_dir``,
+    for a directory the stage owns alone); on an exception the scratch directory
+    is removed and ``out_dir`` is left as it was, so a failed stage leaves no
+    partial output.
+    """
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    scratch = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        yield scratch
+    except BaseException:
+        shutil.rmtree(scratch, ignore_errors=True)
+        raise
+    if replace_dir and out_dir.exists():
+        shutil.rmtree(out_dir)
+    out_dir.mkdir(exist_ok=True)
+    for src in sorted(scratch.rglob("*")):
+        if src.is_file():
+            dst = out_dir / src.relative_to(scratch)
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(src, dst)
+    shutil.rmtree(scratch, ignore_errors=True)
+
+
+def write_ply(
+    path: str | Path,
+    vertices: np.ndarray,
+    faces: np.ndarray | None = None,
+    uv: np.ndarray | None = None,
+    normals: np.ndarray | None = None,
+    colors: np.ndarray | None = None,
+) -> None:
+    """Write a binary little-endian PLY mesh or point cloud.
+
+    Args:
+        path: output file.
+        vertices: (N, 3) positions, metres.
+        faces: optional (M, 3) int triangle indices.
+        uv: optional (N, 2) texture coordinates (``u``, ``v`` properties).
+        normals: optional (N, 3) vertex normals.
+        colors: optional (N, 3) uint8 RGB.
+    """
+    vertices = np.asarray(vertices, dtype="<f4")
+    if vertices.ndim != 2 or vertices.shape[1] != 3:
+        raise ValueError(f"vertices: expected (N, 3), got {vertices.shape}")
+    n = len(vertices)
+    columns = [("x", "y", "z")]
+    blocks = [vertices]
+    for names, arr in ((("nx", "ny", "nz"), normals), (("u", "v"), uv)):
+        if arr is not None:
+            arr = np.asarray(arr, dtype="<f4")
+            if arr.shape != (n, len(names)):
+                raise ValueError(f"{names}: expected ({n}, {len(names)}), got {arr.shape}")
+            columns.append(names)
+            blocks.append(arr)
+    header = ["ply", "format binary_little_endian 1.0", f"element vertex {n}"]
+    header += [f"property float {c}" for names in columns for c in names]
+    dtype = [(c, "<f4") for names in columns for c in names]
+    if colors is not None:
+        colors = np.asarray(colors, dtype=np.uint8)
+        if colors.shape != (n, 3):
+            raise ValueError(f"colors: expected ({n}, 3), got {colors.shape}")
+        header += ["property uchar red", "property uchar green", "property uchar blue"]
+        dtype += [("red", "u1"), ("green", "u1"), ("blue", "u1")]
+    if faces is not None:
+        faces = np.asarray(faces, dtype="<i4")
+        if faces.ndim != 2 or faces.shape[1] != 3:
+            raise ValueError(f"faces: expected (M, 3), got {faces.shape}")
+        if len(faces) and (faces.min() < 0 or faces.max() >= n):
+            raise ValueError("faces: index out of range")
+        header += [f"element face {len(faces)}", "property list uchar int vertex_indices"]
+    header.append("end_header")
+    record = np.empty(n, dtype=dtype)
+    floats = np.hstack(blocks)
+    for i, (name, _) in enumerate(d for d in dtype if d[1] == "<f4"):
+        record[name] = floats[:, i]
+    if colors is not None:
+        record["red"], record["green"], record["blue"] = colors.T
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "wb") as f:
+        f.write(("\n".join(header) + "\n").encode("ascii"))
+        f.write(record.tobytes())
+        if faces is not None:
+            face_rec = np.empty(len(faces), dtype=[("n", "u1"), ("i", "<i4", (3,))])
+            face_rec["n"] = 3
+            face_rec["i"] = faces
+            f.write(face_rec.tobytes())
+
+
+def read_ply_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Read the vertices (N, 3) and triangles (M, 3) of a binary PLY written by `write_ply`.
+
+    Raises:
+        InputError: the file is missing or not such a PLY.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: file not found")
+    data = path.read_bytes()
+    end = data.find(b"end_header\n")
+    if not data.startswith(b"ply\n") or end < 0:
+        raise InputError(f"{path}: not a PLY file")
+    header = data[:end].decode("ascii", errors="replace").splitlines()
+    if "format binary_little_endian 1.0" not in header:
+        raise InputError(f"{path}: expected binary_little_endian PLY")
+    props, n_vert, n_face = [], 0, 0
+    element = None
+    for line in header:
+        words = line.split()
+        if words[:1] == ["element"]:
+            element = words[1]
+            if element == "vertex":
+                n_vert = int(words[2])
+            elif element == "face":
+                n_face = int(words[2])
+        elif words[:1] == ["property"] and element == "vertex":
+            props.append((words[2], {"float": "<f4", "uchar": "u1"}[words[1]]))
+    vdtype = np.dtype(props)
+    offset = end + len(b"end_header\n")
+    try:
+        vert = np.frombuffer(data, dtype=vdtype, count=n_vert, offset=offset)
+        fdtype = np.dtype([("n", "u1"), ("i", "<i4", (3,))])
+        faces = np.frombuffer(data, dtype=fdtype, count=n_face, offset=offset + vert.nbytes)
+    except ValueError as exc:
+        raise InputError(f"{path}: truncated PLY: {exc}") from exc
+    xyz = np.stack([vert["x"], vert["y"], vert["z"]], axis=1).astype(np.float64)
+    return xyz, faces["i"].astype(np.int64)
+
+
+def read_image(path: str | Path) -> np.ndarray:
+    """Read an 8-bit image as (H, W, 3) uint8 RGB.
+
+    Raises:
+        InputError: the file is missing or cannot be decoded.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: image not found")
+    img = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    if img is None:
+        raise InputError(f"{path}: cannot decode image (corrupt or not an image)")
+    return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+
+
+def write_image(path: str | Path, rgb: np.ndarray) -> None:
+    """Write an (H, W, 3) uint8 RGB or (H, W) grey image (PNG by extension)."""
+    rgb = np.asarray(rgb)
+    if rgb.dtype != np.uint8 or rgb.ndim not in (2, 3):
+        raise ValueError(f"image: expected uint8 (H, W[, 3]), got {rgb.dtype} {rgb.shape}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    img = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR) if rgb.ndim == 3 else rgb
+    if not cv2.imwrite(str(path), img):
+        raise OSError(f"{path}: could not write image")
+
+
+def read_depth(path: str | Path) -> np.ndarray:
+    """Read a float32 (H, W) z-depth ``.npy`` (0 = invalid).
+
+    Raises:
+        InputError: the file is missing, corrupt, or not a 2-D float array.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: depth map not found")
+    try:
+        depth = np.load(path, allow_pickle=False)
+    except (ValueError, OSError) as exc:
+        raise InputError(f"{path}: cannot read depth map: {exc}") from exc
+    if depth.ndim != 2 or depth.dtype.kind != "f":
+        raise InputError(f"{path}: expected a 2-D float depth map, got {depth.dtype} {depth.shape}")
+    return depth.astype(np.float32, copy=False)

@@ -1,0 +1,109 @@
+"""Render stage: one station's left and right images and GT z-depth with Mitsuba.
+
+Writes ``renders/<run>/<station>/left.png``, ``right.png``, ``left_depth.npy``,
+``right_depth.npy`` and ``cameras.json`` (DESIGN.md). Cameras sit at the GT
+poses; ``cameras.json`` also carries the robots' prior poses and the bounds.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pipeline import conventions as cv
+from pipeline.config import Config
+from pipeline.io import InputError, read_json, staged_outputs, write_image, write_json
+from pipeline.render.mitsuba_backend import Renderer, linear_to_srgb8, rooms_at, scene_dict
+
+log = logging.getLogger(__name__)
+
+SIDES = ("left", "right")
+
+
+def load_station(cfg: Config, station_id: str) -> tuple[dict, dict]:
+    """The camera record and the station record of ``station_id`` from ``stations.json``.
+
+    Raises:
+        InputError: the plan has no such station.
+    """
+    plan = read_json(cfg.plan_dir / "stations.json")
+    for st in plan["stations"]:
+        if st["id"] == station_id:
+            return plan["camera"], st
+    known = ", ".join(s["id"] for s in plan["stations"]) or "none"
+    raise InputError(
+        f"station {station_id!r} is not in {cfg.plan_dir / 'stations.json'} (stations: {known})"
+    )
+
+
+def cameras_record(camera: dict, station: dict, render_info: dict) -> dict:
+    """``cameras.json`` of a station (DESIGN.md, "Interfaces")."""
+    rec = {"station": station["id"]}
+    for side in SIDES:
+        vp = station[side]
+        rec[side] = {
+            "robot": vp["robot"],
+            "K": camera["K"],
+            "width": camera["width"],
+            "height": camera["height"],
+            "T_world_cam": vp["T_world_cam"],
+            "T_world_cam_prior": vp["T_world_cam_prior"],
+        }
+    rec["prior_bounds"] = station["prior_bounds"]
+    rec["render"] = render_info
+    return rec
+
+
+def run(cfg: Config, station_id: str) -> Path:
+    """Render one station; returns its output directory."""
+    camera, station = load_station(cfg, station_id)
+    world = read_json(cfg.world_dir / "world.json")
+    rcfg = cfg.render
+    t0 = time.perf_counter()
+    rooms = rooms_at(world, [station[s]["pose"][:2] for s in SIDES])
+    scene = scene_dict(world, cfg.world_dir, focus_rooms=rooms)
+    renderer = Renderer(scene, rcfg.variant, rcfg.max_depth, rcfg.sampler)
+    load_s = time.perf_counter() - t0
+    K = np.array(camera["K"])
+    w, h = camera["width"], camera["height"]
+    hfov_deg = float(np.degrees(cv.hfov_from_intrinsics(K, w)))
+    out_dir = cfg.renders_dir / station_id
+    seconds = {}
+    with staged_outputs(out_dir, replace_dir=True) as tmp:
+        for i, side in enumerate(SIDES):
+            T = np.array(station[side]["T_world_cam"])
+            t1 = time.perf_counter()
+            # Per-image seeds differ so the two views' noise is independent.
+            seed = rcfg.seed * 1000 + 2 * sum(map(ord, station_id)) + i
+            rgb = renderer.rgb(T, hfov_deg, w, h, rcfg.spp, rcfg.near_clip, seed=seed)
+            depth = renderer.z_depth(T, K, hfov_deg, w, h, rcfg.near_clip)
+            write_image(tmp / f"{side}.png", linear_to_srgb8(rgb, rcfg.exposure))
+            np.save(tmp / f"{side}_depth.npy", depth)
+            seconds[side] = time.perf_counter() - t1
+            done = i + 1
+            left = (len(SIDES) - done) * (sum(seconds.values()) / done)
+            log.info(
+                "render %s: image %d/%d (%s) in %.1f s, %.1f s left",
+                station_id,
+                done,
+                len(SIDES),
+                side,
+                seconds[side],
+                left,
+            )
+        info = {
+            "variant": renderer.variant,
+            "spp": rcfg.spp,
+            "sampler": rcfg.sampler,
+            "light_focus_rooms": sorted(rooms),
+            "max_depth": rcfg.max_depth,
+            "exposure": rcfg.exposure,
+            "near_clip": rcfg.near_clip,
+            "scene_load_seconds": load_s,
+            "seconds": seconds,
+        }
+        write_json(tmp / "cameras.json", cameras_record(camera, station, info))
+    return out_dir

@@ -1,0 +1,78 @@
+"""Schema validation: defaults, and errors that name the key."""
+
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from pipeline import config as config_mod
+from pipeline.config import ConfigError
+
+from .conftest import TINY
+
+
+def _tiny():
+    return yaml.safe_load(TINY.read_text())
+
+
+def test_defaults_are_filled_from_the_schema():
+    cfg = config_mod.from_dict({"run": "x"})
+    assert cfg.world.num_rooms == 4
+    assert cfg.camera.width == 640 and cfg.camera.hfov_deg == 60.0
+    assert cfg.render.variant == "auto"
+    assert cfg.plan.bound_sigma == 3.0
+
+
+def test_shipped_configs_validate():
+    for name in ("tiny", "default"):
+        cfg = config_mod.load(config_mod.REPO_ROOT / "configs" / f"{name}.yaml")
+        assert cfg.run == name
+
+
+@pytest.mark.parametrize(
+    "edit, key",
+    [
+        (lambda d: d["world"].update(num_rooms=0), "world.num_rooms"),
+        (lambda d: d["camera"].update(width="wide"), "camera.width"),
+        (lambda d: d["render"].update(spps=4), "render"),
+        (lambda d: d["plan"]["stations"][0]["left"].pop("x"), "plan.stations[0].left"),
+        (lambda d: d["world"].update(room_width=[5.0, 4.0]), "world.room_width"),
+        (lambda d: d["plan"]["stations"][1].update(id="s00"), "plan.stations"),
+        (lambda d: d.pop("run"), "<top level>"),
+    ],
+)
+def test_schema_errors_name_the_key(edit, key):
+    data = _tiny()
+    edit(data)
+    with pytest.raises(ConfigError) as err:
+        config_mod.from_dict(data, "bad.yaml")
+    assert f"bad.yaml: {key}" in str(err.value)
+
+
+def test_unknown_key_is_named():
+    data = _tiny()
+    data["render"]["spps"] = 4
+    with pytest.raises(ConfigError, match="spps"):
+        config_mod.from_dict(data)
+
+
+def test_cli_reports_a_bad_config_and_exits_non_zero(tmp_path):
+    data = _tiny()
+    data["world"]["num_rooms"] = -3
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(data))
+    proc = subprocess.run(
+        [sys.executable, "-m", "pipeline.cli", "world", "--config", str(bad)],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 2
+    assert "world.num_rooms" in proc.stderr and "minimum" in proc.stderr
+    assert not (tmp_path / "results").exists()  # nothing written
+
+
+def test_missing_config_file_is_named(tmp_path):
+    with pytest.raises(ConfigError, match="nope.yaml: config file not found"):
+        config_mod.load(tmp_path / "nope.yaml")

@@ -1,0 +1,99 @@
+"""The render stage against the GT mesh: depth, projection, left/right consistency, files."""
+
+import json
+
+import numpy as np
+import pytest
+
+from pipeline import conventions as cv
+from pipeline.evaluate.render import MeshDistance, round_trip_errors
+from pipeline.io import read_image, read_json, read_ply_mesh
+
+
+@pytest.fixture(scope="module")
+def mesh(tiny_run, tiny_cfg):
+    return read_ply_mesh(tiny_run / tiny_cfg.world_dir / "mesh.ply")
+
+
+def _station(tiny_run, tiny_cfg, sid):
+    sdir = tiny_run / tiny_cfg.renders_dir / sid
+    cams = read_json(sdir / "cameras.json")
+    depth = {s: np.load(sdir / f"{s}_depth.npy") for s in ("left", "right")}
+    return sdir, cams, depth
+
+
+@pytest.mark.parametrize("sid", ["s00", "s01"])
+def test_backprojected_gt_depth_lies_on_the_mesh(tiny_run, tiny_cfg, mesh, sid):
+    _, cams, depth = _station(tiny_run, tiny_cfg, sid)
+    distance = MeshDistance(*mesh)
+    for side in ("left", "right"):
+        K, T = np.array(cams[side]["K"]), np.array(cams[side]["T_world_cam"])
+        assert (depth[side] > 0).mean() > 0.99  # a closed building: every ray hits something
+        points, _ = cv.backproject_depth(depth[side], K, T)
+        d = distance(points)
+        assert (d < 0.01).mean() >= 0.99, f"{sid}/{side}: only {(d < 0.01).mean():.4f} within 1 cm"
+
+
+def test_furniture_corner_projects_where_it_is_rendered(tiny_run, tiny_cfg):
+    """Furniture top corners projected with K and T_world_cam land on their rendered depth."""
+    world = read_json(tiny_run / tiny_cfg.world_dir / "world.json")
+    checked = 0
+    for sid in ("s00", "s01"):
+        _, cams, depth = _station(tiny_run, tiny_cfg, sid)
+        for side in ("left", "right"):
+            K, T = np.array(cams[side]["K"]), np.array(cams[side]["T_world_cam"])
+            h, w = depth[side].shape
+            for f in world["furniture"]:
+                wd, dd, hh = f["size"]
+                c, s = np.cos(f["yaw"]), np.sin(f["yaw"])
+                u, n = np.array([c, s]), np.array([-s, c])
+                for a in (-1, 1):
+                    # the front top corners face the room
+                    xy = np.array(f["center"]) + a * u * wd / 2 + n * dd / 2
+                    corner = np.array([[*xy, hh]])
+                    uv, z = cv.project_points(corner, K, T)
+                    iu, iv = np.round(uv[0]).astype(int)
+                    if not (2 <= iu < w - 2 and 2 <= iv < h - 2) or z[0] <= 0:
+                        continue
+                    patch = depth[side][iv - 1 : iv + 2, iu - 1 : iu + 2]
+                    if np.abs(patch - z[0]).min() > 0.2:
+                        continue  # occluded by something nearer
+                    # The GT surface seen in the 3x3 pixels around the projection passes
+                    # within a few pixel footprints of the corner.
+                    rays = cv.pixel_rays(K, w, h)[iv - 1 : iv + 2, iu - 1 : iu + 2].reshape(-1, 3)
+                    pts = rays * patch.reshape(-1, 1)
+                    pts = pts @ T[:3, :3].T + T[:3, 3]
+                    footprint = z[0] / K[0, 0]
+                    gap = np.linalg.norm(pts - corner, axis=1).min()
+                    assert gap < 3 * footprint, (sid, side, f["id"], gap, footprint)
+                    checked += 1
+    assert checked >= 2
+
+
+@pytest.mark.parametrize("sid", ["s00", "s01"])
+def test_left_right_gt_depth_reproject_consistently(tiny_run, tiny_cfg, sid):
+    _, cams, depth = _station(tiny_run, tiny_cfg, sid)
+    K = np.array(cams["left"]["K"])
+    TL, TR = np.array(cams["left"]["T_world_cam"]), np.array(cams["right"]["T_world_cam"])
+    err = round_trip_errors(depth["left"], K, TL, depth["right"], TR)
+    assert len(err) > 0.5 * depth["left"].size  # the pair overlaps
+    assert np.median(err) < 0.5
+    assert (err < 1.0).mean() > 0.85
+
+
+def test_cameras_json_follows_the_contract(tiny_run, tiny_cfg):
+    sdir, cams, depth = _station(tiny_run, tiny_cfg, "s00")
+    raw = json.loads((sdir / "cameras.json").read_text())
+    assert raw["schema"] == 1 and raw["station"] == "s00"
+    for side in ("left", "right"):
+        rec = raw[side]
+        assert set(rec) >= {"robot", "K", "width", "height", "T_world_cam", "T_world_cam_prior"}
+        assert (rec["width"], rec["height"]) == (160, 120)
+        assert np.array(rec["T_world_cam"]).shape == (4, 4)
+        assert depth[side].dtype == np.float32 and depth[side].shape == (120, 160)
+        img = read_image(sdir / f"{side}.png")
+        assert img.shape == (120, 160, 3)
+        assert 20 < img.mean() < 235  # exposed, neither black nor blown out
+    assert raw["left"]["robot"] != raw["right"]["robot"]
+    assert set(raw["prior_bounds"]) == {"dtheta_max", "dT_max"}
+    assert raw["prior_bounds"]["dT_max"] > 0

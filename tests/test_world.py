@@ -1,0 +1,131 @@
+"""The world stage: determinism, mesh orientation, ground-truth records, occupancy."""
+
+import dataclasses
+import hashlib
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import Point, Polygon
+
+from pipeline import config as config_mod
+from pipeline import world
+from pipeline.io import read_json, read_ply_mesh
+from pipeline.world.layout import generate
+
+
+def _digest(root):
+    return {
+        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
+
+
+def test_same_seed_gives_byte_identical_outputs(tmp_path, monkeypatch, tiny_cfg):
+    digests = []
+    for name in ("a", "b"):
+        (tmp_path / name).mkdir()
+        monkeypatch.chdir(tmp_path / name)
+        world.run(tiny_cfg)
+        digests.append(_digest(tmp_path / name / tiny_cfg.world_dir))
+    assert digests[0] == digests[1]
+    assert {"world.json", "mesh.ply", "floorplan_gt.json", "occupancy.npz", "preview.png"} <= set(
+        digests[0]
+    )
+
+
+def test_another_seed_gives_another_building(tiny_cfg):
+    a = generate(tiny_cfg.world, np.random.default_rng(1))
+    b = generate(dataclasses.replace(tiny_cfg.world, seed=2), np.random.default_rng(2))
+    assert [f.center for f in a.furniture] != [f.center for f in b.furniture]
+
+
+@pytest.fixture(scope="module")
+def default_layout():
+    cfg = config_mod.load(config_mod.REPO_ROOT / "configs" / "default.yaml")
+    return cfg, generate(cfg.world, np.random.default_rng(cfg.world.seed))
+
+
+def test_layout_has_rooms_corridor_doors_and_walls_with_thickness(default_layout):
+    cfg, layout = default_layout
+    assert len(layout.rooms) == 4
+    assert layout.free.geom_type == "Polygon"  # every room reachable through its door
+    t = cfg.world.wall_thickness
+    for room in layout.rooms:
+        gap = room.rect.polygon.distance(layout.corridor.rect.polygon)
+        assert gap == pytest.approx(t)
+        assert room.door.polygon.intersects(room.rect.polygon) and room.door.polygon.intersects(
+            layout.corridor.rect.polygon
+        )
+    rooms = [r.rect.polygon for r in layout.rooms]
+    for i in range(len(rooms)):
+        for j in range(i + 1, len(rooms)):
+            assert rooms[i].distance(rooms[j]) >= t - 1e-9
+
+
+def test_furniture_stays_in_its_room_and_off_the_doors(default_layout):
+    _, layout = default_layout
+    assert len(layout.furniture) >= 4
+    rooms = {r.id: r for r in layout.rooms}
+    for f in layout.furniture:
+        room = rooms[f.room]
+        fp = f.footprint()
+        assert room.rect.polygon.buffer(1e-6).contains(fp)
+        door_mid = Point((room.door.x0 + room.door.x1) / 2, (room.door.y0 + room.door.y1) / 2)
+        assert fp.distance(door_mid) > 1.0
+    for i, a in enumerate(layout.furniture):
+        for b in layout.furniture[i + 1 :]:
+            assert not a.footprint().intersects(b.footprint())
+
+
+def test_mesh_faces_point_at_the_free_space(tiny_run, tiny_cfg):
+    """Rays cast from inside the building hit only front faces (Mitsuba's diffuse is one-sided)."""
+    import open3d as o3d
+
+    v, f = read_ply_mesh(tiny_run / tiny_cfg.world_dir / "mesh.ply")
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor(v.astype(np.float32)), o3d.core.Tensor(f.astype(np.uint32)))
+    with np.load(tiny_run / tiny_cfg.world_dir / "occupancy.npz") as occ:
+        grid, origin, res = occ["grid"], occ["origin"], float(occ["resolution"])
+    iy, ix = np.nonzero(grid == 0)
+    rng = np.random.default_rng(0)
+    pick = rng.choice(len(ix), 40, replace=False)
+    origins = np.stack(
+        [origin[0] + (ix[pick] + 0.5) * res, origin[1] + (iy[pick] + 0.5) * res, np.full(40, 0.4)],
+        1,
+    )
+    dirs = rng.normal(size=(40, 200, 3))
+    dirs /= np.linalg.norm(dirs, axis=2, keepdims=True)
+    rays = np.concatenate([np.repeat(origins[:, None], 200, 1), dirs], axis=2).reshape(-1, 6)
+    hit = scene.cast_rays(o3d.core.Tensor(rays.astype(np.float32)))
+    t = hit["t_hit"].numpy()
+    assert np.isfinite(t).all()  # closed: every ray hits a surface
+    normals = hit["primitive_normals"].numpy()
+    facing = (normals * rays[:, 3:]).sum(axis=1)
+    assert (facing < 0).mean() > 0.999
+
+
+def test_floorplan_gt_walls_are_the_faces_bounding_the_rooms(tiny_run, tiny_cfg):
+    plan = read_json(tiny_run / tiny_cfg.world_dir / "floorplan_gt.json")
+    assert set(plan) >= {"schema", "walls", "doors", "rooms"}
+    walls = shapely.MultiLineString([[(x1, y1), (x2, y2)] for x1, y1, x2, y2 in plan["walls"]])
+    free = shapely.union_all([Polygon(r["polygon"]) for r in plan["rooms"]])
+    # every room edge is covered by wall faces, except where doors open
+    doors = shapely.MultiLineString([[(x1, y1), (x2, y2)] for x1, y1, x2, y2 in plan["doors"]])
+    uncovered = free.boundary.difference(walls.buffer(1e-6))
+    assert uncovered.length <= doors.length * 2 + 1e-6
+    assert {r["id"] for r in plan["rooms"]} == {"room0", "room1", "corridor"}
+
+
+def test_occupancy_is_inflated_by_the_robot_radius(tiny_run, tiny_cfg):
+    with np.load(tiny_run / tiny_cfg.world_dir / "occupancy.npz") as occ:
+        grid, origin, res = occ["grid"], occ["origin"], float(occ["resolution"])
+    plan = read_json(tiny_run / tiny_cfg.world_dir / "floorplan_gt.json")
+    walls = shapely.MultiLineString([[(x1, y1), (x2, y2)] for x1, y1, x2, y2 in plan["walls"]])
+    iy, ix = np.nonzero(grid == 0)
+    centres = np.stack([origin[0] + (ix + 0.5) * res, origin[1] + (iy + 0.5) * res], 1)
+    d = shapely.distance(walls, shapely.points(centres))
+    assert d.min() >= tiny_cfg.world.robot_radius - 1e-6
+    assert grid.dtype == np.uint8 and set(np.unique(grid)) == {0, 1}
+    assert (grid == 0).sum() * res * res > 10.0  # room to move

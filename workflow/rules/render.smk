@@ -1,0 +1,26 @@
+rule render:
+    input:
+        config=CONFIG,
+        world=rules.world.output.world,
+        stations=rules.plan.output.stations,
+    output:
+        left=f"{RENDERS}/{{station}}/left.png",
+        right=f"{RENDERS}/{{station}}/right.png",
+        left_depth=f"{RENDERS}/{{station}}/left_depth.npy",
+        right_depth=f"{RENDERS}/{{station}}/right_depth.npy",
+        cameras=f"{RENDERS}/{{station}}/cameras.json",
+    log:
+        f"{LOGS}/render/{{station}}.log",
+    benchmark:
+        f"{BENCH}/render/{{station}}.tsv"
+    # Dr.Jit's LLVM backend uses every core it is given.
+    threads: workflow.cores
+    resources:
+        mem_mb=4000,
+        runtime=60,
+    shell:
+        "colony render --config {input.config} --station {wildcards.station} > {log} 2>&1"
+
+
+def rendered_cameras(wildcards):
+    return expand(f"{RENDERS}/{{station}}/cameras.json", station=planned_stations(wildcards))

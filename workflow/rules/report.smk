@@ -1,0 +1,55 @@
+rule evaluate_world:
+    input:
+        config=CONFIG,
+        world=rules.world.output.world,
+        mesh=rules.world.output.mesh,
+    output:
+        f"{RESULTS}/metrics/world.json",
+    log:
+        f"{LOGS}/evaluate_world.log",
+    benchmark:
+        f"{BENCH}/evaluate_world.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "colony evaluate --config {input.config} --stage world > {log} 2>&1"
+
+
+rule evaluate_render:
+    input:
+        config=CONFIG,
+        mesh=rules.world.output.mesh,
+        cameras=rendered_cameras,
+    output:
+        f"{RESULTS}/metrics/render.json",
+    log:
+        f"{LOGS}/evaluate_render.log",
+    benchmark:
+        f"{BENCH}/evaluate_render.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=20,
+    shell:
+        "colony evaluate --config {input.config} --stage render > {log} 2>&1"
+
+
+rule report:
+    input:
+        config=CONFIG,
+        world=rules.evaluate_world.output,
+        render=rules.evaluate_render.output,
+    output:
+        f"reports/{RUN}/index.html",
+    log:
+        f"{LOGS}/report.log",
+    benchmark:
+        f"{BENCH}/report.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "colony report --config {input.config} > {log} 2>&1"
