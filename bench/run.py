@@ -25,6 +25,12 @@ def render_bench() -> list[dict]:
 
 def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
+    from bench import market_bench
+
+    market = market_bench.run()
+    (OUT / "market.json").write_text(json.dumps({"schema": 1, "market": market}, indent=1) + "\n")
+    (OUT / "market.md").write_text(market_bench.table(market))
+    print(market_bench.table(market))
     rows = render_bench()
     (OUT / "render.json").write_text(json.dumps({"schema": 1, "render": rows}, indent=1) + "\n")
     lines = [

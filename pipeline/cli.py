@@ -49,13 +49,21 @@ def _report(args, cfg):
     report.run(cfg)
 
 
+def _auction(args, cfg):
+    from pipeline.plan import auction
+
+    auction.run(args.instance, args.out)
+
+
 STAGES: dict[str, tuple[str, Callable]] = {
     "world": ("generate the procedural building and its ground truth", _world),
     "plan": ("place the stereo stations and the robots' prior poses", _plan),
     "render": ("render one station's stereo pair and GT depth with Mitsuba", _render),
     "evaluate": ("score a stage's outputs against ground truth", _evaluate),
     "report": ("write the HTML report from the metrics files", _report),
+    "auction": ("run the market alone on an instance file (DESIGN.md)", _auction),
 }
+NEEDS_CONFIG = {name for name in STAGES if name != "auction"}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -65,7 +73,11 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="STAGE")
     for name, (help_text, _) in STAGES.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
-        p.add_argument("--config", required=True, metavar="FILE", help="run configuration (YAML)")
+        if name in NEEDS_CONFIG:
+            p.add_argument("--config", required=True, metavar="FILE", help="run config (YAML)")
+        if name == "auction":
+            p.add_argument("--instance", required=True, metavar="IN", help="instance JSON")
+            p.add_argument("--out", required=True, metavar="OUT", help="result JSON")
         if name == "render":
             p.add_argument(
                 "--station", required=True, metavar="ID", help="station id from stations.json"
@@ -90,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
         stream=sys.stderr,
     )
     try:
-        cfg = config_mod.load(args.config)
+        cfg = config_mod.load(args.config) if args.command in NEEDS_CONFIG else None
         STAGES[args.command][1](args, cfg)
     except (config_mod.ConfigError, InputError) as exc:
         print(f"colony {args.command}: error: {exc}", file=sys.stderr)

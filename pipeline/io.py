@@ -50,8 +50,8 @@ def write_json(path: str | Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
-def read_json(path: str | Path) -> dict:
-    """Read a JSON artifact, checking that it exists, parses, and has a known schema.
+def read_json_plain(path: str | Path) -> dict:
+    """Read a JSON object from a file (a user's input, with or without a schema field).
 
     Raises:
         InputError: naming the file and what is wrong with it.
@@ -63,8 +63,20 @@ def read_json(path: str | Path) -> dict:
         data = json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: not valid JSON: {exc}") from exc
-    if not isinstance(data, dict) or data.get("schema") != SCHEMA_VERSION:
-        raise InputError(f'{path}: expected a JSON object with "schema": {SCHEMA_VERSION}')
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: expected a JSON object, got {type(data).__name__}")
+    return data
+
+
+def read_json(path: str | Path) -> dict:
+    """Read a JSON artifact of a stage, checking that it has a known schema.
+
+    Raises:
+        InputError: naming the file and what is wrong with it.
+    """
+    data = read_json_plain(path)
+    if data.get("schema") != SCHEMA_VERSION:
+        raise InputError(f"{path}: expected \"schema\": {SCHEMA_VERSION}")
     return data
 
 
