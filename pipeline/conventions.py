@@ -205,12 +205,6 @@ def project_points(points_world: np.ndarray, K: np.ndarray, T_world_cam: np.ndar
     return uv, z
 
 
-def yaw_rotation(yaw: float) -> np.ndarray:
-    """(3, 3) rotation about world z by ``yaw`` radians."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 def wrap_angle(a):
     """Wrap angles (rad) to [-pi, pi)."""
     return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi

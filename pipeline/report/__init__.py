@@ -22,8 +22,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from pipeline import conventions as cv  # noqa: E402
 from pipeline.config import Config  # noqa: E402
 from pipeline.io import InputError, read_depth, read_json, staged_outputs, write_image  # noqa: E402
+from pipeline.world.groundtruth import draw_floorplan  # noqa: E402
+from pipeline.world.layout import footprint_corners  # noqa: E402
 
 log = logging.getLogger(__name__)
 
@@ -89,19 +92,10 @@ def draw_top_view(world: dict, stations: list[dict], camera: dict, path: Path) -
     xmin, ymin, xmax, ymax = world["bounds"]
     fig, ax = plt.subplots(figsize=(max(5.0, (xmax - xmin) / 1.3), max(3.5, (ymax - ymin) / 1.3)))
     for f in world["furniture"]:
-        w, d, _ = f["size"]
-        c, s = math.cos(f["yaw"]), math.sin(f["yaw"])
-        u, n = np.array([c, s]), np.array([-s, c])
-        corners = [
-            np.array(f["center"]) + a * u * w / 2 + b * n * d / 2
-            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))
-        ]
-        ax.fill(*np.array(corners).T, color="#bcaaa4", zorder=1)
-    for x1, y1, x2, y2 in world["floorplan"]["walls"]:
-        ax.plot([x1, x2], [y1, y2], color="k", lw=1.5, zorder=2)
-    for x1, y1, x2, y2 in world["floorplan"]["doors"]:
-        ax.plot([x1, x2], [y1, y2], color="tab:orange", lw=1.5, ls=":", zorder=2)
-    hfov = 2 * math.atan((camera["width"] / 2) / camera["K"][0][0])
+        corners = footprint_corners(f["center"], f["size"], f["yaw"])
+        ax.fill(*corners.T, color="#bcaaa4", zorder=1)
+    draw_floorplan(ax, world["floorplan"])
+    hfov = cv.hfov_from_intrinsics(np.array(camera["K"]), camera["width"])
     colours = plt.get_cmap("tab10")
     for i, st in enumerate(stations):
         col = colours(i % 10)

@@ -99,12 +99,12 @@ def occupancy(
     return (~free).astype(np.uint8), origin
 
 
-def draw_floorplan(ax, layout_or_plan: dict, color="k", lw=1.5, label=None) -> None:
+def draw_floorplan(ax, plan: dict, color="k", lw=1.5, label=None) -> None:
     """Draw a floor-plan record (walls, doors) onto a matplotlib axis."""
-    for i, (x1, y1, x2, y2) in enumerate(layout_or_plan["walls"]):
-        ax.plot([x1, x2], [y1, y2], color=color, lw=lw, label=label if i == 0 else None)
-    for x1, y1, x2, y2 in layout_or_plan.get("doors", []):
-        ax.plot([x1, x2], [y1, y2], color="tab:orange", lw=lw, ls=":")
+    for i, (x1, y1, x2, y2) in enumerate(plan["walls"]):
+        ax.plot([x1, x2], [y1, y2], color=color, lw=lw, label=label if i == 0 else None, zorder=2)
+    for x1, y1, x2, y2 in plan.get("doors", []):
+        ax.plot([x1, x2], [y1, y2], color="tab:orange", lw=lw, ls=":", zorder=2)
 
 
 def draw_preview(layout: Layout, path: Path) -> None:

@@ -58,6 +58,15 @@ class Room:
     door: Rect | None  # the opening through the wall, floor footprint
 
 
+def footprint_corners(center, size, yaw: float) -> np.ndarray:
+    """(4, 2) floor corners of a piece of ``size`` (width, depth[, height]) turned by ``yaw``."""
+    w, d = size[0], size[1]
+    u = np.array([math.cos(yaw), math.sin(yaw)])
+    n = np.array([-math.sin(yaw), math.cos(yaw)])
+    signs = ((-1, -1), (1, -1), (1, 1), (-1, 1))
+    return np.array([np.asarray(center) + a * u * w / 2 + b * n * d / 2 for a, b in signs])
+
+
 @dataclass(frozen=True)
 class Furniture:
     """A box-shaped piece of furniture standing on the floor."""
@@ -71,14 +80,7 @@ class Furniture:
 
     def footprint(self) -> Polygon:
         """Floor footprint as a shapely polygon."""
-        w, d, _ = self.size
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        u, n = np.array([c, s]), np.array([-s, c])
-        ctr = np.array(self.center)
-        corners = [
-            ctr + a * u * w / 2 + b * n * d / 2 for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))
-        ]
-        return Polygon(corners)
+        return Polygon(footprint_corners(self.center, self.size, self.yaw))
 
 
 @dataclass(frozen=True)
