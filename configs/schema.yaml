@@ -162,9 +162,109 @@ properties:
     properties:
       mode:
         type: string
-        enum: [manual]
+        enum: [manual, auction]
         default: manual
-        description: "manual: stations are listed below."
+        description: "manual: stations are listed below; auction: stations are generated and the market assigns them."
+      robots:
+        type: array
+        default: []
+        description: "Auction mode: the team, each robot with its start pose."
+        items:
+          type: object
+          additionalProperties: false
+          required: [id, x, y]
+          properties:
+            id: {type: string, pattern: "^[A-Za-z0-9_-]+$", description: Robot id.}
+            x: {type: number, description: Start x, metres.}
+            y: {type: number, description: Start y, metres.}
+            yaw_deg: {type: number, default: 0.0, description: Start heading, degrees.}
+      generate_stations:
+        type: boolean
+        default: true
+        description: "Auction mode: generate stereo stations covering the walls."
+      baseline:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: Distance between a station's two viewpoints, metres.
+      coverage:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.9
+        description: Share of the GT wall length the generated stations must see from both viewpoints.
+      max_stations:
+        type: integer
+        minimum: 1
+        default: 30
+        description: Upper limit on generated stations.
+      candidate_spacing:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+        description: Spacing of the lattice of candidate station midpoints, metres.
+      headings:
+        type: integer
+        minimum: 1
+        default: 8
+        description: Viewing directions tried at each candidate midpoint.
+      range:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [1.5, 8.0]
+        description: "[min, max] distance at which a station counts a wall as seen, metres."
+      cities:
+        type: integer
+        minimum: 0
+        default: 0
+        description: "Auction mode: single-robot observation points known at the start (paper §5)."
+      hidden_rooms:
+        type: array
+        items: {type: string}
+        default: []
+        description: Rooms whose observation points appear only when a robot reaches their doorway; each gets a known point at its door.
+      hidden_cities:
+        type: integer
+        minimum: 0
+        default: 0
+        description: Observation points hidden in hidden_rooms (spread over them), revealed at their doorways.
+      speed:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+        description: Robot speed for the schedule, m/s.
+      dwell:
+        type: number
+        minimum: 0
+        default: 5.0
+        description: Time a robot spends at a task (capturing), seconds.
+      deals:
+        type: array
+        items: {type: string, enum: [single, swap, bundle]}
+        default: [single, swap, bundle]
+        description: Deal kinds the robots may trade; empty = the executive's greedy awards alone.
+      failures:
+        type: array
+        default: []
+        description: Robots that fail during the mission.
+        items:
+          type: object
+          additionalProperties: false
+          required: [robot, time]
+          properties:
+            robot: {type: string, description: Robot id.}
+            time: {type: number, minimum: 0, description: Mission time of the failure, seconds.}
+      odometry:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "Auction mode: dead-reckoning noise that makes the pose priors."
+        properties:
+          trans_std: {type: number, minimum: 0, default: 0.01, description: Distance error, m per sqrt(m) travelled.}
+          yaw_std_per_m_deg: {type: number, minimum: 0, default: 0.1, description: Heading drift, deg per sqrt(m) travelled.}
+          yaw_std_per_rad_deg: {type: number, minimum: 0, default: 0.2, description: Heading error, deg per sqrt(rad) turned.}
       seed:
         type: integer
         minimum: 0

@@ -96,15 +96,58 @@ class StationConfig:
 
 
 @dataclass(frozen=True)
+class RobotConfig:
+    """A robot of the team and its start pose."""
+
+    id: str  #: robot id
+    x: float  #: start x, m
+    y: float  #: start y, m
+    yaw_deg: float = 0.0  #: start heading, deg
+
+
+@dataclass(frozen=True)
+class FailureConfig:
+    """A robot that fails at a mission time."""
+
+    robot: str  #: robot id
+    time: float  #: mission time, s
+
+
+@dataclass(frozen=True)
+class OdometryConfig:
+    """Dead-reckoning noise."""
+
+    trans_std: float  #: m per sqrt(m)
+    yaw_std_per_m_deg: float  #: deg per sqrt(m)
+    yaw_std_per_rad_deg: float  #: deg per sqrt(rad)
+
+
+@dataclass(frozen=True)
 class PlanConfig:
     """Where the robots observe from."""
 
-    mode: str  #: "manual"
+    mode: str  #: "manual" | "auction"
     seed: int  #: seed of the prior-pose noise
     prior_xy_std: float  #: std of a robot's x and y belief, m
     prior_yaw_std_deg: float  #: std of a robot's heading belief, deg
     bound_sigma: float  #: prior bounds as this multiple of the relative error std
     stations: tuple[StationConfig, ...]  #: manual stations
+    robots: tuple[RobotConfig, ...]  #: auction mode: the team
+    generate_stations: bool  #: auction mode: generate stereo stations
+    baseline: float  #: station baseline, m
+    coverage: float  #: wall share the stations must see
+    max_stations: int  #: cap on generated stations
+    candidate_spacing: float  #: candidate lattice spacing, m
+    headings: int  #: headings per candidate
+    range: tuple[float, float]  #: wall distance band, m
+    cities: int  #: known single-robot observation points
+    hidden_rooms: tuple[str, ...]  #: rooms revealed at their doorway
+    hidden_cities: int  #: observation points hidden in those rooms
+    speed: float  #: robot speed, m/s
+    dwell: float  #: time at a task, s
+    deals: tuple[str, ...]  #: deal kinds allowed
+    failures: tuple[FailureConfig, ...]  #: robot failures
+    odometry: OdometryConfig  #: dead-reckoning noise
 
 
 @dataclass(frozen=True)

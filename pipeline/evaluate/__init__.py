@@ -15,13 +15,15 @@ from pipeline.io import write_json
 
 log = logging.getLogger(__name__)
 
-STAGES = ("world", "render")
+STAGES = ("world", "plan", "render")
 
 
 def run(cfg: Config, stage: str) -> Path:
     """Compute the metrics of one stage and write ``metrics/<stage>.json``."""
     if stage == "world":
         from pipeline.evaluate.world import world_metrics as compute
+    elif stage == "plan":
+        from pipeline.evaluate.plan import plan_metrics as compute
     elif stage == "render":
         from pipeline.evaluate.render import render_metrics as compute
     else:

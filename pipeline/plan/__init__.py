@@ -112,6 +112,7 @@ def _plan_record(stations: list[dict]) -> dict:
     starts: dict[str, list[float]] = {}
     length: dict[str, float] = {}
     last: dict[str, np.ndarray] = {}
+    paths: dict[str, list] = {}
     for st in stations:
         for side in ("left", "right"):
             vp = st[side]
@@ -122,6 +123,8 @@ def _plan_record(stations: list[dict]) -> dict:
             length[r] = length.get(r, 0.0) + (
                 float(np.hypot(*(pose[:2] - last[r][:2]))) if r in last else 0.0
             )
+            if r in last:
+                paths.setdefault(r, []).append([last[r][:2].tolist(), pose[:2].tolist()])
             last[r] = pose
     return {
         "mode": "manual",
@@ -131,6 +134,7 @@ def _plan_record(stations: list[dict]) -> dict:
             {
                 "id": st["id"],
                 "kind": "station",
+                "points": [st["left"]["pose"][:2], st["right"]["pose"][:2]],
                 "appeared_at": 0.0,
                 "holders": st["robots"],
                 "done": True,
@@ -141,6 +145,7 @@ def _plan_record(stations: list[dict]) -> dict:
         "team_cost": sum(length.values()),
         "makespan": max(length.values(), default=0.0),
         "baselines": {"greedy": None, "near_optimal": None},
+        "paths": paths,
         "log": [],
     }
 
@@ -148,17 +153,21 @@ def _plan_record(stations: list[dict]) -> dict:
 def run(cfg: Config) -> dict[str, Path]:
     """Plan the mission and write ``stations.json`` and ``plan.json``."""
     world_dir = cfg.world_dir
-    read_json(world_dir / "world.json")  # the world stage must have run
+    world = read_json(world_dir / "world.json")  # the world stage must have run
     occ_path = world_dir / "occupancy.npz"
     if not occ_path.is_file():
         raise InputError(f"{occ_path}: occupancy grid not found; run `colony world` first")
     with np.load(occ_path) as occ:
         occupancy = {k: occ[k] for k in occ.files}
-    if cfg.plan.mode != "manual":
-        raise ConfigError(f"{cfg.path}: plan.mode: {cfg.plan.mode!r} is not supported")
-    stations = manual_stations(cfg, occupancy)
-    if not stations:
-        raise ConfigError(f"{cfg.path}: plan.stations: no stations listed for manual mode")
+    if cfg.plan.mode == "auction":
+        from pipeline.plan import auction_plan
+
+        stations, plan_rec = auction_plan.plan(cfg, world, occupancy)
+    else:
+        stations = manual_stations(cfg, occupancy)
+        if not stations:
+            raise ConfigError(f"{cfg.path}: plan.stations: no stations listed for manual mode")
+        plan_rec = _plan_record(stations)
     K = cv.intrinsics_from_fov(cfg.camera.width, cfg.camera.height, cfg.camera.hfov)
     camera = {
         "K": K,
@@ -169,6 +178,6 @@ def run(cfg: Config) -> dict[str, Path]:
     }
     with staged_outputs(cfg.plan_dir) as tmp:
         write_json(tmp / "stations.json", {"camera": camera, "stations": stations})
-        write_json(tmp / "plan.json", _plan_record(stations))
+        write_json(tmp / "plan.json", plan_rec)
     log.info("plan: %d stations (%s mode)", len(stations), cfg.plan.mode)
     return {"stations": cfg.plan_dir / "stations.json", "plan": cfg.plan_dir / "plan.json"}

@@ -102,6 +102,31 @@ class GridCosts:
         return cv.grid_to_world(ij, self.origin, self.resolution)
 
 
+def string_pull(path: np.ndarray, costs: GridCosts) -> np.ndarray:
+    """Shorten a grid path to the few waypoints a robot would drive between in straight lines.
+
+    From each kept waypoint, jump to the farthest later one whose straight segment
+    stays on free cells (checked every half cell).
+    """
+    path = np.asarray(path, dtype=np.float64)
+    if len(path) <= 2:
+        return path
+
+    def clear(a, b):
+        n = max(2, int(np.ceil(np.linalg.norm(b - a) / (0.5 * costs.resolution))) + 1)
+        pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+        return all(costs.cell_of(p) is not None for p in pts)
+
+    out, i = [path[0]], 0
+    while i < len(path) - 1:
+        j = len(path) - 1
+        while j > i + 1 and not clear(path[i], path[j]):
+            j -= 1
+        out.append(path[j])
+        i = j
+    return np.array(out)
+
+
 def euclidean_matrix(points: np.ndarray) -> np.ndarray:
     """(N, N) straight-line distances between (N, 2) points."""
     p = np.asarray(points, dtype=np.float64).reshape(-1, 2)

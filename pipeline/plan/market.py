@@ -175,6 +175,8 @@ class Market:
             s = task_slots[0]
             bids = {}
             for r in alive:
+                if not self.may_hold(r, s):
+                    continue
                 c, tour = self.insertion(r, [s])
                 if np.isfinite(c):
                     bids[r] = (c, tour)

@@ -123,6 +123,136 @@ def draw_top_view(world: dict, stations: list[dict], camera: dict, path: Path) -
     plt.close(fig)
 
 
+def _robot_colours(plan: dict) -> dict:
+    cmap = plt.get_cmap("tab10")
+    return {r["id"]: cmap(i % 10) for i, r in enumerate(plan["robots"])}
+
+
+def _slot_point(tasks: dict, label: str) -> list[float]:
+    task, _, side = label.partition("/")
+    points = tasks[task]["points"]
+    return points[1] if side == "right" else points[0]
+
+
+def _plan_axes(world: dict, title: str):
+    xmin, ymin, xmax, ymax = world["bounds"]
+    fig, ax = plt.subplots(figsize=(max(5.0, (xmax - xmin) / 1.3), max(3.5, (ymax - ymin) / 1.3)))
+    for f in world["furniture"]:
+        ax.fill(*footprint_corners(f["center"], f["size"], f["yaw"]).T, color="#d7ccc8", zorder=1)
+    draw_floorplan(ax, world["floorplan"])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title)
+    return fig, ax
+
+
+def _draw_tasks(ax, plan: dict) -> None:
+    for t in plan["tasks"]:
+        hidden = t.get("appeared_at", 0.0) > 0
+        if t["kind"] == "station":
+            (x0, y0), (x1, y1) = t["points"]
+            ax.plot([x0, x1], [y0, y1], color="0.35", lw=2.5, zorder=3, solid_capstyle="butt")
+        else:
+            x, y = t["points"][0]
+            ax.scatter(
+                [x],
+                [y],
+                marker="*" if hidden else "o",
+                s=90 if hidden else 30,
+                color="gold" if hidden else "0.3",
+                edgecolor="k",
+                lw=0.5,
+                zorder=5,
+            )
+
+
+def draw_tours(world: dict, plan: dict, path: Path) -> None:
+    """The paths each robot drove, in its colour, over the GT plan; tasks, failures, starts."""
+    fig, ax = _plan_axes(world, "robot paths (stars: tasks that appeared during the mission)")
+    colours = _robot_colours(plan)
+    _draw_tasks(ax, plan)
+    for r in plan["robots"]:
+        col = colours[r["id"]]
+        for leg in plan["paths"].get(r["id"], []):
+            leg = np.asarray(leg)
+            ax.plot(leg[:, 0], leg[:, 1], color=col, lw=1.6, alpha=0.85, zorder=4)
+        ax.scatter(
+            [r["start"][0]],
+            [r["start"][1]],
+            marker="s",
+            s=60,
+            color=col,
+            edgecolor="k",
+            zorder=6,
+            label=r["id"]
+            + (f" (failed at {r['failed_at']:.0f} s)" if r["failed_at"] is not None else ""),
+        )
+        if r["failed_at"] is not None and plan["paths"].get(r["id"]):
+            x, y = plan["paths"][r["id"]][-1][-1]
+            ax.scatter([x], [y], marker="X", s=140, color=col, edgecolor="k", zorder=7)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100, metadata={"Software": None})
+    plt.close(fig)
+
+
+def draw_snapshot(world: dict, plan: dict, snap: dict, path: Path) -> None:
+    """Planned tours at one moment, as straight lines from each robot through its tasks."""
+    fig, ax = _plan_axes(world, snap["label"])
+    colours = _robot_colours(plan)
+    tasks = {t["id"]: t for t in plan["tasks"]}
+    _draw_tasks(ax, plan)
+    for r, tour in snap["tours"].items():
+        if r not in snap["alive"]:
+            continue
+        pts = np.array([snap["positions"][r]] + [_slot_point(tasks, label) for label in tour])
+        ax.plot(
+            pts[:, 0],
+            pts[:, 1],
+            "-o",
+            ms=3,
+            color=colours[r],
+            lw=1.4,
+            zorder=4,
+            label=f"{r}: {len(tour)} tasks",
+        )
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90, metadata={"Software": None})
+    plt.close(fig)
+
+
+def draw_deal_timeline(plan: dict, path: Path) -> None:
+    """Deals by mission time and price, one marker per kind; events as vertical lines."""
+    fig, ax = plt.subplots(figsize=(8, 3))
+    markers = {"single": "o", "swap": "s", "bundle": "^"}
+    for kind, marker in markers.items():
+        pts = [(d["t"], d["price"]) for d in plan["deal_timeline"] if d["deal"] == kind]
+        if pts:
+            ax.scatter(*np.array(pts).T, marker=marker, label=f"{kind} ({len(pts)})", alpha=0.8)
+    for e in plan["events"]:
+        ax.axvline(
+            e["t"], color="tab:red" if e["kind"] == "failure" else "tab:green", ls="--", lw=1
+        )
+        ax.text(
+            e["t"],
+            ax.get_ylim()[1],
+            f" {e['kind']} {e.get('robot', '')}",
+            fontsize=7,
+            va="top",
+            rotation=90,
+        )
+    ax.set_xlabel("mission time (s)")
+    ax.set_ylabel("price (m of travel)")
+    ax.set_title("deals closed (t = 0: trading after the executive's awards)")
+    if plan["deal_timeline"]:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100, metadata={"Software": None})
+    plt.close(fig)
+
+
 def _metrics(cfg: Config, stage: str) -> dict:
     path = cfg.metrics_dir / f"{stage}.json"
     if not path.is_file():
@@ -133,6 +263,7 @@ def _metrics(cfg: Config, stage: str) -> dict:
 def run(cfg: Config) -> Path:
     """Render the HTML report of ``cfg.run``."""
     world = _metrics(cfg, "world")
+    plan = _metrics(cfg, "plan")
     render = _metrics(cfg, "render")
     out_dir = cfg.report_dir
     env = jinja2.Environment(
@@ -145,6 +276,18 @@ def run(cfg: Config) -> Path:
         assets.mkdir()
         draw_top_view(world, render["stations"], render["camera"], assets / "topview.png")
         shutil.copy(world["preview"], assets / "world_preview.png")
+        draw_tours(world, plan, assets / "tours.png")
+        draw_deal_timeline(plan, assets / "deals.png")
+        renegotiation = []
+        snaps = plan["snapshots"]
+        for i, snap in enumerate(snaps):
+            if snap["label"].startswith("before renegotiation") and i + 1 < len(snaps):
+                pair = []
+                for k, s in enumerate((snap, snaps[i + 1])):
+                    name = f"snapshot_{i}_{k}.png"
+                    draw_snapshot(world, plan, s, assets / name)
+                    pair.append({"src": f"assets/{name}", "label": s["label"]})
+                renegotiation.append(pair)
         gallery = []
         for st in render["stations"]:
             entry = {"station": st, "images": {}}
@@ -165,6 +308,8 @@ def run(cfg: Config) -> Path:
             config_path=cfg.path,
             versions=_versions(),
             world=world,
+            plan=plan,
+            renegotiation=renegotiation,
             render=render,
             gallery=gallery,
             benchmarks=read_benchmarks(cfg.benchmarks_dir),

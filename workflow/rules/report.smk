@@ -17,6 +17,25 @@ rule evaluate_world:
         "colony evaluate --config {input.config} --stage world > {log} 2>&1"
 
 
+rule evaluate_plan:
+    input:
+        config=CONFIG,
+        plan=rules.plan.output.plan,
+        stations=rules.plan.output.stations,
+    output:
+        f"{RESULTS}/metrics/plan.json",
+    log:
+        f"{LOGS}/evaluate_plan.log",
+    benchmark:
+        f"{BENCH}/evaluate_plan.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "colony evaluate --config {input.config} --stage plan > {log} 2>&1"
+
+
 rule evaluate_render:
     input:
         config=CONFIG,
@@ -40,6 +59,7 @@ rule report:
     input:
         config=CONFIG,
         world=rules.evaluate_world.output,
+        plan=rules.evaluate_plan.output,
         render=rules.evaluate_render.output,
     output:
         f"reports/{RUN}/index.html",

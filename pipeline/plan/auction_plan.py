@@ -1,0 +1,312 @@
+"""``plan.mode: auction``: the whole planned mission.
+
+Generated stations and observation points, the market, the mission with its
+failures and discoveries, and the robots' odometry priors.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+import numpy as np
+
+from pipeline import conventions as cv
+from pipeline.config import Config, ConfigError
+from pipeline.plan import baselines
+from pipeline.plan import stations as st
+from pipeline.plan.costs import GridCosts
+from pipeline.plan.mission import Mission, MissionResult, Oracle, TaskSpec
+from pipeline.plan.odometry import OdometryNoise, dead_reckon, relative_error_std
+
+log = logging.getLogger(__name__)
+
+ODOMETRY_DRAWS = 256
+DOORWAY_OFFSET = 0.6  # a hidden room's known observation point stands this far out of its door
+
+
+def _free_cells(costs: GridCosts) -> np.ndarray:
+    iy, ix = np.nonzero(costs.free)
+    return cv.grid_to_world(np.stack([ix, iy], axis=1), costs.origin, costs.resolution)
+
+
+def _is_free(costs: GridCosts):
+    def check(xy):
+        return np.array([costs.cell_of(p) is not None for p in np.atleast_2d(xy)])
+
+    return check
+
+
+def _lattice(points: np.ndarray, spacing: float) -> np.ndarray:
+    """One point per ``spacing``-sized square, the one nearest its centre."""
+    keys = np.floor(points / spacing).astype(np.int64)
+    centre = (keys + 0.5) * spacing
+    order = np.lexsort((np.linalg.norm(points - centre, axis=1), keys[:, 1], keys[:, 0]))
+    _, first = np.unique(keys[order], axis=0, return_index=True)
+    return points[order[first]]
+
+
+def generate_stations(cfg: Config, world: dict, costs: GridCosts) -> tuple[list[dict], float]:
+    """Stations that cover ``plan.coverage`` of the wall length; returns them and the share."""
+    pcfg = cfg.plan
+    faces = np.array([[*w["p0"], *w["p1"]] for w in world["walls"] if not w["jamb"]])
+    all_faces = np.array([[*w["p0"], *w["p1"]] for w in world["walls"]])
+    points, normals, lengths = st.wall_samples(faces, 0.25)
+    centres = _lattice(_free_cells(costs), pcfg.candidate_spacing)
+    cands = st.candidates(
+        centres,
+        _is_free(costs),
+        all_faces,
+        points,
+        normals,
+        pcfg.baseline,
+        pcfg.headings,
+        cfg.camera.hfov,
+        *pcfg.range,
+    )
+    chosen, share = st.greedy_cover(cands, lengths, pcfg.coverage, pcfg.max_stations)
+    stations = [
+        {
+            "id": f"s{i:02d}",
+            "left": c.left,
+            "right": c.right,
+            "target": c.target,
+            "wall_seen_m": float(lengths[c.seen].sum()),
+        }
+        for i, c in enumerate(chosen)
+    ]
+    log.info(
+        "stations: %d of %d candidates cover %.1f%% of the wall length",
+        len(chosen),
+        len(cands),
+        100 * share,
+    )
+    return stations, share
+
+
+def observation_points(
+    cfg: Config, world: dict, costs: GridCosts, rng: np.random.Generator
+) -> list[TaskSpec]:
+    """Single-robot observation points: known ones (one at each hidden room's door), hidden ones."""
+    pcfg = cfg.plan
+    rooms = {r["id"]: r for r in world["rooms"]}
+    for name in pcfg.hidden_rooms:
+        if name not in rooms or name == "corridor":
+            raise ConfigError(f"{cfg.path}: plan.hidden_rooms: {name!r} is not a room of the world")
+    free = _free_cells(costs)
+
+    def inside(rect):
+        x0, y0, x1, y1 = rect
+        return (free[:, 0] > x0) & (free[:, 0] < x1) & (free[:, 1] > y0) & (free[:, 1] < y1)
+
+    known_area = np.zeros(len(free), dtype=bool)
+    for r in world["rooms"]:
+        if r["id"] not in pcfg.hidden_rooms:
+            known_area |= inside(r["rect"])
+    tasks: list[TaskSpec] = []
+    for name in pcfg.hidden_rooms:  # look into each unknown room from its doorway
+        x0, y0, x1, y1 = rooms[name]["door"]
+        corridor = rooms["corridor"]["rect"]
+        cy = (
+            corridor[1] + DOORWAY_OFFSET
+            if y0 < corridor[1] + 1e-6
+            else corridor[3] - DOORWAY_OFFSET
+        )
+        tasks.append(TaskSpec(f"c{len(tasks):02d}", "city", (((x0 + x1) / 2, cy),)))
+    if len(tasks) > pcfg.cities:
+        raise ConfigError(
+            f"{cfg.path}: plan.cities: {pcfg.cities} is fewer than the hidden rooms' doorways"
+        )
+    pool = free[known_area]
+    for p in pool[rng.choice(len(pool), pcfg.cities - len(tasks), replace=False)]:
+        tasks.append(TaskSpec(f"c{len(tasks):02d}", "city", (tuple(map(float, p)),)))
+    for k in range(pcfg.hidden_cities):
+        room = pcfg.hidden_rooms[k % len(pcfg.hidden_rooms)]
+        cell = free[inside(rooms[room]["rect"])]
+        p = cell[rng.integers(len(cell))]
+        tasks.append(
+            TaskSpec(f"c{len(tasks):02d}", "city", (tuple(map(float, p)),), hidden_in=room)
+        )
+    return tasks
+
+
+def _viewpoint(cfg: Config, robot: str, pose, prior) -> dict:
+    cam = cfg.camera
+    return {
+        "robot": robot,
+        "pose": list(pose),
+        "pose_prior": list(prior),
+        "T_world_cam": cv.robot_to_camera_pose(*pose, cam.mount_height, cam.pitch),
+        "T_world_cam_prior": cv.robot_to_camera_pose(*prior, cam.mount_height, cam.pitch),
+    }
+
+
+def priors(cfg: Config, result: MissionResult, starts: dict, yaws: dict, rng) -> dict:
+    """Believed pose draws at every reached slot: ``{(robot, slot): (draws, 3)}``."""
+    o = cfg.plan.odometry
+    noise = OdometryNoise(
+        o.trans_std, math.radians(o.yaw_std_per_m_deg), math.radians(o.yaw_std_per_rad_deg)
+    )
+    out = {}
+    for r in result.market.robots:
+        legs = result.legs[r]
+        if not legs:
+            continue
+        beliefs = dead_reckon(
+            starts[r], [(path, yaws.get(slot)) for path, slot in legs], noise, rng, ODOMETRY_DRAWS
+        )
+        for (_, slot), b in zip(legs, beliefs, strict=True):
+            if slot is not None:
+                out[r, slot] = b
+    return out
+
+
+def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
+    """Stations and plan records of an auctioned mission."""
+    pcfg = cfg.plan
+    t0 = time.perf_counter()
+    costs = GridCosts(occupancy["grid"], occupancy["origin"], float(occupancy["resolution"]))
+    if not pcfg.robots:
+        raise ConfigError(f"{cfg.path}: plan.robots: auction mode needs at least one robot")
+    starts = {}
+    for i, r in enumerate(pcfg.robots):
+        if costs.cell_of((r.x, r.y)) is None:
+            raise ConfigError(
+                f"{cfg.path}: plan.robots[{i}]: start ({r.x}, {r.y}) is not free floor"
+            )
+        starts[r.id] = (r.x, r.y, math.radians(r.yaw_deg))
+    ids = [r.id for r in pcfg.robots]
+    for i, f in enumerate(pcfg.failures):
+        if f.robot not in ids:
+            raise ConfigError(
+                f"{cfg.path}: plan.failures[{i}].robot: {f.robot!r} is not in plan.robots"
+            )
+    rng = np.random.default_rng(pcfg.seed)
+    # 1. Tasks: stereo stations and observation points.
+    stations, share = generate_stations(cfg, world, costs) if pcfg.generate_stations else ([], 0.0)
+    tasks = [TaskSpec(s["id"], "station", (s["left"][:2], s["right"][:2])) for s in stations]
+    tasks += observation_points(cfg, world, costs, rng)
+    if not tasks:
+        raise ConfigError(
+            f"{cfg.path}: plan: auction mode produced no tasks (no stations, no cities)"
+        )
+    # 2. The mission: market, schedule, failures, discoveries.
+    # a robot "reaches a doorway" when it comes this close to the opening
+    reach = DOORWAY_OFFSET + 0.1
+    doors = {
+        r["id"]: np.add(r["door"], [-reach, -reach, reach, reach])
+        for r in world["rooms"]
+        if r["door"] is not None
+    }
+    mission = Mission(
+        Oracle(costs),
+        ids,
+        np.array([starts[r][:2] for r in ids]),
+        tasks,
+        doors,
+        {f.robot: f.time for f in pcfg.failures},
+        pcfg.speed,
+        pcfg.dwell,
+        set(pcfg.deals),
+    )
+    result = mission.run()
+    m = result.market
+    plan_seconds = time.perf_counter() - t0
+    # 3. Odometry priors along the paths actually driven.
+    by_id = {s["id"]: s for s in stations}
+    yaws = {}
+    for i, slot in enumerate(m.slots):
+        if slot.side is not None:
+            yaws[i] = by_id[slot.task][slot.side][2]
+    beliefs = priors(cfg, result, starts, yaws, rng)
+    slot_index = {(s.task, s.side): i for i, s in enumerate(m.slots)}
+    records = []
+    for s in stations:
+        done = result.done.get(s["id"])
+        if done is None:
+            continue
+        views, draws = {}, {}
+        for side in ("left", "right"):
+            robot = done["robots"][side]
+            draws[side] = beliefs[robot, slot_index[s["id"], side]]
+            views[side] = _viewpoint(cfg, robot, s[side], draws[side][0].tolist())
+        yaw_std, t_std = relative_error_std(
+            np.array(s["left"]), np.array(s["right"]), draws["left"], draws["right"]
+        )
+        records.append(
+            {
+                "id": s["id"],
+                "robots": [views["left"]["robot"], views["right"]["robot"]],
+                "left": views["left"],
+                "right": views["right"],
+                "baseline": pcfg.baseline,
+                "target": s["target"],
+                "wall_seen_m": s["wall_seen_m"],
+                "capture_time": done["time"],
+                "prior_bounds": {
+                    "dtheta_max": pcfg.bound_sigma * yaw_std,
+                    "dT_max": pcfg.bound_sigma * t_std,
+                },
+                "prior_error_std": {"dtheta": yaw_std, "dT": t_std},
+            }
+        )
+    # 4. Baselines on the single-robot-task problem known at the start.
+    known_cities = [t for t in tasks if t.kind == "city" and t.hidden_in is None]
+    near = None
+    if known_cities and not stations:
+        pts = np.array([starts[r][:2] for r in ids] + [t.points[0] for t in known_cities])
+        near = baselines.near_optimal(costs.matrix(pts), len(ids), time_limit_s=2.0)
+    failed_at = {f.robot: f.time for f in pcfg.failures if f.robot not in m.alive}
+    plan_rec = {
+        "mode": "auction",
+        "metric": "grid",
+        "robots": [{"id": r, "start": list(starts[r]), "failed_at": failed_at.get(r)} for r in ids],
+        "tasks": [
+            {
+                "id": t.id,
+                "kind": t.kind,
+                "points": [list(p) for p in t.points],
+                "appeared_at": next(
+                    (
+                        e["t"]
+                        for e in result.events
+                        if e["kind"] == "discovery" and t.id in e["tasks"]
+                    ),
+                    0.0,
+                )
+                if t.hidden_in
+                else 0.0,
+                "appeared": t.hidden_in is None or t.id in mission.revealed,
+                "holders": list(result.done[t.id]["robots"].values())
+                if t.id in result.done
+                else [],
+                "done": t.id in result.done,
+                "done_at": result.done[t.id]["time"] if t.id in result.done else None,
+            }
+            for t in tasks
+        ],
+        "tours": {r: [e for e in _visit_order(result, r)] for r in ids},
+        "team_cost": float(sum(result.travelled.values())),
+        "travelled": result.travelled,
+        "makespan": result.makespan,
+        "baselines": {
+            "greedy": result.greedy_cost,
+            "market_initial": result.initial_market_cost,
+            "near_optimal": near,
+            "market_over_near_optimal": result.initial_market_cost / near if near else None,
+        },
+        "coverage": {"wall_share": share, "stations": len(stations), "captured": len(records)},
+        "accounts": m.accounts_dict(),
+        "events": result.events,
+        "snapshots": result.snapshots,
+        "paths": {r: [p.tolist() for p, _ in result.legs[r]] for r in ids},
+        "plan_seconds": plan_seconds,
+        "log": m.log,
+    }
+    return records, plan_rec
+
+
+def _visit_order(result: MissionResult, robot: str) -> list[str]:
+    m = result.market
+    return [m.slots[slot].label for _, slot in result.legs[robot] if slot is not None]

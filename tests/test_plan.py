@@ -1,0 +1,115 @@
+"""The plan stage: manual stations and the auctioned mission on the tiny world."""
+
+import dataclasses
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from pipeline import conventions as cv
+from pipeline import plan
+from pipeline.config import ConfigError, FailureConfig, RobotConfig
+from pipeline.io import read_json
+
+
+@pytest.fixture
+def tiny_world(tiny_run, tiny_cfg, tmp_path, monkeypatch):
+    shutil.copytree(tiny_run / tiny_cfg.world_dir, tmp_path / tiny_cfg.world_dir)
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def _auction_cfg(cfg, **plan_changes):
+    robots = (RobotConfig("r0", 0.5, 1.0), RobotConfig("r1", 3.0, 1.0), RobotConfig("r2", 2.0, 0.6))
+    pcfg = dataclasses.replace(cfg.plan, mode="auction", robots=robots, **plan_changes)
+    return dataclasses.replace(cfg, plan=pcfg)
+
+
+def test_auction_mode_generates_covering_stations_with_priors(tiny_world, tiny_cfg):
+    cfg = _auction_cfg(tiny_cfg)
+    plan.run(cfg)
+    stations = read_json(cfg.plan_dir / "stations.json")["stations"]
+    rec = read_json(cfg.plan_dir / "plan.json")
+    assert rec["coverage"]["wall_share"] >= cfg.plan.coverage
+    assert len(stations) == rec["coverage"]["captured"] == rec["coverage"]["stations"] >= 2
+    for st in stations:
+        assert st["left"]["robot"] != st["right"]["robot"]
+        T_lr = cv.relative_pose(
+            np.array(st["left"]["T_world_cam"]), np.array(st["right"]["T_world_cam"])
+        )
+        assert np.linalg.norm(T_lr[:3, 3]) == pytest.approx(cfg.plan.baseline)
+        assert T_lr[0, 3] > 0  # right camera on the right
+        assert st["prior_bounds"]["dT_max"] > 0 and st["prior_bounds"]["dtheta_max"] > 0
+        assert st["prior_bounds"]["dT_max"] == pytest.approx(
+            cfg.plan.bound_sigma * st["prior_error_std"]["dT"]
+        )
+    tasks = {t["id"]: t for t in rec["tasks"]}
+    assert all(t["done"] for t in tasks.values())
+    assert rec["team_cost"] > 0 and rec["makespan"] > 0
+    assert rec["baselines"]["greedy"] >= rec["baselines"]["market_initial"] - 1e-9
+    assert any(e["kind"] == "award" for e in rec["log"])
+
+
+def test_a_failed_robots_stations_are_captured_by_the_others(tiny_world, tiny_cfg):
+    cfg = _auction_cfg(tiny_cfg, failures=(FailureConfig("r1", 1.0),))
+    plan.run(cfg)
+    rec = read_json(cfg.plan_dir / "plan.json")
+    assert [r["failed_at"] for r in rec["robots"] if r["id"] == "r1"] == [1.0]
+    assert all(t["done"] for t in rec["tasks"])  # the survivors reach everything
+    for st in read_json(cfg.plan_dir / "stations.json")["stations"]:
+        if st["capture_time"] > 1.0:
+            assert "r1" not in st["robots"]
+
+
+def test_hidden_room_points_appear_when_its_door_is_reached(tiny_world, tiny_cfg):
+    cfg = _auction_cfg(
+        tiny_cfg, generate_stations=False, cities=4, hidden_rooms=("room1",), hidden_cities=3
+    )
+    plan.run(cfg)
+    rec = read_json(cfg.plan_dir / "plan.json")
+    hidden = [t for t in rec["tasks"] if t["appeared_at"] > 0]
+    assert len(hidden) == 3 and all(t["done"] for t in hidden)
+    assert [e["kind"] for e in rec["events"]] == ["discovery"]
+    assert read_json(cfg.plan_dir / "stations.json")["stations"] == []
+
+
+def test_same_config_same_plan(tiny_world, tiny_cfg):
+    cfg = _auction_cfg(tiny_cfg)
+    plan.run(cfg)
+    first = (cfg.plan_dir / "plan.json").read_text()
+    plan.run(cfg)
+    assert (cfg.plan_dir / "plan.json").read_text().split('"plan_seconds"')[0] == first.split(
+        '"plan_seconds"'
+    )[0]
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        (dict(robots=(RobotConfig("r0", -5.0, -5.0),)), "plan.robots[0]"),
+        (dict(robots=()), "plan.robots"),
+        (dict(failures=(FailureConfig("r9", 3.0),)), "plan.failures[0].robot"),
+        (dict(hidden_rooms=("attic",), cities=2), "plan.hidden_rooms"),
+    ],
+)
+def test_bad_auction_configs_are_named(tiny_world, tiny_cfg, changes, message):
+    cfg = _auction_cfg(tiny_cfg)
+    cfg = dataclasses.replace(cfg, plan=dataclasses.replace(cfg.plan, **changes))
+    with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        plan.run(cfg)
+    assert not (cfg.plan_dir / "plan.json").exists()
+
+
+def test_manual_viewpoint_off_the_floor_is_named(tiny_world, tiny_cfg):
+    st = tiny_cfg.plan.stations[0]
+    bad = dataclasses.replace(st, left=dataclasses.replace(st.left, x=-3.0))
+    cfg = dataclasses.replace(tiny_cfg, plan=dataclasses.replace(tiny_cfg.plan, stations=(bad,)))
+    with pytest.raises(ConfigError, match=r"plan.stations\[0\].left"):
+        plan.run(cfg)
+
+
+def test_manual_prior_bounds_follow_the_noise_model():
+    b = plan.prior_bounds(0.05, math.radians(1.0), 1.0, 3.0)
+    assert b["dtheta_max"] == pytest.approx(3 * math.sqrt(2) * math.radians(1.0))
+    assert b["dT_max"] == pytest.approx(3 * math.sqrt(2 * 0.05**2 + math.radians(1.0) ** 2))
