@@ -1,4 +1,4 @@
-"""Schmid & Mohr invariants: derivatives, rotation invariance of each one, photometric invariance."""
+"""Schmid & Mohr invariants: derivatives, rotation invariance, photometric invariance."""
 
 import math
 

@@ -120,7 +120,7 @@ def invariants_from_tensors(L, L1, L2, L3) -> np.ndarray:
 
 
 def invariants(image: np.ndarray, points: np.ndarray, sigmas=(1.5, 2.1, 3.0, 4.2)) -> np.ndarray:
-    """Raw invariants of (N, 2) ``(x, y)`` pixel points at each scale. Returns (N, len(sigmas), 9)."""
+    """Raw invariants at (N, 2) ``(x, y)`` pixels, per scale: (N, len(sigmas), 9)."""
     pts = np.round(np.asarray(points, dtype=np.float64)).astype(np.int64).reshape(-1, 2)
     h, w = np.asarray(image).shape
     cols = np.clip(pts[:, 0], 0, w - 1)
