@@ -1,0 +1,110 @@
+"""Pose-prior gating of matches (paper §4.1.2, Figure 5).
+
+The robots' beliefs give a prior relative pose ``T_left_right'`` and bounds: the
+true right camera is turned by at most ``dtheta_max`` about the vertical (the
+plane of travel) and displaced by at most ``dT_max`` within the horizontal
+plane. For a left feature, the epipolar lines of all poses within the bounds
+sweep a region of the right image; only candidates inside it may match.
+
+A right pixel with ray ``x_r`` is consistent with a pose when the two rays and
+the baseline are coplanar: ``c · (x_l × R x_r) = 0`` in the left camera frame
+(``R``, ``c``: rotation and centre of the right camera). Over the disk of
+centres ``c' + dT`` the left side ranges over ``n·c' ± dT_max |n_h|`` (``n_h``:
+the horizontal part of ``n = x_l × R x_r``), so the test is exact in ``dT``.
+The rotation is sampled; a slack of the Lipschitz bound times half the step
+keeps the test conservative, so a true correspondence is never gated out, and
+it vanishes with the bounds, leaving a band around the prior's epipolar line.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline import conventions as cv
+
+
+def _rotate_about(axis: np.ndarray, theta: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rodrigues: rotate vectors (..., 3) about a unit axis by angles (T,) -> (T, ..., 3)."""
+    c = np.cos(theta)[:, None, None]
+    s = np.sin(theta)[:, None, None]
+    par = (v @ axis)[None, :, None] * axis
+    return par + c * (v[None] - par) + s * np.cross(axis, v)[None]
+
+
+def inside_region(
+    m_left: np.ndarray,
+    m_right: np.ndarray,
+    K: np.ndarray,
+    T_left_right_prior: np.ndarray,
+    up_left: np.ndarray,
+    dtheta_max: float,
+    dT_max: float,
+    samples: int = 17,
+) -> np.ndarray:
+    """Which candidate right pixels lie in the gating region of each left pixel.
+
+    Args:
+        m_left: (N, 2) left pixels.
+        m_right: (M, 2) candidate right pixels.
+        K: (3, 3) intrinsics (both cameras).
+        T_left_right_prior: (4, 4) prior pose of the right camera in the left frame.
+        up_left: (3,) world up in the left camera frame.
+        dtheta_max: yaw bound, rad.
+        dT_max: planar translation bound, m.
+        samples: rotation samples over [-dtheta_max, dtheta_max].
+
+    Returns:
+        (N, M) bool.
+    """
+    m_left = np.asarray(m_left, dtype=np.float64).reshape(-1, 2)
+    m_right = np.asarray(m_right, dtype=np.float64).reshape(-1, 2)
+    Kinv = np.linalg.inv(np.asarray(K, dtype=np.float64))
+    xl = np.c_[m_left, np.ones(len(m_left))] @ Kinv.T
+    xr = np.c_[m_right, np.ones(len(m_right))] @ Kinv.T
+    xl /= np.linalg.norm(xl, axis=1, keepdims=True)
+    xr /= np.linalg.norm(xr, axis=1, keepdims=True)
+    u = np.asarray(up_left, dtype=np.float64)
+    u = u / np.linalg.norm(u)
+    R, c = T_left_right_prior[:3, :3], T_left_right_prior[:3, 3]
+    y = xr @ R.T  # right rays in the left frame at the prior rotation
+    n_theta = max(1, samples) if dtheta_max > 0 else 1
+    thetas = np.linspace(-dtheta_max, dtheta_max, n_theta) if n_theta > 1 else np.zeros(1)
+    step = (thetas[1] - thetas[0]) if n_theta > 1 else 0.0
+    # |d/dtheta (n . c) - dT |n_h|| <= |x_l| |y| (|c| + dT) with unit rays
+    slack = 0.5 * step * (np.linalg.norm(c) + dT_max)
+    out = np.zeros((len(xl), len(xr)), dtype=bool)
+    for yt in _rotate_about(u, thetas, y):  # (M, 3) per rotation sample
+        n = np.cross(xl[:, None, :], yt[None, :, :])  # (N, M, 3)
+        nc = np.abs(n @ c)
+        nh = np.linalg.norm(n - (n @ u)[..., None] * u, axis=2)
+        out |= nc <= dT_max * nh + slack
+    return out
+
+
+def region_mask(
+    m_left, K, shape, T_left_right_prior, up_left, dtheta_max, dT_max, stride=1
+) -> np.ndarray:
+    """(H, W) bool: the gating region in the right image of one left pixel (for figures)."""
+    h, w = shape
+    v, u = np.mgrid[0:h:stride, 0:w:stride]
+    pix = np.stack([u.ravel(), v.ravel()], axis=1).astype(np.float64)
+    inside = inside_region(
+        np.atleast_2d(m_left), pix, K, T_left_right_prior, up_left, dtheta_max, dT_max
+    )
+    return inside[0].reshape(v.shape)
+
+
+def epipolar_line(m_left: np.ndarray, K: np.ndarray, T_left_right: np.ndarray) -> np.ndarray:
+    """Line ``(a, b, c)`` (normalised, a^2 + b^2 = 1) in the right image of a left pixel."""
+    T_rl = cv.invert_pose(T_left_right)
+    R, t = T_rl[:3, :3], T_rl[:3, 3]
+    tx = np.array([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]])
+    Kinv = np.linalg.inv(K)
+    F = Kinv.T @ tx @ R @ Kinv
+    line = F @ np.array([m_left[0], m_left[1], 1.0])
+    return line / np.hypot(line[0], line[1])
+
+
+def up_in_camera(T_world_cam: np.ndarray) -> np.ndarray:
+    """World up (+z) expressed in a camera's frame."""
+    return np.asarray(T_world_cam, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
