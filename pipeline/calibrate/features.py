@@ -1,0 +1,101 @@
+"""Multi-scale Harris interest points, spread over the image (paper §4.1, Figure 4).
+
+Harris responses (kornia) of the image smoothed at several scales, each
+scale-normalised; local maxima in 3x3 neighbourhoods; then adaptive non-maximal
+suppression (Brown, Szeliski & Winder 2005) keeps the points that are strongest
+within the largest radius, which spreads them over the image instead of
+clustering them on the most textured patch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+ANMS_ROBUST = 0.9  # a neighbour suppresses a point only if clearly stronger
+
+
+def harris_points(
+    grey: np.ndarray,
+    num: int = 2000,
+    scales: tuple[float, ...] = (1.0, 1.5, 2.25, 3.4),
+    k: float = 0.04,
+    rel_threshold: float = 1e-3,
+    border: int = 12,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Interest points of a grey image.
+
+    Args:
+        grey: (H, W) image, uint8 or float in [0, 1].
+        num: points to keep after non-maximal suppression.
+        scales: Gaussian smoothing scales, pixels.
+        k: Harris constant.
+        rel_threshold: minimum response as a share of the strongest, per scale.
+        border: margin (px) without points, where descriptors would see padding.
+
+    Returns:
+        (points (N, 2) float64 ``(x, y)``, scale (N,), response (N,)), strongest first.
+    """
+    import kornia
+
+    img = np.asarray(grey)
+    if img.ndim != 2:
+        raise ValueError(f"grey: expected an (H, W) image, got shape {img.shape}")
+    img = img.astype(np.float32) / (255.0 if img.dtype == np.uint8 else 1.0)
+    t = torch.from_numpy(np.ascontiguousarray(img))[None, None]
+    h, w = img.shape
+    pts, scl, resp = [], [], []
+    for s in scales:
+        ksize = 2 * int(np.ceil(3 * s)) + 1
+        blurred = kornia.filters.gaussian_blur2d(t, (ksize, ksize), (s, s)) if s > 0 else t
+        r = kornia.feature.harris_response(blurred, k=k) * s**4
+        peak = torch.nn.functional.max_pool2d(r, 3, stride=1, padding=1)
+        r = r[0, 0].numpy()
+        is_max = (r == peak[0, 0].numpy()) & (r > rel_threshold * max(r.max(), 1e-12))
+        is_max[:border] = is_max[-border:] = False
+        is_max[:, :border] = is_max[:, -border:] = False
+        v, u = np.nonzero(is_max)
+        pts.append(np.stack([u, v], axis=1) + _subpixel(r, v, u))
+        scl.append(np.full(len(u), s))
+        resp.append(r[v, u])
+    points = np.concatenate(pts).astype(np.float64)
+    scale = np.concatenate(scl)
+    response = np.concatenate(resp)
+    keep = anms(points, response, num)
+    return points[keep], scale[keep], response[keep]
+
+
+def _subpixel(r: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Offsets (N, 2) of the response peak from a parabola through each 3-pixel row and column."""
+
+    def offset(minus, centre, plus):
+        denom = minus - 2 * centre + plus
+        with np.errstate(divide="ignore", invalid="ignore"):
+            off = np.where(denom < 0, 0.5 * (minus - plus) / denom, 0.0)
+        return np.clip(off, -0.5, 0.5)
+
+    dx = offset(r[v, u - 1], r[v, u], r[v, u + 1])
+    dy = offset(r[v - 1, u], r[v, u], r[v + 1, u])
+    return np.stack([dx, dy], axis=1)
+
+
+def anms(points: np.ndarray, response: np.ndarray, num: int, chunk: int = 1024) -> np.ndarray:
+    """Indices of the ``num`` points with the largest suppression radius, strongest first.
+
+    Args:
+        points: (N, 2) positions.
+        response: (N,) strengths.
+        num: how many to keep.
+        chunk: rows processed at once (memory bound).
+    """
+    order = np.argsort(-response, kind="stable")
+    p, r = points[order], response[order]
+    radius = np.full(len(p), np.inf)
+    for start in range(1, len(p), chunk):
+        stop = min(start + chunk, len(p))
+        stronger = ANMS_ROBUST * r[:stop][None, :] > r[start:stop, None]  # (c, stop)
+        d2 = ((p[start:stop, None, :] - p[None, :stop, :]) ** 2).sum(-1)
+        d2 = np.where(stronger, d2, np.inf)
+        radius[start:stop] = d2.min(axis=1)
+    best = np.argsort(-radius, kind="stable")[:num]
+    return order[np.sort(best)]  # keep strongest-first order among the survivors
