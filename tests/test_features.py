@@ -18,7 +18,7 @@ def test_points_sit_on_checkerboard_corners():
     # (Harris peaks sit about a pixel off an X-junction, symmetrically, at these scales)
     d = np.abs((pts + 0.5 + 10) % 20 - 10)
     assert np.median(np.hypot(d[:, 0], d[:, 1])) <= 2.0
-    assert (np.diff(resp) <= 1e-12).sum() >= 0 and len(scale) == len(pts)
+    assert len(scale) == len(resp) == len(pts)
 
 
 def test_points_are_spread_over_a_textured_image():
