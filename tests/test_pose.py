@@ -1,0 +1,86 @@
+"""Relative pose from matches on synthetic pairs with a known answer."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeline import conventions as cv
+from pipeline.calibrate import pose
+
+K = cv.intrinsics_from_fov(640, 480, math.radians(60))
+H, PITCH = 0.4, math.radians(5)
+
+
+DYAW = math.radians(4)
+
+
+def _scene(rng, n=400, dx=0.1, dy=-1.0, dyaw=DYAW, noise_px=0.3, outliers=0.2):
+    T_lr = pose.planar_relative_pose(dx, dy, dyaw, H, PITCH)
+    left = cv.robot_to_camera_pose(0, 0, 0, H, PITCH)
+    # points on walls ahead and on the floor
+    pts = np.c_[rng.uniform(3, 7, n), rng.uniform(-3, 3, n), rng.uniform(0, 2.5, n)]
+    floor = rng.random(n) < 0.3
+    pts[floor, 2] = 0.0
+    pts[floor, 0] = rng.uniform(1.5, 5, floor.sum())
+    ml, zl = cv.project_points(pts, K, left)
+    mr, zr = cv.project_points(pts, K, left @ T_lr)
+    ok = (zl > 0) & (zr > 0) & (ml[:, 0] > 0) & (ml[:, 0] < 640) & (mr[:, 0] > 0) & (mr[:, 0] < 640)
+    ok &= (ml[:, 1] > 0) & (ml[:, 1] < 480) & (mr[:, 1] > 0) & (mr[:, 1] < 480)
+    ml, mr, pts = ml[ok], mr[ok], pts[ok]
+    ml = ml + rng.normal(0, noise_px, ml.shape)
+    mr = mr + rng.normal(0, noise_px, mr.shape)
+    bad = rng.random(len(ml)) < outliers
+    mr[bad] = rng.uniform([0, 0], [640, 480], (bad.sum(), 2))
+    return T_lr, left, ml, mr, pts, bad
+
+
+def _rot_err_deg(Ra, Rb):
+    return math.degrees(math.acos(np.clip((np.trace(Ra.T @ Rb) - 1) / 2, -1, 1)))
+
+
+def _dir_err_deg(a, b):
+    return math.degrees(math.acos(np.clip(a @ b / np.linalg.norm(a) / np.linalg.norm(b), -1, 1)))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_essential_recovers_rotation_and_direction(seed):
+    rng = np.random.default_rng(seed)
+    T_lr, _, ml, mr, _, bad = _scene(rng)
+    R, t, inl = pose.essential(ml, mr, K)
+    assert _rot_err_deg(R, T_lr[:3, :3]) < 0.3
+    assert _dir_err_deg(t, T_lr[:3, 3]) < 2.0
+    assert inl[~bad].mean() > 0.9 and inl[bad].mean() < 0.1
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_planar_refinement_recovers_heading_and_direction_from_a_poor_prior(seed):
+    rng = np.random.default_rng(seed)
+    T_lr, _, ml, mr, _, bad = _scene(rng, noise_px=0.5)
+    _, _, inl = pose.essential(ml, mr, K)
+    dx, dy, dyaw = pose.robot_offset(T_lr, H, PITCH)
+    prior = (dx + 0.05, dy - 0.04, dyaw + math.radians(1.5))  # 3 deg and 1.5 deg off
+    (rx, ry, ryaw), _ = pose.refine_planar(
+        ml[inl], mr[inl], K, H, PITCH, prior, (math.radians(3), 0.2), 1.005
+    )
+    T_ref = pose.planar_relative_pose(rx, ry, ryaw, H, PITCH)
+    # noise-limited: 0.5 px on ~200 matches
+    assert _rot_err_deg(T_ref[:3, :3], T_lr[:3, :3]) < 0.25
+    assert _dir_err_deg(T_ref[:3, 3], T_lr[:3, 3]) < 0.6
+    assert abs(ryaw - dyaw) < abs(prior[2] - dyaw) / 5
+
+
+def test_planar_pose_round_trip():
+    T = pose.planar_relative_pose(0.3, -0.9, 0.1, H, PITCH)
+    assert pose.robot_offset(T, H, PITCH) == pytest.approx((0.3, -0.9, 0.1))
+
+
+def test_scale_from_the_floor_recovers_the_baseline():
+    rng = np.random.default_rng(2)
+    T_lr, left, ml, mr, pts, bad = _scene(rng, outliers=0.0, noise_px=0.0)
+    # a reconstruction at unit baseline: the true points divided by the true baseline
+    base = np.linalg.norm(T_lr[:3, 3])
+    pts_cam = (pts - left[:3, 3]) @ left[:3, :3]
+    scale, n = pose.scale_from_floor(pts_cam / base, left[:3, :3].T @ np.array([0, 0, 1.0]), H)
+    assert n >= 20
+    assert scale == pytest.approx(base, rel=0.01)
