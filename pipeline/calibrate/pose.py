@@ -56,7 +56,7 @@ def essential(m_left: np.ndarray, m_right: np.ndarray, K: np.ndarray, threshold_
 def planar_relative_pose(
     dx: float, dy: float, dyaw: float, height: float, pitch: float
 ) -> np.ndarray:
-    """``T_left_right`` of two robots' cameras, the right robot at ``(dx, dy, dyaw)`` from the left."""
+    """``T_left_right`` of two robots' cameras, the right robot at ``(dx, dy, dyaw)``."""
     left = cv.robot_to_camera_pose(0.0, 0.0, 0.0, height, pitch)
     right = cv.robot_to_camera_pose(dx, dy, dyaw, height, pitch)
     return cv.relative_pose(left, right)
