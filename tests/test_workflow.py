@@ -11,9 +11,9 @@ from pipeline.io import read_json
 from .conftest import REPO, TINY
 
 
-def test_tiny_mission_through_snakemake(tmp_path):
+def _snakemake(workdir, configfile):
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
-    proc = subprocess.run(
+    return subprocess.run(
         [
             sys.executable,
             "-m",
@@ -21,9 +21,9 @@ def test_tiny_mission_through_snakemake(tmp_path):
             "--snakefile",
             str(REPO / "Snakefile"),
             "--directory",
-            str(tmp_path),
+            str(workdir),
             "--configfile",
-            str(TINY),
+            str(configfile),
             "--cores",
             "2",
         ],
@@ -32,6 +32,10 @@ def test_tiny_mission_through_snakemake(tmp_path):
         env=env,
         timeout=900,
     )
+
+
+def test_tiny_mission_through_snakemake(tmp_path):
+    proc = _snakemake(tmp_path, TINY)
     assert proc.returncode == 0, proc.stderr[-3000:]
     html = (tmp_path / "reports" / "tiny" / "index.html").read_text()
     # every image the page refers to exists beside it
@@ -50,3 +54,20 @@ def test_tiny_mission_through_snakemake(tmp_path):
     # the report's headline number is the file's number
     render = read_json(tmp_path / "results" / "tiny" / "metrics" / "render.json")
     assert f"{render['backprojection_within_tolerance_min']:.4f}" in html
+
+
+def test_auctioned_stations_fan_out_to_renders(tmp_path):
+    proc = _snakemake(tmp_path, REPO / "configs" / "tiny_auction.yaml")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    run = tmp_path / "results" / "tiny_auction"
+    stations = read_json(run / "plan" / "stations.json")["stations"]
+    assert len(stations) >= 2
+    for st in stations:  # the checkpoint rendered exactly the planned stations
+        assert (tmp_path / "renders" / "tiny_auction" / st["id"] / "cameras.json").is_file()
+    plan = read_json(run / "metrics" / "plan.json")
+    assert plan["num_failures"] == 1 and plan["num_tasks_done"] == plan["num_tasks"]
+    html = (tmp_path / "reports" / "tiny_auction" / "index.html").read_text()
+    assert (
+        "assets/tours.png" in html
+        and (tmp_path / "reports" / "tiny_auction" / "assets" / "tours.png").is_file()
+    )

@@ -1,0 +1,27 @@
+# The tiny building with auctioned stations, three robots and a failure: the test suite's
+# end-to-end run of plan.mode: auction (160x120 images, 4 spp).
+run: tiny_auction
+world:
+  seed: 7
+  num_rooms: 2
+  room_width: [3.5, 4.0]
+  room_depth: [3.5, 4.0]
+  furniture_per_room: [2, 3]
+  posters_per_room: [2, 3]
+  texture_size: 256
+  lights_per_room: 1
+camera:
+  width: 160
+  height: 120
+render:
+  spp: 4
+  max_depth: 4
+plan:
+  mode: auction
+  coverage: 0.8
+  robots:
+    - {id: r0, x: 0.5, y: 1.0}
+    - {id: r1, x: 3.0, y: 1.0}
+    - {id: r2, x: 2.0, y: 0.6}
+  failures:
+    - {robot: r2, time: 20.0}
