@@ -148,7 +148,7 @@ def descriptors(
     if photometric:
         gain = np.sqrt(np.maximum(raw[:, -1:, 1:2], 1e-12))  # |grad L| at the coarsest scale
         v = v[..., 1:] / gain
-    return v.reshape(len(v), -1)
+    return v.reshape(len(v), v.shape[1] * v.shape[2])
 
 
 def mahalanobis_sq(a: np.ndarray, b: np.ndarray, cov: np.ndarray) -> np.ndarray:
