@@ -30,6 +30,7 @@ def test_gated_invariant_matching_recovers_the_relative_pose(tiny_run, tiny_cfg)
         *grey, K, prior, up_in_camera(Tl_prior), cams["prior_bounds"], mount, CalibParams()
     )
     assert res.status == "ok", res.reason
+    assert _rot_err_deg(res.T_left_right[:3, :3], gt[:3, :3]) < 1.0
     t, t_gt = res.T_left_right[:3, 3], gt[:3, 3]
     assert math.degrees(math.acos(t @ t_gt / np.linalg.norm(t) / np.linalg.norm(t_gt))) < 2.0
     assert res.inliers.sum() >= 30
