@@ -166,4 +166,27 @@ def calibrate_pair(
             n_cand,
             extra,
         )
+    # 6. Metric scale from the floor when enough floor points are seen, else the prior's.
+    unit = T.copy()
+    unit[:3, 3] /= np.linalg.norm(unit[:3, 3])
+    pts = triangulate(ml[inl], mr[inl], K, unit)
+    scale, n_floor = pose.scale_from_floor(pts[pts[:, 2] > 0], up_left, height)
+    extra["floor_points"] = n_floor
+    if scale is not None and abs(scale / baseline - 1.0) < 0.5:
+        T = unit.copy()
+        T[:3, 3] *= scale
+        extra["scale_source"] = "ground_plane"
+    else:
+        extra["scale_source"] = "prior"
     return CalibResult("ok", None, T, (pl, pr), matches, inl, n_cand, extra)
+
+
+def triangulate(
+    m_left: np.ndarray, m_right: np.ndarray, K: np.ndarray, T_left_right: np.ndarray
+) -> np.ndarray:
+    """(N, 3) points in the left camera frame from matched pixels (linear, OpenCV)."""
+    T_rl = np.linalg.inv(T_left_right)
+    P_l = K @ np.eye(4)[:3]
+    P_r = K @ T_rl[:3]
+    X = cv2.triangulatePoints(P_l, P_r, m_left.T.astype(np.float64), m_right.T.astype(np.float64))
+    return (X[:3] / X[3]).T

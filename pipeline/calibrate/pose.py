@@ -126,27 +126,30 @@ def refine_planar(
 
 
 def scale_from_floor(
-    points_unit: np.ndarray, up_left: np.ndarray, height: float, band: float = 0.1
+    points_unit: np.ndarray,
+    up_left: np.ndarray,
+    height: float,
+    band: float = 0.08,
+    min_points: int = 8,
 ):
     """Metric scale of a unit-baseline reconstruction from its floor points.
 
-    In the left camera frame the floor is the plane ``up · X = -height``. Points
-    of the reconstruction that lie on one plane with that normal, below the
-    camera, are taken as floor; the scale makes their height ``height``.
+    In the left camera frame the floor is the plane ``up · X = -height``. The
+    floor is the lowest layer of points below the camera that holds at least
+    ``min_points`` points within ``band`` (relative) of one depth below the
+    camera; the scale makes that depth ``height``.
 
     Returns:
         (scale, number of floor points) or (None, 0) when no floor is seen.
     """
-    h = -(np.asarray(points_unit) @ np.asarray(up_left))  # depth below the camera, unit scale
-    below = h[h > 0]
-    if len(below) < 10:
+    h = -(np.asarray(points_unit, dtype=np.float64) @ np.asarray(up_left, dtype=np.float64))
+    below = np.sort(h[h > 0])
+    if len(below) < min_points:
         return None, 0
-    # the floor is the lowest dense layer: the mode of log-heights among the lowest points
-    logs = np.log(below)
-    hist, edges = np.histogram(logs, bins=60)
-    k = int(np.argmax(hist * (edges[1:] >= np.percentile(logs, 60))))
-    centre = math.exp(0.5 * (edges[k] + edges[k + 1]))
+    support = (np.abs(below[None, :] / below[:, None] - 1.0) < band).sum(axis=1)
+    layers = np.nonzero(support >= min_points)[0]
+    if len(layers) == 0:
+        return None, 0
+    centre = below[layers[-1]]  # the lowest well-supported layer
     on_floor = np.abs(below / centre - 1.0) < band
-    if on_floor.sum() < 10:
-        return None, 0
     return float(height / np.median(below[on_floor])), int(on_floor.sum())
