@@ -5,15 +5,23 @@ scipy only, with no file I/O. All randomness comes from the ``numpy.random.Gener
 passed in, so the same seed always gives byte-identical images.
 
 The textures exist to give stereo matching and feature detection something to lock
-onto: one tile covers roughly 2.5 m x 2.5 m of surface at ``size = 1024``, seen from
-1-8 m away. Every kind therefore carries structure at several scales (coarse
-variation of tens of centimetres, medium marks of a few centimetres and a
-millimetre-scale grain) and has no large flat areas.
+onto: one tile covers roughly 2.5 m x 2.5 m of surface at ``size = 1024`` (about
+2.4 mm per texel), seen from 1-8 m away by a 640 px camera whose pixel covers 5-11 mm
+of a wall 3-6 m off. What a detector such as SIFT finds there is contrast at the
+1-10 cm scale (5-40 texels), so the wall finishes (see ``WALL_KINDS``: painted and
+repaired plaster, printed wallpaper, brick, formwork concrete) and floors put their
+strongest marks at that scale: paint mottling, filler patches, holes, motifs,
+per-brick and per-tile tone, blowholes, stains. Detail finer than about 5 mm is
+removed from the walls again (:func:`_soften`): it cannot be resolved and only turns
+into sampling noise that differs between two views. Nothing repeats with a period
+shorter than the tile except the brick, plank and tile layouts themselves, and every
+brick, plank and tile gets its own tone and marks, because repeated patterns make
+false matches. Each kind also carries coarse variation of tens of centimetres.
 
 The kinds used on big surfaces (see ``TILEABLE_KINDS``) wrap around seamlessly: their
 noise is FFT-filtered white noise, which is periodic by construction, their layouts
-(planks, tiles, panels) repeat an integer number of times per tile, and shapes are
-drawn onto a 3 x 3 canvas that is folded back onto the torus.
+(planks, tiles, bricks, panels) repeat an integer number of times per tile, and shapes
+are drawn onto a 3 x 3 canvas that is folded back onto the torus.
 """
 
 from __future__ import annotations
@@ -29,6 +37,9 @@ from scipy import ndimage
 
 KINDS: tuple[str, ...] = (
     "plaster",
+    "wallpaper",
+    "brick",
+    "concrete",
     "wood_floor",
     "tiles",
     "carpet",
@@ -44,6 +55,9 @@ KINDS: tuple[str, ...] = (
 #: Kinds whose textures wrap around seamlessly (used on large surfaces).
 TILEABLE_KINDS: tuple[str, ...] = (
     "plaster",
+    "wallpaper",
+    "brick",
+    "concrete",
     "wood_floor",
     "tiles",
     "carpet",
@@ -54,7 +68,7 @@ TILEABLE_KINDS: tuple[str, ...] = (
 )
 
 #: Wall finishes a room may get (one per room, seeded).
-WALL_KINDS: tuple[str, ...] = ("plaster",)
+WALL_KINDS: tuple[str, ...] = ("plaster", "wallpaper", "brick", "concrete")
 
 #: Floor finishes a room may get.
 FLOOR_KINDS: tuple[str, ...] = ("wood_floor", "tiles", "carpet")
@@ -258,6 +272,194 @@ def _grain(size: int, rng: np.random.Generator) -> np.ndarray:
     return 0.6 * _white(size, rng) + 0.8 * _white(size, rng, 0.8)
 
 
+def _spots(
+    size: int,
+    rng: np.random.Generator,
+    lo: float,
+    hi: float,
+    thr: float,
+    width: float = 0.3,
+    *,
+    beta: float = 0.5,
+    aniso: float = 1.0,
+    angle: float = 0.0,
+) -> np.ndarray:
+    """Patches where band-limited noise exceeds a threshold (soft-edged, periodic).
+
+    Args:
+        size: side of the square field, px.
+        rng: random generator.
+        lo: longest feature wavelength, px.
+        hi: shortest feature wavelength, px.
+        thr: threshold in noise standard deviations; higher gives fewer, smaller spots.
+        width: width of the soft edge, in noise standard deviations.
+        beta: spectral slope, see :func:`_periodic_noise`.
+        aniso: stretch factor, see :func:`_periodic_noise`.
+        angle: direction of elongation, radians.
+
+    Returns:
+        (size, size) float32 mask in [0, 1].
+    """
+    n = _periodic_noise(size, rng, lo, hi, beta=beta, aniso=aniso, angle=angle)
+    return _smoothstep(thr, thr + width, n)
+
+
+def _blob_polygons(
+    rng: np.random.Generator,
+    centres: np.ndarray,
+    radii: np.ndarray,
+    *,
+    aspect: np.ndarray | float = 1.0,
+    rough: float = 0.25,
+    k: int = 10,
+    shift: int = 2,
+) -> np.ndarray:
+    """Irregular star-shaped polygons (one per centre), in fixed point for ``cv2.fillPoly``.
+
+    Args:
+        rng: random generator.
+        centres: (n, 2) blob centres (x, y), px.
+        radii: (n,) mean radii, px.
+        aspect: minor / major axis ratio, scalar or (n,).
+        rough: relative jitter of the vertex radii.
+        k: vertices per polygon.
+        shift: fixed-point fractional bits of the returned coordinates.
+
+    Returns:
+        (n, k, 2) int32 vertex coordinates scaled by ``2**shift``.
+    """
+    n = len(radii)
+    a = np.linspace(0, 2 * np.pi, k, endpoint=False)[None, :] + rng.uniform(-0.25, 0.25, (n, k))
+    r = radii[:, None] * np.clip(1.0 + rough * rng.standard_normal((n, k)), 0.35, 2.0)
+    x = r * np.cos(a)
+    y = r * np.sin(a) * np.broadcast_to(np.asarray(aspect, np.float64), (n,))[:, None]
+    rot = rng.uniform(0, np.pi, n)[:, None]
+    c, s = np.cos(rot), np.sin(rot)
+    px = centres[:, :1] + x * c - y * s
+    py = centres[:, 1:] + x * s + y * c
+    return np.round(np.stack([px, py], -1) * (1 << shift)).astype(np.int32)
+
+
+def _draw_polygons(
+    size: int, polys: np.ndarray, values: np.ndarray | None = None, shift: int = 2
+) -> np.ndarray:
+    """Rasterise polygons periodically (see :func:`_wrap_mask`), later ones on top.
+
+    Args:
+        size: tile side, px.
+        polys: (n, k, 2) fixed-point vertices from :func:`_blob_polygons`.
+        values: optional (n,) fill values in 1..255 (default 255).
+        shift: fixed-point fractional bits of ``polys``.
+
+    Returns:
+        (size, size) float32 mask in [0, 1].
+    """
+    vals = np.full(len(polys), 255) if values is None else np.asarray(values)
+
+    def draw(canvas: np.ndarray, off: int) -> None:
+        o = off << shift
+        for poly, v in zip(polys, vals, strict=True):
+            cv2.fillPoly(canvas, [poly + o], int(v), cv2.LINE_AA, shift)
+
+    return _wrap_mask(size, draw)
+
+
+def _scatter(
+    size: int,
+    rng: np.random.Generator,
+    n: int,
+    r_lo: float,
+    r_hi: float,
+    *,
+    aspect: tuple[float, float] = (0.5, 1.0),
+    rough: float = 0.25,
+    k: int = 10,
+    values: tuple[int, int] = (255, 256),
+) -> np.ndarray:
+    """Irregular blobs at uniform random places with log-uniform radii (periodic mask).
+
+    Args:
+        size: tile side, px.
+        rng: random generator.
+        n: number of blobs.
+        r_lo: smallest mean radius, px.
+        r_hi: largest mean radius, px.
+        aspect: range of the minor / major axis ratio.
+        rough: relative jitter of the outline.
+        k: polygon vertices.
+        values: range of fill values (opacity * 255), upper bound exclusive.
+
+    Returns:
+        (size, size) float32 mask in [0, 1].
+    """
+    if n <= 0:
+        return np.zeros((size, size), np.float32)
+    centres = rng.uniform(0, size, (n, 2))
+    radii = np.exp(rng.uniform(math.log(max(r_lo, 0.5)), math.log(max(r_hi, 0.6)), n))
+    asp = rng.uniform(aspect[0], aspect[1], n)
+    polys = _blob_polygons(rng, centres, radii, aspect=asp, rough=rough, k=k)
+    return _draw_polygons(size, polys, rng.integers(values[0], values[1], n))
+
+
+def _cracks(size: int, rng: np.random.Generator, n: int, length: float, width: float) -> np.ndarray:
+    """Branching hairline cracks as jittered random walks (periodic mask).
+
+    Args:
+        size: tile side, px.
+        rng: random generator.
+        n: number of cracks.
+        length: typical crack length, px.
+        width: line width, px (at least 1).
+
+    Returns:
+        (size, size) float32 mask in [0, 1].
+    """
+    paths = []
+    for _ in range(n):
+        p = rng.uniform(0, size, 2)
+        heading = rng.uniform(0, 2 * np.pi)
+        seg = max(2.0, length / 25)
+        for _branch in range(int(rng.integers(1, 4))):
+            pts = [p.copy()]
+            q, h = p.copy(), heading
+            for _step in range(int(rng.uniform(0.4, 1.0) * length / seg)):
+                h += rng.normal(0, 0.18)
+                q = q + seg * np.array([math.cos(h), math.sin(h)])
+                pts.append(q.copy())
+            paths.append(np.round(np.array(pts) * 4).astype(np.int32))
+            p = pts[int(rng.integers(len(pts)))]
+            heading = h + rng.choice([-1.0, 1.0]) * rng.uniform(0.5, 1.2)
+    th = max(1, int(round(width)))
+
+    def draw(canvas: np.ndarray, off: int) -> None:
+        for pts in paths:
+            cv2.polylines(canvas, [pts + (off << 2)], False, 255, th, cv2.LINE_AA, 2)
+
+    return _wrap_mask(size, draw)
+
+
+def _soften(img: np.ndarray, u: float, grain: np.ndarray | None = None) -> np.ndarray:
+    """Periodic low-pass of a finished wall image, with optional fine grain added back.
+
+    Detail finer than about 5 mm is far below a camera pixel at the distances the
+    walls are seen from (5-11 mm per pixel at 3-6 m); rendered with a few samples per
+    pixel it only turns into sampling noise that differs between two views. The blur
+    removes it; a faint grain keeps close-ups from looking airbrushed.
+
+    Args:
+        img: (size, size, 3) float32 image.
+        u: pixel scale factor (``size / 1024``).
+        grain: optional (size, size) field added with a small weight after the blur.
+
+    Returns:
+        (size, size, 3) float32 image.
+    """
+    out = ndimage.gaussian_filter(img, (2.5 * u, 2.5 * u, 0), mode="wrap")
+    if grain is not None:
+        out += (0.01 * grain)[..., None]
+    return out
+
+
 # ------------------------------------------------------------------ wood grain
 
 
@@ -312,7 +514,12 @@ _WOOD_COLOURS = (
 
 
 def _plaster(size: int, rng: np.random.Generator) -> np.ndarray:
-    """Wall plaster: skim-coat trowel smears, stucco relief, stains, hue drift (tileable).
+    """Painted plaster: trowel relief, limewash mottling, filler patches, holes, scuffs (tileable).
+
+    The wall of a building in use: over a skim coat with trowel smears the paint is
+    cloudy at the 5-50 cm scale, filled and sanded repairs and touch-up patches of a
+    slightly different shade sit on it, old nail and plug holes (some filled) dot it,
+    and scuffs, dirt specks, hairline cracks and water stains add marks of 1-20 cm.
 
     Returns a (size, size, 3) float32 RGB image, roughly in [0, 1].
     """
@@ -325,9 +532,10 @@ def _plaster(size: int, rng: np.random.Generator) -> np.ndarray:
         (0.79, 0.83, 0.87),
         (0.90, 0.80, 0.72),
         (0.88, 0.85, 0.70),
+        (0.84, 0.74, 0.66),
     )
     base = _pick(rng, palette, 0.025)
-    base *= min(1.0, 0.84 / float(base.max()))  # leave head-room so the relief never clips
+    base *= min(1.0, 0.80 / float(base.max()))  # leave head-room for light patches and relief
 
     # trowel strokes: overlapping flat smears (later ones cover earlier ones)
     n_strokes = int(rng.integers(260, 360))
@@ -355,28 +563,591 @@ def _plaster(size: int, rng: np.random.Generator) -> np.ndarray:
             )
 
     trowel = ndimage.gaussian_filter(_wrap_mask(size, draw), 2.5 * u, mode="wrap")
-    stucco = _periodic_noise(size, rng, 40 * u, 1.5, beta=0.9)
+    stucco = _periodic_noise(size, rng, 40 * u, 2.5 * u + 0.5, beta=0.9)
     pits = _periodic_noise(size, rng, 6 * u, 1.0, beta=0.0)
-    height = 0.5 * trowel + 0.055 * stucco - 0.02 * np.maximum(pits - 1.5, 0)
+    height = 0.6 * trowel + 0.06 * stucco - 0.02 * np.maximum(pits - 1.5, 0)
     relief = _shade(height, 3.0)
 
+    # limewash-like cloudy paint at several scales, with brush-mark patches
     coarse = _periodic_noise(size, rng, size / 2, size / 14, beta=1.3)
-    medium = _periodic_noise(size, rng, 60 * u, 8 * u, beta=1.0)
+    cloud = _periodic_noise(size, rng, 120 * u, 10 * u, beta=1.0)
+    mottle = _periodic_noise(size, rng, 40 * u, 8 * u, beta=1.0)
+    brush = _spots(size, rng, 50 * u, 6 * u, 0.6, 0.5, beta=0.8, aniso=2.5, angle=rng.uniform(0, 3))
     fine = _grain(size, rng)
-    lum = 1.0 + 0.035 * coarse + 0.025 * medium + relief + 0.018 * fine
+    wash = 0.9 + 0.35 * np.clip(coarse, -1.5, 1.5)  # how patchy the paint is, varies slowly
+    lum = (
+        1.0
+        + 0.05 * coarse
+        + 0.075 * cloud
+        + 0.07 * mottle * wash
+        + 0.09 * (brush - 0.3) * wash
+        + relief
+        + 0.015 * fine
+    )
     img = base * lum[..., None]
     for ch in range(3):  # subtle hue drift
-        img[..., ch] += 0.008 * _periodic_noise(size, rng, size / 3, size / 20, beta=1.5)
+        img[..., ch] += 0.006 * _periodic_noise(size, rng, size / 3, size / 20, beta=1.5)
 
-    # stains: a few soft blotches with darker tide-marks
+    # touch-up paint: patches of a slightly different shade with a soft roller edge
+    n_touch = int(rng.integers(25, 45))
+    touch = ndimage.gaussian_filter(
+        _scatter(size, rng, n_touch, 25 * u, 90 * u, aspect=(0.4, 1.0), rough=0.15, k=8),
+        2.0 * u + 0.3,
+        mode="wrap",
+    )
+    shade_col = np.clip(base * rng.uniform(0.86, 0.92) + rng.normal(0, 0.012, 3), 0, 1)
+    img = _lerp(img, shade_col * lum[..., None], touch * 0.8)
+
+    # filled and sanded repairs: white filler with a faint sanding halo
+    n_fill = int(rng.integers(20, 45))
+    filler = _scatter(size, rng, n_fill, 5 * u, 30 * u, aspect=(0.35, 1.0), rough=0.35, k=9)
+    filler = ndimage.gaussian_filter(filler, 1.0 * u + 0.3, mode="wrap")
+    halo = np.clip(ndimage.gaussian_filter(filler, 7 * u + 0.5, mode="wrap") * 1.6 - filler, 0, 1)
+    white = np.float32([0.93, 0.92, 0.89]) * (1.0 + 0.04 * mottle + 0.03 * fine)[..., None]
+    img = _lerp(img, img * 1.06, halo)
+    img = _lerp(img, white, filler * rng.uniform(0.55, 0.8))
+
+    # old nail and plug holes (dark cores), some filled and sanded (light rings)
+    n_holes = int(rng.integers(60, 140))
+    hole_c = rng.uniform(0, size, (n_holes, 2))
+    hole_r = rng.uniform(1.2, 4.0, n_holes) * u + 0.4
+    filled = rng.random(n_holes) < 0.35
+    ring_poly = _blob_polygons(
+        rng, hole_c[filled], hole_r[filled] * rng.uniform(2.5, 5.0, int(filled.sum())), rough=0.3
+    )
+    ring = ndimage.gaussian_filter(_draw_polygons(size, ring_poly), 1.2 * u + 0.3, mode="wrap")
+    core_poly = _blob_polygons(rng, hole_c, hole_r, rough=0.2, k=7)
+    core = _draw_polygons(size, core_poly, rng.integers(120, 256, n_holes))
+    core = ndimage.gaussian_filter(core, 0.6 * u + 0.2, mode="wrap")
+    img = _lerp(img, white, ring * 0.7)
+    hole_col = base * np.float32([0.35, 0.33, 0.32])
+    img = _lerp(img, np.broadcast_to(hole_col, img.shape), core)
+
+    # scuffs and smudges (elongated, grey-brown) and dirt specks
+    n_scuff = int(rng.integers(30, 60))
+    scuff = _scatter(
+        size, rng, n_scuff, 8 * u, 40 * u, aspect=(0.12, 0.4), rough=0.3, values=(60, 200)
+    )
+    scuff = ndimage.gaussian_filter(scuff, 2.0 * u + 0.4, mode="wrap")
+    dirt_col = _pick(rng, ((0.42, 0.38, 0.33), (0.35, 0.35, 0.36), (0.45, 0.40, 0.30)), 0.04)
+    img = _lerp(img, img * dirt_col * 1.4, scuff)
+    specks = _spots(size, rng, 14 * u, 2 * u, 2.2, 0.4, beta=0.3)
+    img = _lerp(img, img * 0.6, specks * 0.8)
+
+    # hairline cracks
+    cracks = _cracks(size, rng, int(rng.integers(2, 6)), 120 * u, 1.0)
+    img = _lerp(img, img * 0.55, cracks * 0.8)
+
+    # water stains: soft blotches with darker tide-marks
     s_field = _periodic_noise(size, rng, size / 3, size / 30, beta=1.4)
     thr = float(rng.uniform(1.3, 1.9))
     stain = _smoothstep(thr, thr + 0.6, s_field)
     tide = np.exp(-(((s_field - thr) / 0.06) ** 2)) * 0.5
     stain_col = _pick(rng, ((0.75, 0.65, 0.45), (0.6, 0.6, 0.58), (0.7, 0.6, 0.5)), 0.03)
-    amount = (0.2 * stain + 0.12 * tide) * (0.7 + 0.3 * medium.clip(-1, 1))
+    amount = (0.3 * stain + 0.25 * tide) * (0.7 + 0.3 * mottle.clip(-1, 1))
     img = _lerp(img, img * stain_col, amount.astype(np.float32))
-    return img
+    return _soften(img, u, fine)
+
+
+def _hsv(h: float, s: float, v: float) -> np.ndarray:
+    """RGB float32 triple in [0, 1] from OpenCV-style HSV (hue 0-180, s and v in [0, 1])."""
+    hsv = np.uint8([[[int(h) % 180, int(np.clip(s, 0, 1) * 255), int(np.clip(v, 0, 1) * 255)]]])
+    return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)[0, 0].astype(np.float32) / 255.0
+
+
+def _floral_layers(
+    size: int, rng: np.random.Generator, u: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Scattered flowers, leaves on vines and buds: masks of the three inks."""
+    n_fl = int(rng.integers(70, 120))
+    fc = rng.uniform(0, size, (n_fl, 2))
+    fr = np.exp(rng.uniform(math.log(14 * u + 2), math.log(48 * u + 3), n_fl))
+    n_pet = rng.integers(4, 9, n_fl)
+    rot = rng.uniform(0, 2 * np.pi, n_fl)
+    pet_w = rng.uniform(0.22, 0.42, n_fl)
+    open_ = rng.random(n_fl) < 0.35  # outlined petals instead of filled
+    # leaves: 2-4 per flower along a curved stem
+    leaves, stems, buds = [], [], []
+    for i in range(n_fl):
+        a = rng.uniform(0, 2 * np.pi)
+        p = fc[i].copy()
+        stem = [p.copy()]
+        for _ in range(int(rng.integers(3, 7))):
+            a += rng.normal(0, 0.5)
+            p = p + fr[i] * 0.5 * np.array([math.cos(a), math.sin(a)])
+            stem.append(p.copy())
+            if rng.random() < 0.6:
+                side = a + rng.choice([-1.0, 1.0]) * rng.uniform(0.6, 1.2)
+                ln = fr[i] * rng.uniform(0.45, 0.8)
+                leaves.append((p + 0.5 * ln * np.array([math.cos(side), math.sin(side)]), ln, side))
+        stems.append(np.round(np.array(stem) * 4).astype(np.int32))
+        if rng.random() < 0.5:
+            buds.append((p, fr[i] * rng.uniform(0.15, 0.3)))
+    n_dots = int(rng.integers(100, 200))
+    dots = rng.uniform(0, size, (n_dots, 2))
+    dot_r = rng.uniform(4.0, 9.0, n_dots) * u + 0.5
+    stem_w = max(1, round(2.5 * u))
+
+    def draw_petals(canvas: np.ndarray, off: int) -> None:
+        for i in range(n_fl):
+            k = int(n_pet[i])
+            for j in range(k):
+                aj = rot[i] + 2 * np.pi * j / k
+                c = fc[i] + off + 0.55 * fr[i] * np.array([math.cos(aj), math.sin(aj)])
+                axes = (max(1, int(0.5 * fr[i])), max(1, int(pet_w[i] * fr[i])))
+                th = -1 if not open_[i] else max(1, int(0.09 * fr[i]))
+                cv2.ellipse(
+                    canvas,
+                    (int(c[0]), int(c[1])),
+                    axes,
+                    math.degrees(aj),
+                    0,
+                    360,
+                    255,
+                    th,
+                    cv2.LINE_AA,
+                )
+
+    def draw_leaves(canvas: np.ndarray, off: int) -> None:
+        for pts in stems:
+            cv2.polylines(canvas, [pts + (off << 2)], False, 255, stem_w, cv2.LINE_AA, 2)
+        for c, ln, a in leaves:
+            t = np.linspace(0, np.pi, 7)
+            along = np.concatenate([np.cos(t), np.cos(t[::-1])]) * 0.5 * ln
+            across = np.concatenate([np.sin(t), -np.sin(t[::-1])]) * 0.18 * ln
+            x = c[0] + off + along * math.cos(a) - across * math.sin(a)
+            y = c[1] + off + along * math.sin(a) + across * math.cos(a)
+            poly = np.round(np.stack([x, y], 1) * 4).astype(np.int32)
+            cv2.fillPoly(canvas, [poly], 255, cv2.LINE_AA, 2)
+
+    def draw_centres(canvas: np.ndarray, off: int) -> None:
+        for i in range(n_fl):
+            c = (int(fc[i, 0]) + off, int(fc[i, 1]) + off)
+            cv2.circle(canvas, c, max(1, int(0.22 * fr[i])), 255, -1, cv2.LINE_AA)
+        for p, r in buds:
+            cv2.circle(canvas, (int(p[0]) + off, int(p[1]) + off), max(1, int(r)), 255, -1)
+        for (x, y), r in zip(dots, dot_r, strict=True):
+            cv2.circle(canvas, (int(x) + off, int(y) + off), max(1, int(r)), 255, -1, cv2.LINE_AA)
+
+    return (
+        _wrap_mask(size, draw_petals),
+        _wrap_mask(size, draw_leaves),
+        _wrap_mask(size, draw_centres),
+    )
+
+
+def _leaf_polygon(c: np.ndarray, length: float, width: float, angle: float) -> np.ndarray:
+    """Pointed leaf outline (two circular arcs) in 2-bit fixed point, ``(2 n, 2)`` int32."""
+    t = np.linspace(0, np.pi, 9)
+    along = np.concatenate([np.cos(t), np.cos(t[::-1])]) * 0.5 * length
+    across = np.concatenate([np.sin(t), -np.sin(t[::-1])]) * 0.5 * width
+    ca, sa = math.cos(angle), math.sin(angle)
+    x = c[0] + along * ca - across * sa
+    y = c[1] + along * sa + across * ca
+    return np.round(np.stack([x, y], 1) * 4).astype(np.int32)
+
+
+def _foliage_layers(
+    size: int, rng: np.random.Generator, u: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Botanical print: overlapping leaves of many sizes in two tones, with veins."""
+    n = int(rng.integers(180, 300))
+    c = rng.uniform(0, size, (n, 2))
+    length = np.exp(rng.uniform(math.log(20 * u + 3), math.log(90 * u + 4), n))
+    width = length * rng.uniform(0.25, 0.5, n)
+    ang = rng.normal(rng.uniform(0, np.pi), 0.9, n)
+    tone = rng.random(n) < 0.5
+    th = max(1, round(2 * u))
+
+    def draw_layer(which: int) -> Callable[[np.ndarray, int], None]:
+        def draw(canvas: np.ndarray, off: int) -> None:
+            for i in range(n):
+                ci = c[i] + off
+                if which < 2:
+                    if tone[i] == (which == 0):
+                        poly = _leaf_polygon(ci, length[i], width[i], ang[i])
+                        cv2.fillPoly(canvas, [poly], 255, cv2.LINE_AA, 2)
+                else:  # veins: midrib and a few side veins
+                    d = np.array([math.cos(ang[i]), math.sin(ang[i])]) * 0.45 * length[i]
+                    a, b = ci - d, ci + d
+                    pts = np.round(np.stack([a, b]) * 4).astype(np.int32)
+                    cv2.polylines(canvas, [pts], False, 255, th, cv2.LINE_AA, 2)
+                    for f in (-0.25, 0.05, 0.3):
+                        p0 = ci + 2 * f * d
+                        for sgn in (-1, 1):
+                            va = ang[i] + sgn * 0.8
+                            q = p0 + np.array([math.cos(va), math.sin(va)]) * 0.35 * width[i]
+                            seg = np.round(np.stack([p0, q]) * 4).astype(np.int32)
+                            cv2.polylines(canvas, [seg], False, 255, 1, cv2.LINE_AA, 2)
+
+        return draw
+
+    return tuple(_wrap_mask(size, draw_layer(k)) for k in range(3))  # type: ignore[return-value]
+
+
+def _geometric_layers(
+    size: int, rng: np.random.Generator, u: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mid-century print: scattered discs, rings, lozenges and boomerang arcs."""
+    n = int(rng.integers(120, 200))
+    c = rng.uniform(0, size, (n, 2))
+    r = np.exp(rng.uniform(math.log(8 * u + 2), math.log(40 * u + 3), n))
+    kind = rng.integers(0, 4, n)
+    layer = rng.integers(0, 3, n)
+    ang = rng.uniform(0, 360, n)
+    th = np.maximum(1, (r * rng.uniform(0.12, 0.3, n)).astype(int))
+
+    def draw_layer(which: int) -> Callable[[np.ndarray, int], None]:
+        def draw(canvas: np.ndarray, off: int) -> None:
+            for i in np.nonzero(layer == which)[0]:
+                p = (int(c[i, 0]) + off, int(c[i, 1]) + off)
+                ri = max(1, int(r[i]))
+                if kind[i] == 0:
+                    cv2.circle(canvas, p, ri, 255, -1, cv2.LINE_AA)
+                elif kind[i] == 1:
+                    cv2.circle(canvas, p, ri, 255, int(th[i]), cv2.LINE_AA)
+                elif kind[i] == 2:
+                    box = cv2.boxPoints(((p[0], p[1]), (2.0 * ri, 0.8 * ri), ang[i]))
+                    cv2.fillConvexPoly(canvas, np.round(box).astype(np.int32), 255, cv2.LINE_AA)
+                else:
+                    cv2.ellipse(
+                        canvas,
+                        p,
+                        (ri, max(1, ri // 2)),
+                        ang[i],
+                        0,
+                        200,
+                        255,
+                        int(th[i]),
+                        cv2.LINE_AA,
+                    )
+
+        return draw
+
+    return tuple(_wrap_mask(size, draw_layer(k)) for k in range(3))  # type: ignore[return-value]
+
+
+def _wallpaper(size: int, rng: np.random.Generator) -> np.ndarray:
+    """Printed wallpaper: floral, foliage or geometric motifs, none repeating (tileable).
+
+    Three inks over a grasscloth-like or sponged paper ground with a faint all-over
+    background print; each motif is drawn with its own random shape, so no two are
+    alike. The busy ground matters: on a plain ground every motif is so distinctive
+    that its copy one tile (2.5 m) along the wall still passes the ratio test when the
+    true match is not in view. The print has misregistered inks, uneven ink density
+    and small voids; the paper has an embossed grain, slight fading, yellowed
+    patches, scuffs and faint seams between the strips.
+
+    Returns a (size, size, 3) float32 RGB image, roughly in [0, 1].
+    """
+    u = size / _REF_SIZE
+    yy, xx = _coords(size)
+    dark_ground = rng.random() < 0.3
+    hue = float(rng.uniform(0, 180))
+    if dark_ground:
+        paper = _hsv(hue, rng.uniform(0.25, 0.5), rng.uniform(0.25, 0.4))
+        inks = [
+            _hsv(hue + rng.normal(0, 8), rng.uniform(0.1, 0.35), rng.uniform(0.5, 0.72)),
+            _hsv(hue + rng.uniform(20, 90), rng.uniform(0.3, 0.55), rng.uniform(0.45, 0.65)),
+            _hsv(hue + rng.normal(0, 10), rng.uniform(0.1, 0.3), rng.uniform(0.6, 0.8)),
+        ]
+    else:
+        paper = _hsv(hue, rng.uniform(0.04, 0.18), rng.uniform(0.8, 0.92))
+        inks = [
+            _hsv(hue + rng.normal(0, 8), rng.uniform(0.2, 0.4), rng.uniform(0.5, 0.7)),
+            _hsv(hue + rng.uniform(20, 90), rng.uniform(0.2, 0.4), rng.uniform(0.55, 0.78)),
+            _hsv(hue + rng.normal(0, 10), rng.uniform(0.25, 0.45), rng.uniform(0.35, 0.55)),
+        ]
+    style = int(rng.integers(3))
+    if style == 0:
+        layers = _floral_layers(size, rng, u)
+    elif style == 1:
+        layers = _foliage_layers(size, rng, u)
+    else:
+        layers = _geometric_layers(size, rng, u)
+
+    emboss = _shade(_periodic_noise(size, rng, 12 * u, 1.5 * u + 0.5, beta=0.6), 0.06)
+    fade = _periodic_noise(size, rng, size / 2, size / 12, beta=1.3)
+    if rng.random() < 0.5:  # grasscloth-like ground: streaky fibres
+        ground = _periodic_noise(size, rng, 80 * u, 3 * u, beta=0.7, aniso=8.0)
+    else:  # sponged ground
+        ground = _periodic_noise(size, rng, 40 * u, 4 * u, beta=0.6)
+    img = paper * (1.0 + emboss + 0.04 * fade + 0.07 * ground)[..., None]
+    # faint all-over background print ("ditsy" sprigs) behind the main motifs
+    ditsy = _scatter(
+        size,
+        rng,
+        int(rng.integers(1200, 1800)),
+        3 * u + 0.5,
+        7 * u + 0.7,
+        aspect=(0.3, 0.9),
+        rough=0.3,
+        k=7,
+        values=(60, 110),
+    )
+    img = _lerp(img, np.broadcast_to(inks[int(rng.integers(3))], img.shape), ditsy)
+    for k, (mask, ink) in enumerate(zip(layers, inks, strict=True)):
+        shift = rng.integers(-2, 3, 2) * u if k > 0 else np.zeros(2)  # misregistration
+        m = np.roll(mask, (round(shift[0]), round(shift[1])), axis=(0, 1))
+        m = ndimage.gaussian_filter(m, 0.6 * u + 0.2, mode="wrap")
+        density = 0.85 + 0.12 * _periodic_noise(size, rng, 30 * u, 3 * u, beta=0.8)
+        voids = _spots(size, rng, 8 * u + 1, 2 * u, 2.4, 0.4, beta=0.3)
+        ink_img = ink * (1.0 + 0.03 * _white(size, rng, 1.0))[..., None]
+        img = _lerp(img, ink_img, np.clip(m * density * (1.0 - 0.7 * voids), 0, 1))
+
+    # strip seams (whole number of strips per tile) and slight per-strip tone
+    n_strips = int(rng.choice([4, 5]))
+    pw = size / n_strips
+    strip = np.minimum((xx / pw).astype(np.int32), n_strips - 1)
+    tone = rng.normal(1.0, 0.015, n_strips).astype(np.float32)[strip]
+    seam = np.exp(-((_dist_to_lines(xx, pw, pw / 3) / (0.8 * u + 0.3)) ** 2))
+    img = img * np.broadcast_to(tone * (1.0 - 0.12 * seam), (size, size))[..., None]
+    # yellowed patches and a few scuffs
+    stain = _spots(size, rng, size / 4, size / 30, 1.4, 0.8, beta=1.3)
+    img = _lerp(img, img * np.float32([0.92, 0.86, 0.72]), stain * 0.4)
+    scuff = _scatter(
+        size, rng, int(rng.integers(15, 40)), 6 * u, 30 * u, aspect=(0.1, 0.3), values=(40, 140)
+    )
+    scuff = ndimage.gaussian_filter(scuff, 2 * u + 0.4, mode="wrap")
+    return _soften(_lerp(img, img * 0.7, scuff), u, _grain(size, rng))
+
+
+def _brick(size: int, rng: np.random.Generator) -> np.ndarray:
+    """Brick wall in running bond, raw or painted, with per-brick variation and chips (tileable).
+
+    Bricks of about 23 x 7.5 cm (whole numbers per tile) with wobbly recessed mortar
+    joints. Raw bricks vary in tone and colour from brick to brick (some burnt dark,
+    some pale), carry sandy pits, iron spots, lime nodules and fire flashes, with
+    remnants of old plaster here and there; painted walls show the paint over the
+    same relief, the brick tone faintly through it, and flaked patches. Chipped
+    arrises show as dark notches along the bed joints; damp patches and
+    efflorescence span several bricks.
+
+    Returns a (size, size, 3) float32 RGB image, roughly in [0, 1].
+    """
+    u = size / _REF_SIZE
+    yy, xx = _coords(size)
+    n_rows = 2 * max(1, round(int(rng.choice([32, 34])) * size / 2048))  # even: running bond
+    n_cols = max(1, int(rng.choice([10, 11, 12])) * size // 1024)
+    ph, pw = size / n_rows, size / n_cols
+    # joint wobble: brick edges are not ruler-straight
+    wob_y = 0.03 * ph * _periodic_noise(size, rng, 80 * u, 10 * u, beta=1.0)
+    wob_x = 0.015 * pw * _periodic_noise(size, rng, 80 * u, 10 * u, beta=1.0)
+    y = yy + wob_y + ph / 2  # bed joints (and head joints, below) clear of the tile edge
+    row = np.floor(y / ph).astype(np.int32)
+    x = xx + wob_x + (row % 2) * (pw / 2) + rng.uniform(0.15, 0.35) * pw
+    col = np.floor(x / pw).astype(np.int32)
+    bid = (row % n_rows) * n_cols + (col % n_cols)
+    fy = y / ph - row  # position inside the brick, 0..1
+    fx = x / pw - col
+    dy_edge = np.minimum(fy, 1.0 - fy) * ph  # px to the nearest bed joint
+    dx_edge = np.minimum(fx, 1.0 - fx) * pw
+    joint = max(1.2, rng.uniform(0.1, 0.15) * ph) / 2  # half joint width
+    d_edge = np.minimum(dy_edge, dx_edge)
+    rough = 0.6 * u * _periodic_noise(size, rng, 12 * u, 2 * u, beta=0.5)
+    face = _smoothstep(joint - 0.6, joint + 0.6, d_edge + rough)  # 1 on brick, 0 in mortar
+
+    n_b = n_rows * n_cols
+    painted = rng.random() < 0.35
+    brick_pal = (
+        (0.70, 0.36, 0.24),
+        (0.62, 0.30, 0.21),
+        (0.78, 0.50, 0.33),
+        (0.56, 0.34, 0.26),
+        (0.78, 0.66, 0.48),
+        (0.66, 0.43, 0.31),
+    )
+    main = int(rng.integers(len(brick_pal)))
+    pick = np.where(rng.random(n_b) < 0.8, main, rng.integers(0, len(brick_pal), n_b))
+    cols = np.asarray(brick_pal, np.float32)[pick]
+    cols *= rng.lognormal(0.0, 0.16, n_b).astype(np.float32)[:, None]  # burnt / pale bricks
+    cols += rng.normal(0.0, 0.012, (n_b, 3)).astype(np.float32)
+    brick = cols[bid]
+
+    # per-brick texture: sandy pits, fire flash across the face, lime bloom
+    sand = _periodic_noise(size, rng, 8 * u, 1.0, beta=0.4)
+    pits = _spots(size, rng, 10 * u + 1, 2 * u, 2.0, 0.3, beta=0.3)
+    flash = _periodic_noise(size, rng, 120 * u, 16 * u, beta=1.0)
+    flash_amt = rng.uniform(-0.18, 0.18, n_b).astype(np.float32)[bid]
+    speck = _spots(size, rng, 16 * u, 4 * u, 1.8, 0.4, beta=0.3)
+    iron = _spots(size, rng, 24 * u, 3 * u, 2.0, 0.3, beta=0.4)
+    lime = _spots(size, rng, 20 * u, 3 * u, 2.3, 0.3, beta=0.4)
+    lum = 1.0 + 0.06 * sand + flash_amt * np.clip(flash, -1.5, 1.5) - 0.35 * pits
+    brick = brick * lum[..., None]
+    brick = _lerp(brick, brick * 0.55, np.maximum(speck * 0.8, iron * 0.7))
+    brick = _lerp(brick, np.broadcast_to(np.float32([0.85, 0.82, 0.75]), brick.shape), lime * 0.7)
+
+    # chipped corners and arrises: dark notches that eat into the face
+    n_chip = int(rng.integers(120, 240))
+    cy_ = (rng.integers(0, n_rows, n_chip) + rng.choice([0.0, 1.0], n_chip) - 0.5) * ph
+    cx_ = rng.uniform(0, size, n_chip)
+    chip = _draw_polygons(
+        size,
+        _blob_polygons(
+            rng,
+            np.stack([cx_, cy_], 1),
+            rng.uniform(3, 9, n_chip) * u + 0.5,
+            aspect=rng.uniform(0.4, 0.8, n_chip),
+            rough=0.35,
+            k=7,
+        ),
+    )
+    chip = chip * _smoothstep(joint + 2.5, joint - 0.5, dy_edge)  # only along bed joints
+    brick = _lerp(brick, brick * 0.55, chip)
+
+    mortar_col = _pick(rng, ((0.70, 0.68, 0.62), (0.60, 0.58, 0.55), (0.78, 0.75, 0.68)), 0.03)
+    mortar = mortar_col * (1.0 + 0.1 * sand + 0.06 * _white(size, rng, 0.8))[..., None]
+    # relief: bricks stand proud of the recessed joints
+    relief = _shade(ndimage.gaussian_filter(face, 1.2 * u + 0.3, mode="wrap") * 3.0, 0.35)
+    img = _lerp(mortar * (0.8 + 0.2 * face)[..., None], brick, face)
+    img = img * (1.0 + relief)[..., None]
+
+    if painted:
+        paint = _pick(
+            rng,
+            ((0.88, 0.87, 0.83), (0.82, 0.80, 0.74), (0.66, 0.68, 0.66), (0.74, 0.78, 0.72)),
+            0.02,
+        )
+        under = np.mean(img, axis=2, keepdims=True)  # brick tone shows through thin paint
+        painted_img = paint * (0.7 + 0.45 * under / max(float(under.mean()), 1e-3))
+        recess = 0.72 + 0.28 * ndimage.gaussian_filter(face, 1.5 * u + 0.3, mode="wrap")
+        painted_img = painted_img * (recess * (1.0 + 1.4 * relief + 0.04 * sand))[..., None]
+        flake = _spots(size, rng, 80 * u, 6 * u, 1.1, 0.12, beta=0.9)
+        flake = flake * _smoothstep(-0.3, 0.6, _periodic_noise(size, rng, size / 3, size / 20))
+        img = _lerp(painted_img, img, flake)
+        edge = _smoothstep(0.05, 0.4, flake) * (1 - _smoothstep(0.6, 0.95, flake))
+        img = img * (1.0 - 0.25 * edge)[..., None]
+    else:  # remnants of old plaster and mortar smears on exposed brick
+        residue = _spots(size, rng, 150 * u, 6 * u, 0.8, 0.2, beta=1.0)
+        residue = residue * _smoothstep(0.0, 0.8, _periodic_noise(size, rng, size / 2, size / 12))
+        plaster = _pick(rng, ((0.82, 0.80, 0.75), (0.74, 0.72, 0.68), (0.86, 0.82, 0.72)), 0.03)
+        plaster = plaster * (1.0 + 0.08 * sand + 0.05 * flash)[..., None]
+        img = _lerp(img, plaster, residue * rng.uniform(0.7, 0.95))
+
+    # soot / damp patches and white efflorescence over several bricks
+    damp = _spots(size, rng, size / 4, size / 25, 1.0, 1.0, beta=1.3)
+    img = _lerp(img, img * 0.7, damp * 0.5)
+    bloom = _spots(size, rng, 60 * u, 6 * u, 1.6, 0.6, beta=0.9)
+    img = _lerp(img, np.broadcast_to(np.float32([0.88, 0.87, 0.84]), img.shape), bloom * 0.45)
+    return _soften(img, u, _grain(size, rng))
+
+
+def _concrete(size: int, rng: np.random.Generator) -> np.ndarray:
+    """Fair-faced formwork concrete: panels or boards, tie holes, blowholes, stains (tileable).
+
+    Either plywood formwork panels (seams, a regular pattern of tie holes, some
+    plugged) or board-marked concrete (horizontal boards with a wood-grain imprint).
+    Both carry per-pour tone differences, release-agent clouding, blowholes of a few
+    millimetres to 2 cm, exposed aggregate, grout leaks at the seams and water
+    streaks.
+
+    Returns a (size, size, 3) float32 RGB image, roughly in [0, 1].
+    """
+    u = size / _REF_SIZE
+    yy, xx = _coords(size)
+    base = _pick(
+        rng,
+        ((0.62, 0.62, 0.60), (0.66, 0.64, 0.60), (0.56, 0.57, 0.58), (0.70, 0.69, 0.66)),
+        0.03,
+    )
+    boards = rng.random() < 0.4
+    if boards:
+        nx, ny = 1, int(rng.choice([16, 18, 20]))
+    else:
+        nx, ny = ((2, 1), (1, 2), (2, 2))[int(rng.integers(3))]
+    px, py = size / nx, size / ny
+    tid = np.minimum((yy / py).astype(np.int32), ny - 1) * nx + np.minimum(
+        (xx / px).astype(np.int32), nx - 1
+    )
+    tone = rng.normal(1.0, 0.05, nx * ny).astype(np.float32)[tid]
+
+    coarse = _periodic_noise(size, rng, size / 2, size / 12, beta=1.3)
+    cloud = _periodic_noise(size, rng, 100 * u, 8 * u, beta=1.0)
+    cloud2 = _spots(size, rng, 50 * u, 8 * u, 0.8, 0.5, beta=0.8)
+    sand = _periodic_noise(size, rng, 6 * u, 1.0, beta=0.3)
+    trowel = _periodic_noise(size, rng, 30 * u, 4 * u, beta=0.6)  # fine laitance mottling
+    lum = tone * (1.0 + 0.05 * coarse + 0.09 * cloud + 0.05 * sand + 0.06 * trowel)
+    lum = lum - 0.11 * cloud2
+    if boards:
+        grain = _periodic_noise(size, rng, 60 * u, 2 * u, beta=0.8, aniso=12.0)
+        lum = lum + 0.05 * grain
+        # board edges a little proud or sunk, alternately
+        dy_b = _dist_to_lines(yy, py)
+        lip = np.exp(-(((dy_b - 1.5 * u) / (1.5 * u + 0.3)) ** 2)) * rng.choice([-1.0, 1.0])
+        lum = lum + 0.06 * lip
+    img = base * lum[..., None]
+
+    # seams between panels / boards: a dark line with a fin of leaked grout
+    d_seam = np.minimum(
+        np.abs(_dist_to_lines(yy, py)), np.abs(_dist_to_lines(xx, px)) if nx > 1 else 1e6
+    )
+    d_seam = np.broadcast_to(d_seam, (size, size))
+    wig = 1.2 * u * _periodic_noise(size, rng, 40 * u, 4 * u, beta=0.8)
+    seam = np.exp(-(((d_seam + wig) / (1.0 * u + 0.4)) ** 2))
+    leak = _smoothstep(0.3, 1.2, _periodic_noise(size, rng, 30 * u, 3 * u, beta=0.7))
+    leak = leak * np.exp(-((d_seam / (8 * u + 1)) ** 2))
+    img = img * (1.0 - 0.35 * seam - 0.15 * leak)[..., None]
+
+    # tie holes in a grid on each panel: dark cone or a grey plug with a ring
+    if not boards:
+        hx = round(4 / nx) + int(rng.integers(0, 2)) * (2 // nx)
+        hy = round(4 / ny)
+        centres, plugged = [], []
+        for r in range(ny):
+            for c in range(nx):
+                for j in range(hy):
+                    for i in range(hx):
+                        centres.append(((c + (i + 0.5) / hx) * px, (r + (j + 0.5) / hy) * py))
+                        plugged.append(rng.random() < 0.5)
+        cen = np.asarray(centres) + rng.normal(0, 2 * u, (len(centres), 2))
+        plug = np.asarray(plugged)
+        rad = rng.uniform(7, 10, len(cen)) * u + 0.8
+        ring = _draw_polygons(size, _blob_polygons(rng, cen, rad * 1.5, rough=0.05, k=16))
+        hole = _draw_polygons(size, _blob_polygons(rng, cen, rad, rough=0.05, k=16))
+        plug_m = _draw_polygons(
+            size, _blob_polygons(rng, cen[plug], rad[plug] * 0.95, rough=0.05, k=16)
+        )
+        img = img * (1.0 - 0.2 * np.clip(ring - hole, 0, 1))[..., None]
+        img = _lerp(img, img * 0.25, hole)
+        plug_col = base * rng.uniform(0.75, 0.95)
+        img = _lerp(img, np.broadcast_to(plug_col, img.shape), plug_m)
+
+    # blowholes (bug holes): many small dark pits with a light lower lip, denser in places
+    n_bh = int(rng.integers(700, 1100))
+    dens = _periodic_noise(size, rng, size / 3, size / 20, beta=1.2)
+    cand = rng.uniform(0, size, (4 * n_bh, 2))
+    keep = rng.random(4 * n_bh) < 0.06 + 0.94 * _smoothstep(
+        -0.5, 1.5, dens[cand[:, 1].astype(int) % size, cand[:, 0].astype(int) % size]
+    )
+    cen = cand[keep][:n_bh]
+    rad = np.exp(rng.normal(math.log(3.0 * u + 0.5), 0.35, len(cen)))
+    big = rng.random(len(cen)) < 0.2
+    rad = np.where(big, rng.uniform(5, 9, len(cen)) * u + 0.8, np.minimum(rad, 6 * u + 1))
+    bh = _draw_polygons(
+        size,
+        _blob_polygons(rng, cen, rad, aspect=rng.uniform(0.65, 1.0, len(cen)), rough=0.15, k=10),
+        rng.integers(150, 256, len(cen)),
+    )
+    lip = np.clip(np.roll(bh, (max(1, round(1.5 * u)), 0), axis=(0, 1)) - bh, 0, 1)
+    img = img * (1.0 + 0.25 * lip)[..., None]
+    img = _lerp(img, img * 0.4, bh)
+
+    # exposed aggregate and fine pits
+    agg = _spots(size, rng, 30 * u, 5 * u, 1.9, 0.3, beta=0.5)
+    agg_col = _pick(rng, ((0.45, 0.44, 0.42), (0.78, 0.76, 0.72), (0.55, 0.50, 0.45)), 0.05)
+    img = _lerp(img, np.broadcast_to(agg_col, img.shape), agg * 0.6)
+    # rust / water streaks running down, and efflorescence
+    streak_src = _spots(size, rng, 40 * u, 6 * u, 2.0, 0.5, beta=0.8)
+    streak = streak_src.copy()
+    step = max(1, int(4 * u))
+    for k in range(1, 16):
+        streak = np.maximum(streak, np.roll(streak_src, k * step, axis=0) * (0.9**k))
+    streak = streak * _smoothstep(-0.8, 0.6, _periodic_noise(size, rng, 8 * u, 2, aniso=0.15))
+    img = _lerp(img, img * np.float32([0.78, 0.72, 0.64]), streak * 0.45)
+    bloom = _spots(size, rng, size / 5, size / 40, 1.4, 0.8, beta=1.2)
+    img = _lerp(img, np.broadcast_to(np.float32([0.85, 0.85, 0.83]), img.shape), bloom * 0.35)
+    img = np.roll(img, (round(py / 2), round(px / 2)), axis=(0, 1))  # seams off the tile edge
+    return _soften(img, u, _grain(size, rng))
 
 
 def _wood_floor(size: int, rng: np.random.Generator) -> np.ndarray:
@@ -414,7 +1185,7 @@ def _wood_floor(size: int, rng: np.random.Generator) -> np.ndarray:
         dx_joint[rows] = d[None, :]
     n_planks = n_rows * max_seg
 
-    tone = rng.normal(1.0, 0.08, n_planks).astype(np.float32)
+    tone = rng.normal(1.0, 0.12, n_planks).astype(np.float32)
     warmth = rng.normal(0.0, 0.02, n_planks).astype(np.float32)
     hue = warmth[:, None] * np.float32([1.0, 0.2, -0.8])
     shift = rng.integers(0, size, n_planks)
@@ -433,7 +1204,7 @@ def _wood_floor(size: int, rng: np.random.Generator) -> np.ndarray:
 
     # knots: rings swirl around a dark core
     knot_core = np.zeros((size, size), np.float32)
-    for _ in range(int(rng.integers(3, 8))):
+    for _ in range(int(rng.integers(6, 14))):
         r = int(rng.integers(n_rows))
         ky = (r + 0.5 + rng.uniform(-0.2, 0.2)) * pitch
         kx = rng.uniform(0, size)
@@ -452,6 +1223,20 @@ def _wood_floor(size: int, rng: np.random.Generator) -> np.ndarray:
     coarse = _periodic_noise(size, rng, size / 2, size / 10, beta=1.2)
     lum *= 1.0 + 0.04 * coarse
     img = (base * tone[seg][..., None] + hue[seg]) * lum[..., None]
+
+    # wear: dark scuffs, dents and dark flecks of dirt in the grain
+    scuff = _scatter(
+        size,
+        rng,
+        int(rng.integers(80, 160)),
+        6 * u + 0.5,
+        30 * u + 1,
+        aspect=(0.1, 0.35),
+        values=(50, 160),
+    )
+    img = _lerp(img, img * 0.6, ndimage.gaussian_filter(scuff, 1.5 * u + 0.3, mode="wrap"))
+    dents = _spots(size, rng, 16 * u, 3 * u, 2.1, 0.3, beta=0.4)
+    img = _lerp(img, img * 0.65, dents * 0.8)
 
     # seams between planks and at the end joints, with a small bevel highlight
     dy_row = _dist_to_lines(yy, pitch)
@@ -485,14 +1270,14 @@ def _tiles(size: int, rng: np.random.Generator) -> np.ndarray:
         (0.78, 0.70, 0.56),
     )
     base = _pick(rng, palette, 0.03)
-    tone = rng.normal(1.0, 0.05, n * n).astype(np.float32)
+    tone = rng.normal(1.0, 0.12, n * n).astype(np.float32)
     hue = (rng.normal(0.0, 0.012, n * n)[:, None] * np.float32([1.0, 0.3, -0.7])).astype(np.float32)
     img = np.broadcast_to(base * tone[tid][..., None] + hue[tid], (size, size, 3)).copy()
 
     mottle = _periodic_noise(size, rng, pitch / 2, 8 * u, beta=1.0)
     fine = _grain(size, rng)
     speck = _periodic_noise(size, rng, 5 * u, 1.0, beta=0.2)
-    img *= (1.0 + 0.07 * mottle + 0.04 * fine + 0.03 * speck)[..., None]
+    img *= (1.0 + 0.1 * mottle + 0.04 * fine + 0.03 * speck)[..., None]
 
     chip_palette = (
         (0.12, 0.12, 0.13),
@@ -507,9 +1292,9 @@ def _tiles(size: int, rng: np.random.Generator) -> np.ndarray:
     if style == 0:  # terrazzo: stone chips of several sizes and colours
         layers = ((26 * u, 1.3), (14 * u, 1.45), (8 * u, 1.6), (4 * u, 1.8))
     elif style == 1:  # granite-like dense speckle
-        layers = ((16 * u, 1.5), (8 * u, 1.3), (5 * u, 1.3), (3 * u, 1.5))
+        layers = ((32 * u, 1.5), (16 * u, 1.4), (8 * u, 1.4), (4 * u, 1.6))
     else:  # marble-like stone with veins and sparse inclusions
-        layers = ((10 * u, 1.8), (5 * u, 1.8), (3 * u, 1.9))
+        layers = ((24 * u, 1.8), (12 * u, 1.8), (5 * u, 1.9))
         vein = np.zeros((size, size), np.float32)
         for lo, width, amp in ((size / 3, 0.06, 1.0), (size / 8, 0.05, 0.7), (60 * u, 0.06, 0.5)):
             v_field = _periodic_noise(size, rng, lo, 6 * u, beta=1.2)
@@ -556,27 +1341,36 @@ def _carpet(size: int, rng: np.random.Generator) -> np.ndarray:
         (0.45, 0.36, 0.28),
     )
     c1 = _pick(rng, palette, 0.04)
-    c2 = np.clip(c1 * rng.choice([0.6, 0.7, 1.35]) + rng.normal(0, 0.025, 3), 0.03, 0.95).astype(
-        np.float32
-    )
+    c2 = np.clip(
+        c1 * rng.choice([0.5, 0.6, 1.5, 1.7]) + rng.normal(0, 0.025, 3), 0.03, 0.95
+    ).astype(np.float32)
 
     style = int(rng.integers(4))
-    if style == 0:  # carpet tiles, quarter turned, with ribbed lines
+    if style == 0:  # carpet tiles, quarter turned: streaky pile, a tone per tile
         n = 5
         pitch = size / n
-        parity = ((yy / pitch).astype(np.int32) + (xx / pitch).astype(np.int32)) % 2
-        per = pitch / int(rng.integers(8, 16))
-        ribs = np.where(parity == 0, np.sin(2 * np.pi * xx / per), np.sin(2 * np.pi * yy / per))
-        pattern = _smoothstep(-0.3, 0.6, ribs)
+        iy = np.minimum((yy / pitch).astype(np.int32), n - 1)
+        ix = np.minimum((xx / pitch).astype(np.int32), n - 1)
+        parity = (iy + ix) % 2
+        sx = _periodic_noise(size, rng, 40 * u, 3 * u, beta=0.8, aniso=6.0, angle=0.0)
+        sy = _periodic_noise(size, rng, 40 * u, 3 * u, beta=0.8, aniso=6.0, angle=np.pi / 2)
+        tile_tone = rng.normal(0.0, 0.15, n * n).astype(np.float32)[iy * n + ix]
+        pattern = 0.45 + 0.3 * np.where(parity == 0, sx, sy) + tile_tone
         seam = np.minimum(np.abs(_dist_to_lines(yy, pitch)), np.abs(_dist_to_lines(xx, pitch)))
-        pattern = np.maximum(pattern * 0.8, np.exp(-((seam / (1.5 * u + 0.3)) ** 2)))
-    elif style == 1:  # diamond lattice
-        k = int(rng.integers(6, 14))
-        a = np.abs(((xx + yy) * k / size) % 1.0 - 0.5)
-        b = np.abs(((xx - yy) * k / size) % 1.0 - 0.5)
-        pattern = _smoothstep(0.36, 0.44, np.maximum(a, b)) + 0.5 * _smoothstep(
-            0.1, 0.05, np.minimum(a, b)
+        pattern = np.maximum(pattern * 0.9, np.exp(-((seam / (1.5 * u + 0.3)) ** 2)))
+    elif style == 1:  # contract carpet with a scattered dash ("confetti") pattern
+        dashes = _scatter(
+            size,
+            rng,
+            int(rng.integers(700, 1100)),
+            4 * u + 0.5,
+            16 * u + 1,
+            aspect=(0.15, 0.45),
+            rough=0.2,
+            k=8,
+            values=(150, 256),
         )
+        pattern = 0.25 * _smoothstep(-1.0, 1.5, _periodic_noise(size, rng, 60 * u, 8 * u)) + dashes
     elif style == 2:  # irregular stripes
         k = int(rng.integers(3, 9))
         phase = _periodic_noise(
@@ -591,6 +1385,10 @@ def _carpet(size: int, rng: np.random.Generator) -> np.ndarray:
         blob = _periodic_noise(size, rng, 40 * u, 8 * u, beta=0.8)
         pattern = _smoothstep(0.2, 0.9, blob)
     pattern = np.broadcast_to(pattern, (size, size)).astype(np.float32)
+    # two-tone heathered yarn: irregular flecks of 1-4 cm in the second colour
+    heather = _spots(size, rng, 60 * u, 8 * u, 0.9, 0.4, beta=0.7, aniso=1.5) * 0.7
+    pattern = np.clip(pattern, 0, 1)
+    pattern = pattern + heather * (1.0 - 2.0 * pattern)
 
     img = _lerp(
         np.broadcast_to(c1, (size, size, 3)),
@@ -605,7 +1403,7 @@ def _carpet(size: int, rng: np.random.Generator) -> np.ndarray:
     tufts = np.sin(np.pi * xx / tufts_per) ** 2 * np.sin(np.pi * yy / tufts_per) ** 2
     wear = _periodic_noise(size, rng, size / 2, size / 12, beta=1.3)
     medium = _periodic_noise(size, rng, 30 * u, 5 * u, beta=1.0)
-    lum = 1.0 + 0.08 * fibres + 0.12 * (tufts - 0.25) + 0.05 * wear + 0.05 * medium
+    lum = 1.0 + 0.08 * fibres + 0.12 * (tufts - 0.25) + 0.06 * wear + 0.1 * medium
     img = img * lum[..., None]
     # heathered yarn: tufts of lighter / darker / accent colour, a few mm to a few cm
     accents = (
@@ -615,7 +1413,7 @@ def _carpet(size: int, rng: np.random.Generator) -> np.ndarray:
         (0.30, 0.50, 0.72),
         (0.75, 0.62, 0.25),
     )
-    for lo, thr, amt in ((36 * u, 1.6, 0.6), (16 * u, 1.6, 0.6), (6 * u, 1.7, 0.6)):
+    for lo, thr, amt in ((36 * u, 1.5, 0.6), (16 * u, 1.4, 0.7), (8 * u, 1.5, 0.7)):
         blob = _periodic_noise(
             size, rng, lo, max(1.0, lo / 4), beta=0.3, aniso=1.6, angle=float(rng.uniform(0, np.pi))
         )
@@ -1423,6 +2221,9 @@ def _picture(size: int, rng: np.random.Generator) -> np.ndarray:
 
 _GENERATORS: dict[str, Callable[[int, np.random.Generator], np.ndarray]] = {
     "plaster": _plaster,
+    "wallpaper": _wallpaper,
+    "brick": _brick,
+    "concrete": _concrete,
     "wood_floor": _wood_floor,
     "tiles": _tiles,
     "carpet": _carpet,
