@@ -32,7 +32,7 @@ test: setup
 	source .venv/bin/activate && pytest -q
 
 bench: setup
-	source .venv/bin/activate && python bench/run.py
+	source .venv/bin/activate && python -m bench.run
 
 lint: setup
 	.venv/bin/ruff check pipeline tests bench
