@@ -110,6 +110,12 @@ def invert_pose(T: np.ndarray) -> np.ndarray:
     return out
 
 
+def skew(v: np.ndarray) -> np.ndarray:
+    """(3, 3) cross-product matrix: ``skew(a) @ b == np.cross(a, b)``."""
+    x, y, z = np.asarray(v, dtype=np.float64).reshape(3)
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
 def relative_pose(T_world_a: np.ndarray, T_world_b: np.ndarray) -> np.ndarray:
     """``T_a_b``: frame b expressed in frame a (e.g. ``T_left_right``)."""
     return invert_pose(T_world_a) @ _check_matrix("T_world_b", T_world_b, (4, 4))

@@ -142,3 +142,8 @@ def test_depth_aov_converts_to_z_depth(mi):
     # The raw AOV is not z-depth: it grows toward the corners and starts at the near plane.
     assert dist[0, 0] - dist[h // 2, w // 2] > 0.3
     assert dist[h // 2, w // 2] == pytest.approx(2.99, abs=2e-3)
+
+
+def test_skew_is_the_cross_product():
+    a, b = np.array([1.0, -2.0, 0.5]), np.array([0.3, 0.7, -1.1])
+    np.testing.assert_allclose(cv.skew(a) @ b, np.cross(a, b))

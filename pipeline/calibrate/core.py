@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from pipeline import conventions as cv
 from pipeline.calibrate import gating, invariants, pose
 from pipeline.calibrate.features import harris_points
 from pipeline.calibrate.matching import match
@@ -185,7 +186,7 @@ def triangulate(
     m_left: np.ndarray, m_right: np.ndarray, K: np.ndarray, T_left_right: np.ndarray
 ) -> np.ndarray:
     """(N, 3) points in the left camera frame from matched pixels (linear, OpenCV)."""
-    T_rl = np.linalg.inv(T_left_right)
+    T_rl = cv.invert_pose(T_left_right)
     P_l = K @ np.eye(4)[:3]
     P_r = K @ T_rl[:3]
     X = cv2.triangulatePoints(P_l, P_r, m_left.T.astype(np.float64), m_right.T.astype(np.float64))

@@ -98,9 +98,8 @@ def epipolar_line(m_left: np.ndarray, K: np.ndarray, T_left_right: np.ndarray) -
     """Line ``(a, b, c)`` (normalised, a^2 + b^2 = 1) in the right image of a left pixel."""
     T_rl = cv.invert_pose(T_left_right)
     R, t = T_rl[:3, :3], T_rl[:3, 3]
-    tx = np.array([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]])
     Kinv = np.linalg.inv(K)
-    F = Kinv.T @ tx @ R @ Kinv
+    F = Kinv.T @ cv.skew(t) @ R @ Kinv
     line = F @ np.array([m_left[0], m_left[1], 1.0])
     return line / np.hypot(line[0], line[1])
 

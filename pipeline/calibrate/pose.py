@@ -74,7 +74,7 @@ def sampson(T_left_right: np.ndarray, xl: np.ndarray, xr: np.ndarray) -> np.ndar
     """Sampson distances (in normalised image units) of ray pairs for a pose."""
     T_rl = cv.invert_pose(T_left_right)
     R, t = T_rl[:3, :3], T_rl[:3, 3]
-    E = np.array([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]]) @ R
+    E = cv.skew(t) @ R
     Ex = xl @ E.T
     Etx = xr @ E
     num = (xr * Ex).sum(1)

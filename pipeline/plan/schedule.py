@@ -111,12 +111,3 @@ def repair_deadlocks(market: Market, start_times: dict[str, float], speed: float
 def makespan(times: dict[str, float], dwell: float) -> float:
     """Time the last visit is done."""
     return max(times.values()) + dwell if times else 0.0
-
-
-def robot_finish_times(market: Market, times: dict[str, float], dwell: float, start_times) -> dict:
-    """When each robot is done with its tour."""
-    out = {}
-    for r in market.robots:
-        tour = market.tours[r]
-        out[r] = times[_visit_key(market, tour[-1])] + dwell if tour else start_times.get(r, 0.0)
-    return out
