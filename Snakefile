@@ -1,4 +1,5 @@
-# colony workflow: world -> plan (checkpoint) -> render per station -> evaluate -> report.
+# colony workflow: world -> plan (checkpoint) -> render, calibrate, sparse per station
+# -> evaluate -> report.
 # Every rule calls the `colony` CLI, so each step runs by hand exactly as here.
 from snakemake.utils import min_version, validate
 
@@ -20,6 +21,7 @@ BENCH = f"{RESULTS}/benchmarks"
 
 include: "workflow/rules/world.smk"
 include: "workflow/rules/render.smk"
+include: "workflow/rules/pairs.smk"
 include: "workflow/rules/report.smk"
 
 

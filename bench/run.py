@@ -23,6 +23,31 @@ def render_bench() -> list[dict]:
     return rows
 
 
+def calibrate_bench() -> dict:
+    proc = subprocess.run(
+        [sys.executable, "-m", "bench.calibrate_bench"], capture_output=True, text=True
+    )
+    if proc.returncode != 0:
+        return {"error": proc.stderr.strip().splitlines()[-1:]}
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def calibrate_table(res: dict) -> str:
+    if "error" in res:
+        return f"calibration benchmark failed: {res['error']}\n"
+    lines = [
+        f"Calibration, {res['width']}x{res['height']}, median over {res['pairs']} pairs "
+        f"({res['num_features']} interest points per image for ours)",
+        "",
+        "| method | s / pair | phases (s) |",
+        "|---|---|---|",
+    ]
+    for name, m in res["methods"].items():
+        phases = ", ".join(f"{k} {v:.2f}" for k, v in m["phases_median"].items())
+        lines.append(f"| {name} | {m['seconds_per_pair_median']:.2f} | {phases} |")
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     from bench import market_bench
@@ -31,6 +56,12 @@ def main() -> None:
     (OUT / "market.json").write_text(json.dumps({"schema": 1, "market": market}, indent=1) + "\n")
     (OUT / "market.md").write_text(market_bench.table(market))
     print(market_bench.table(market))
+    calib = calibrate_bench()
+    (OUT / "calibrate.json").write_text(
+        json.dumps({"schema": 1, "calibrate": calib}, indent=1) + "\n"
+    )
+    (OUT / "calibrate.md").write_text(calibrate_table(calib))
+    print(calibrate_table(calib))
     rows = render_bench()
     (OUT / "render.json").write_text(json.dumps({"schema": 1, "render": rows}, indent=1) + "\n")
     lines = [

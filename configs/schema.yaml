@@ -343,6 +343,76 @@ properties:
         default: 0.01
         description: Near-clip distance of the sensor, metres.
 
+  calibrate:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Cooperative calibration of each station's pair (calibrate stage, paper section 4.1).
+    properties:
+      descriptor:
+        type: string
+        enum: [invariants, sift]
+        default: invariants
+        description: "Features: multi-scale Harris points with Schmid-Mohr grey-value invariants (the paper's), or OpenCV SIFT."
+      num_features:
+        type: integer
+        minimum: 8
+        default: 2000
+        description: Interest points kept per image.
+      ratio:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.8
+        description: Lowe's ratio test, nearest over second-nearest descriptor distance.
+      gated:
+        type: boolean
+        default: true
+        description: Restrict candidates to the pose-prior gating region (section 4.1.2).
+      threshold_px:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: Inlier threshold of the robust essential-matrix estimate, pixels.
+      min_inliers:
+        type: integer
+        minimum: 8
+        default: 30
+        description: A pair with fewer inliers fails.
+      bound_slack:
+        type: number
+        minimum: 1
+        default: 1.5
+        description: A pair whose estimate lies beyond this multiple of the prior bounds fails.
+      min_floor_score:
+        type: number
+        minimum: -1
+        maximum: 1
+        default: 0.3
+        description: "Metric scale comes from the floor-plane sweep when the floor lines up with at least this mean ZNCC; else from the prior baseline."
+
+  sparse:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Triangulation of each calibrated pair's inliers (sparse stage).
+    properties:
+      max_reprojection_px:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.5
+        description: Points whose reprojection error exceeds this in either view are rejected, pixels.
+      min_angle_deg:
+        type: number
+        minimum: 0
+        default: 1.0
+        description: Points seen under a smaller triangulation angle are rejected, degrees.
+      disparity_sigma_px:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+        description: Matching noise assumed for the depth uncertainty sigma_Z = Z^2 sigma_d / (B f), pixels.
+
   evaluate:
     type: object
     additionalProperties: false
@@ -359,6 +429,12 @@ properties:
         exclusiveMinimum: 0
         default: 0.01
         description: Distance to the GT mesh below which a back-projected depth pixel counts as consistent, metres.
+      calibration_methods:
+        type: array
+        items: {type: string, enum: [ungated, opencv_sift, pycolmap_sift]}
+        uniqueItems: true
+        default: [ungated, opencv_sift, pycolmap_sift]
+        description: "Methods run beside the configured calibration on the same pairs: ours without gating, OpenCV SIFT + ratio test + RANSAC, pycolmap's two-view geometry on SIFT."
 
 $defs:
   viewpoint:

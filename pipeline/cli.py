@@ -37,6 +37,18 @@ def _render(args, cfg):
     render.run(cfg, args.station)
 
 
+def _calibrate(args, cfg):
+    from pipeline import calibrate
+
+    calibrate.run(cfg, args.station)
+
+
+def _sparse(args, cfg):
+    from pipeline import sparse
+
+    sparse.run(cfg, args.station)
+
+
 def _evaluate(args, cfg):
     from pipeline import evaluate
 
@@ -59,6 +71,8 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "world": ("generate the procedural building and its ground truth", _world),
     "plan": ("place the stereo stations and the robots' prior poses", _plan),
     "render": ("render one station's stereo pair and GT depth with Mitsuba", _render),
+    "calibrate": ("recover one station's relative pose from prior-gated features", _calibrate),
+    "sparse": ("triangulate one calibrated station's inlier matches", _sparse),
     "evaluate": ("score a stage's outputs against ground truth", _evaluate),
     "report": ("write the HTML report from the metrics files", _report),
     "auction": ("run the market alone on an instance file (DESIGN.md)", _auction),
@@ -78,7 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
         if name == "auction":
             p.add_argument("--instance", required=True, metavar="IN", help="instance JSON")
             p.add_argument("--out", required=True, metavar="OUT", help="result JSON")
-        if name == "render":
+        if name in ("render", "calibrate", "sparse"):
             p.add_argument(
                 "--station", required=True, metavar="ID", help="station id from stations.json"
             )

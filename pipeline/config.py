@@ -164,11 +164,35 @@ class RenderConfig:
 
 
 @dataclass(frozen=True)
+class CalibrateConfig:
+    """Cooperative calibration of a pair."""
+
+    descriptor: str  #: "invariants" | "sift"
+    num_features: int  #: interest points per image
+    ratio: float  #: Lowe's ratio
+    gated: bool  #: restrict candidates to the pose-prior region
+    threshold_px: float  #: robust inlier threshold, px
+    min_inliers: int  #: fewer inliers fail the pair
+    bound_slack: float  #: an estimate beyond this times the bounds fails the pair
+    min_floor_score: float  #: floor-sweep ZNCC needed to take the scale from the floor
+
+
+@dataclass(frozen=True)
+class SparseConfig:
+    """Triangulation of the inliers."""
+
+    max_reprojection_px: float  #: reprojection rejection threshold, px
+    min_angle_deg: float  #: triangulation angle rejection threshold, deg
+    disparity_sigma_px: float  #: matching noise for the depth uncertainty, px
+
+
+@dataclass(frozen=True)
 class EvaluateConfig:
     """Scoring against ground truth."""
 
     max_backprojected_points: int  #: cap on GT-depth pixels lifted per image
     mesh_tolerance: float  #: distance to the mesh counted as consistent, m
+    calibration_methods: tuple[str, ...]  #: methods compared with the configured one
 
 
 @dataclass(frozen=True)
@@ -180,6 +204,8 @@ class Config:
     camera: CameraConfig
     plan: PlanConfig
     render: RenderConfig
+    calibrate: CalibrateConfig
+    sparse: SparseConfig
     evaluate: EvaluateConfig
     path: str = ""  #: file the config was read from
 
@@ -203,6 +229,11 @@ class Config:
     def metrics_dir(self) -> Path:
         """``results/<run>/metrics``."""
         return self.results_dir / "metrics"
+
+    @property
+    def pairs_dir(self) -> Path:
+        """``results/<run>/pairs`` (one folder per station)."""
+        return self.results_dir / "pairs"
 
     @property
     def renders_dir(self) -> Path:

@@ -18,6 +18,7 @@ Every stage imports this module instead of re-deriving a camera matrix.
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 _MITSUBA_FROM_OPENCV = np.diag([-1.0, -1.0, 1.0, 1.0])
@@ -209,6 +210,43 @@ def project_points(points_world: np.ndarray, K: np.ndarray, T_world_cam: np.ndar
         uvw = pc @ K.T
         uv = uvw[:, :2] / uvw[:, 2:3]
     return uv, z
+
+
+def stereo_rectification(K: np.ndarray, width: int, height: int, T_left_right: np.ndarray):
+    """Rectifying rotations and projections of a pair (OpenCV ``stereoRectify``, no zoom).
+
+    After rectification both cameras look along the same axis and the baseline
+    runs along rectified x. The principal points may differ (verged cameras), so
+    a point's disparity is ``u_left - u_right = f B / Z + (cx_left - cx_right)``,
+    negative for far points of a converging pair.
+
+    Returns:
+        (R1, R2, P1, P2): rotations taking left/right camera coordinates to the
+        rectified frames, and their (3, 4) projections (``P2[0, 3] = -f B``).
+    """
+    K = _check_matrix("K", K, (3, 3))
+    T_rl = invert_pose(T_left_right)  # x_right = R x_left + t, OpenCV's convention
+    R1, R2, P1, P2, *_ = cv2.stereoRectify(
+        K,
+        np.zeros(5),
+        K,
+        np.zeros(5),
+        (int(width), int(height)),
+        T_rl[:3, :3].copy(),
+        T_rl[:3, 3].reshape(3, 1).copy(),
+        alpha=-1,
+        flags=0,
+    )
+    return R1, R2, P1, P2
+
+
+def rectified_disparity(points_left: np.ndarray, R1: np.ndarray, P1: np.ndarray, P2: np.ndarray):
+    """Disparities (px) in the rectified pair of points given in the left camera frame."""
+    pts = np.asarray(points_left, dtype=np.float64) @ np.asarray(R1).T
+    z = pts[:, 2]
+    return (
+        P1[0, 0] * pts[:, 0] + P1[0, 2] * z - (P2[0, 0] * pts[:, 0] + P2[0, 2] * z + P2[0, 3])
+    ) / z
 
 
 def wrap_angle(a):

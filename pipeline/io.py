@@ -76,7 +76,7 @@ def read_json(path: str | Path) -> dict:
     """
     data = read_json_plain(path)
     if data.get("schema") != SCHEMA_VERSION:
-        raise InputError(f"{path}: expected \"schema\": {SCHEMA_VERSION}")
+        raise InputError(f'{path}: expected "schema": {SCHEMA_VERSION}')
     return data
 
 

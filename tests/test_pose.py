@@ -2,6 +2,7 @@
 
 import math
 
+import cv2
 import numpy as np
 import pytest
 
@@ -75,12 +76,49 @@ def test_planar_pose_round_trip():
     assert pose.robot_offset(T, H, PITCH) == pytest.approx((0.3, -0.9, 0.1))
 
 
-def test_scale_from_the_floor_recovers_the_baseline():
-    rng = np.random.default_rng(2)
-    T_lr, left, ml, mr, pts, bad = _scene(rng, outliers=0.0, noise_px=0.0)
-    # a reconstruction at unit baseline: the true points divided by the true baseline
+def _floor_view(texture, T_world_cam, rng, size=(320, 240), extent=8.0):
+    """A camera's view of a textured floor (texture spans [0, extent]^2 m); noise above it."""
+    w, h = size
+    Kv = cv.intrinsics_from_fov(w, h, math.radians(60))
+    rays = cv.pixel_rays(Kv, w, h) @ T_world_cam[:3, :3].T
+    c = T_world_cam[:3, 3]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam = np.where(rays[..., 2] < -1e-6, -c[2] / rays[..., 2], np.nan)
+    xy = c[:2] + lam[..., None] * rays[..., :2]
+    n = texture.shape[0]
+    map_xy = (xy / extent * n).astype(np.float32)
+    img = cv2.remap(
+        texture, map_xy[..., 0], map_xy[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT
+    )
+    sky = ~np.isfinite(lam)
+    img[sky] = rng.uniform(0, 255, sky.sum())
+    return img.astype(np.uint8), Kv
+
+
+def test_the_floor_sweep_recovers_the_metric_baseline():
+    rng = np.random.default_rng(3)
+    texture = cv2.GaussianBlur(rng.uniform(0, 255, (1024, 1024)).astype(np.float32), (0, 0), 2.0)
+    texture = cv2.normalize(texture, None, 0, 255, cv2.NORM_MINMAX)
+    left = cv.robot_to_camera_pose(1.0, 4.0, 0.0, H, math.radians(-10))
+    T_lr = pose.planar_relative_pose(0.05, -0.9, math.radians(3), H, math.radians(-10))
+    gl, Kv = _floor_view(texture, left, rng)
+    gr, _ = _floor_view(texture, left @ T_lr, rng)
+    unit = T_lr.copy()
+    unit[:3, 3] /= np.linalg.norm(unit[:3, 3])
+    up = left[:3, :3].T @ np.array([0, 0, 1.0])
     base = np.linalg.norm(T_lr[:3, 3])
-    pts_cam = (pts - left[:3, 3]) @ left[:3, :3]
-    scale, n = pose.scale_from_floor(pts_cam / base, left[:3, :3].T @ np.array([0, 0, 1.0]), H)
-    assert n >= 20
-    assert scale == pytest.approx(base, rel=0.01)
+    res = pose.scale_from_floor_sweep(gl, gr, Kv, unit, up, H, (0.6, 1.5))
+    assert res["reason"] is None and res["score"] > 0.8
+    assert res["scale"] == pytest.approx(base, rel=0.005)
+    # a floor that does not line up (unrelated images) gives no confident peak
+    other, _ = _floor_view(texture[::-1].copy(), left @ T_lr, rng)
+    miss = pose.scale_from_floor_sweep(gl, other, Kv, unit, up, H, (0.6, 1.5))
+    assert miss["scale"] is None or miss["score"] < 0.3
+
+
+def test_the_floor_region_is_below_the_horizon():
+    left = cv.robot_to_camera_pose(0, 0, 0, H, 0.0)
+    up = left[:3, :3].T @ np.array([0, 0, 1.0])
+    region = pose.floor_region(K, (480, 640), up, H, max_range=6.0)
+    assert not region[:240].any()  # level camera: the upper half looks above the horizon
+    assert region[-1].all()  # the bottom row sees the floor within 6 m

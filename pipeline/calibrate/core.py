@@ -7,34 +7,25 @@
 3. Mutual ratio-test matches.
 4. Essential matrix (MAGSAC++), then the planar refinement with the prior as a
    weak factor, at the prior baseline's scale.
-5. Sanity: enough inliers, and an estimate inside the prior's bounds.
+5. Metric scale from the known camera height: the floor plane is swept over
+   trial baselines until it lines up in both images; else the prior baseline's.
+6. Sanity: enough inliers, and an estimate inside the prior's bounds (the
+   metric estimate, so a wrong scale also fails the pair).
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
-from pipeline import conventions as cv
 from pipeline.calibrate import gating, invariants, pose
 from pipeline.calibrate.features import harris_points
 from pipeline.calibrate.matching import match
-
-
-@dataclass(frozen=True)
-class CalibParams:
-    """Parameters of the calibration."""
-
-    descriptor: str = "invariants"  #: "invariants" | "sift"
-    num_features: int = 2000  #: interest points per image
-    ratio: float = 0.8  #: Lowe's ratio
-    gated: bool = True  #: restrict matches to the pose-prior region
-    threshold_px: float = 1.0  #: MAGSAC++ inlier threshold
-    min_inliers: int = 30  #: fewer inliers fail the pair
-    bound_slack: float = 1.5  #: an estimate beyond this times the prior bounds fails the pair
+from pipeline.config import CalibrateConfig
 
 
 @dataclass
@@ -51,7 +42,7 @@ class CalibResult:
     extra: dict = field(default_factory=dict)
 
 
-def _features(grey: np.ndarray, params: CalibParams):
+def _features(grey: np.ndarray, params: CalibrateConfig):
     if params.descriptor == "sift":
         sift = cv2.SIFT_create(nfeatures=params.num_features)
         kps, desc = sift.detectAndCompute(grey, None)
@@ -73,7 +64,7 @@ def calibrate_pair(
     up_left: np.ndarray,
     bounds: dict,
     mount: tuple[float, float],
-    params: CalibParams,
+    params: CalibrateConfig,
 ) -> CalibResult:
     """Calibrate one robot pair.
 
@@ -87,19 +78,20 @@ def calibrate_pair(
         mount: camera height (m) and pitch (rad).
         params: calibration parameters.
     """
+    t0 = time.perf_counter()
     pl, dl = _features(grey_left, params)
     pr, dr = _features(grey_right, params)
-    empty = np.zeros((0, 2), np.int64)
+    extra: dict = {"seconds_features": time.perf_counter() - t0}
+    matches = np.zeros((0, 2), np.int64)
+    inl = np.zeros(0, bool)
+    n_cand = 0
+
+    def failed(reason: str) -> CalibResult:
+        return CalibResult("failed", reason, None, (pl, pr), matches, inl, n_cand, extra)
+
     if len(pl) < 8 or len(pr) < 8:
-        return CalibResult(
-            "failed",
-            "too few features (textureless images?)",
-            None,
-            (pl, pr),
-            empty,
-            np.zeros(0, bool),
-            0,
-        )
+        return failed(f"too few features ({len(pl)} left, {len(pr)} right; textureless images?)")
+    t0 = time.perf_counter()
     if params.descriptor == "invariants":
         cov = invariants.descriptor_covariance(dl, dr)
         dist = invariants.mahalanobis_sq(dl, dr, cov)
@@ -116,78 +108,61 @@ def calibrate_pair(
         )
     n_cand = int(allowed.sum()) if allowed is not None else int(dist.size)
     matches = match(dist, allowed, ratio=ratio)
+    inl = np.zeros(len(matches), bool)
+    extra["seconds_matching"] = time.perf_counter() - t0
     if len(matches) < params.min_inliers:
-        return CalibResult(
-            "failed",
-            f"too few matches ({len(matches)})",
-            None,
-            (pl, pr),
-            matches,
-            np.zeros(len(matches), bool),
-            n_cand,
-        )
+        return failed(f"too few matches ({len(matches)} < {params.min_inliers})")
+    t0 = time.perf_counter()
     ml, mr = pl[matches[:, 0]], pr[matches[:, 1]]
     est = pose.essential(ml, mr, K, params.threshold_px)
     if est is None:
-        return CalibResult(
-            "failed",
-            "essential matrix estimation failed",
-            None,
-            (pl, pr),
-            matches,
-            np.zeros(len(matches), bool),
-            n_cand,
-        )
-    _, _, inl = est
+        return failed("essential matrix estimation failed")
+    inl = est[2]
     if inl.sum() < params.min_inliers:
-        return CalibResult(
-            "failed", f"too few inliers ({int(inl.sum())})", None, (pl, pr), matches, inl, n_cand
-        )
+        return failed(f"too few inliers ({int(inl.sum())} < {params.min_inliers})")
     height, pitch = mount
     prior = pose.robot_offset(T_left_right_prior, height, pitch)
     baseline = math.hypot(prior[0], prior[1])
-    sigma = (bounds["dtheta_max"] / 3.0, bounds["dT_max"] / 3.0)
+    # Start from the essential matrix's pose, so a wrong prior cannot hold the search;
+    # the prior is a weak factor with its bounds as the standard deviation.
+    T_e = np.eye(4)
+    T_e[:3, :3], T_e[:3, 3] = est[0], est[1] * baseline
+    start = pose.robot_offset(T_e, height, pitch)
+    sigma = (bounds["dtheta_max"], bounds["dT_max"])
     (dx, dy, dyaw), _ = pose.refine_planar(
-        ml[inl], mr[inl], K, height, pitch, prior, sigma, baseline
+        ml[inl], mr[inl], K, height, pitch, prior, sigma, baseline, start
     )
     T = pose.planar_relative_pose(dx, dy, dyaw, height, pitch)
-    dtheta = abs(math.remainder(dyaw - prior[2], 2 * math.pi))
-    dT = math.hypot(dx - prior[0], dy - prior[1])
-    extra = {"dtheta_from_prior": dtheta, "dT_from_prior": dT, "baseline": baseline}
-    slack = params.bound_slack
-    if dtheta > slack * bounds["dtheta_max"] or dT > slack * bounds["dT_max"]:
-        return CalibResult(
-            "failed",
-            f"estimate contradicts the prior: dtheta {math.degrees(dtheta):.2f} deg, dT {dT:.3f} m "
-            f"beyond {slack} x bounds",
-            None,
-            (pl, pr),
-            matches,
-            inl,
-            n_cand,
-            extra,
-        )
-    # 6. Metric scale from the floor when enough floor points are seen, else the prior's.
+    # Scale: the planar refinement ran at the prior baseline; the floor gives the metric one.
     unit = T.copy()
     unit[:3, 3] /= np.linalg.norm(unit[:3, 3])
-    pts = triangulate(ml[inl], mr[inl], K, unit)
-    scale, n_floor = pose.scale_from_floor(pts[pts[:, 2] > 0], up_left, height)
-    extra["floor_points"] = n_floor
-    if scale is not None and abs(scale / baseline - 1.0) < 0.5:
+    reach = params.bound_slack * bounds["dT_max"]
+    floor = pose.scale_from_floor_sweep(
+        grey_left,
+        grey_right,
+        K,
+        unit,
+        up_left,
+        height,
+        (max(0.3 * baseline, baseline - reach), baseline + reach),
+    )
+    extra["floor"] = floor
+    if floor["scale"] is not None and floor["score"] >= params.min_floor_score:
         T = unit.copy()
-        T[:3, 3] *= scale
+        T[:3, 3] *= floor["scale"]
         extra["scale_source"] = "ground_plane"
     else:
         extra["scale_source"] = "prior"
+    extra["seconds_pose"] = time.perf_counter() - t0
+    est_offset = pose.robot_offset(T, height, pitch)
+    dtheta = abs(math.remainder(est_offset[2] - prior[2], 2 * math.pi))
+    dT = math.hypot(est_offset[0] - prior[0], est_offset[1] - prior[1])
+    extra.update(dtheta_from_prior=dtheta, dT_from_prior=dT, prior_baseline=baseline)
+    slack = params.bound_slack
+    if dtheta > slack * bounds["dtheta_max"] or dT > slack * bounds["dT_max"]:
+        return failed(
+            f"estimate contradicts the prior: dtheta {math.degrees(dtheta):.2f} deg, dT {dT:.3f} m "
+            f"beyond {slack} x the bounds ({math.degrees(bounds['dtheta_max']):.2f} deg, "
+            f"{bounds['dT_max']:.3f} m)"
+        )
     return CalibResult("ok", None, T, (pl, pr), matches, inl, n_cand, extra)
-
-
-def triangulate(
-    m_left: np.ndarray, m_right: np.ndarray, K: np.ndarray, T_left_right: np.ndarray
-) -> np.ndarray:
-    """(N, 3) points in the left camera frame from matched pixels (linear, OpenCV)."""
-    T_rl = cv.invert_pose(T_left_right)
-    P_l = K @ np.eye(4)[:3]
-    P_r = K @ T_rl[:3]
-    X = cv2.triangulatePoints(P_l, P_r, m_left.T.astype(np.float64), m_right.T.astype(np.float64))
-    return (X[:3] / X[3]).T

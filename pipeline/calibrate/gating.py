@@ -72,11 +72,16 @@ def inside_region(
     step = (thetas[1] - thetas[0]) if n_theta > 1 else 0.0
     # |d/dtheta (n . c) - dT |n_h|| <= |x_l| |y| (|c| + dT) with unit rays
     slack = 0.5 * step * (np.linalg.norm(c) + dT_max)
+    # With unit rays, n = x_l x y: n . c = y . (c x x_l), n . u = y . (u x x_l) and
+    # |n|^2 = 1 - (x_l . y)^2, so each rotation sample costs three (N, 3) @ (3, M) products.
+    cxl = np.cross(c, xl)
+    uxl = np.cross(u, xl)
     out = np.zeros((len(xl), len(xr)), dtype=bool)
     for yt in _rotate_about(u, thetas, y):  # (M, 3) per rotation sample
-        n = np.cross(xl[:, None, :], yt[None, :, :])  # (N, M, 3)
-        nc = np.abs(n @ c)
-        nh = np.linalg.norm(n - (n @ u)[..., None] * u, axis=2)
+        nc = np.abs(cxl @ yt.T)
+        nu = uxl @ yt.T
+        dot = xl @ yt.T
+        nh = np.sqrt(np.maximum(1.0 - dot**2 - nu**2, 0.0))
         out |= nc <= dT_max * nh + slack
     return out
 

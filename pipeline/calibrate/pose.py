@@ -6,8 +6,8 @@
    height and pitch, so the pair has three degrees of freedom — the right
    robot's planar offset and heading in the left robot's frame. Least squares
    on the inliers' Sampson errors, with the prior as a weak factor.
-3. Metric scale: from the prior baseline, or from the known camera height
-   through triangulated floor points.
+3. Metric scale: from the known camera height, by sweeping the floor plane
+   (`scale_from_floor_sweep`), or from the prior baseline.
 """
 
 from __future__ import annotations
@@ -65,9 +65,15 @@ def planar_relative_pose(
 def robot_offset(
     T_left_right: np.ndarray, height: float, pitch: float
 ) -> tuple[float, float, float]:
-    """Inverse of `planar_relative_pose` (for poses that are planar)."""
+    """Inverse of `planar_relative_pose`; a pose that is not planar is projected onto the plane.
+
+    The heading is that of the right camera's optical axis seen from above, the
+    offset is its centre's horizontal position, both in the left robot's frame.
+    """
     left = cv.robot_to_camera_pose(0.0, 0.0, 0.0, height, pitch)
-    return cv.camera_to_robot_pose(left @ T_left_right)
+    T = left @ T_left_right
+    axis = T[:3, 2]
+    return float(T[0, 3]), float(T[1, 3]), float(math.atan2(axis[1], axis[0]))
 
 
 def sampson(T_left_right: np.ndarray, xl: np.ndarray, xr: np.ndarray) -> np.ndarray:
@@ -91,11 +97,13 @@ def refine_planar(
     prior: tuple[float, float, float],
     prior_sigma: tuple[float, float],
     baseline: float,
+    start: tuple[float, float, float] | None = None,
 ) -> tuple[tuple[float, float, float], np.ndarray]:
     """Planar pose (dx, dy, dyaw) that best explains the matches, scale fixed to ``baseline``.
 
     The translation direction angle ``phi`` and the heading ``dyaw`` are free;
-    the prior enters as weak residuals ``(value - prior) / sigma``.
+    the prior enters as weak residuals ``(value - prior) / sigma``. The search
+    starts from ``start`` (e.g. the essential matrix's pose), else the prior.
 
     Returns:
         ((dx, dy, dyaw), final residuals).
@@ -120,36 +128,119 @@ def refine_planar(
         ]
         return np.concatenate([r, weak])
 
-    sol = least_squares(residuals, x0=[phi0, pyaw], loss="huber", f_scale=1.0, x_scale=[0.01, 0.01])
+    x0 = [phi0, pyaw] if start is None else [math.atan2(start[1], start[0]), start[2]]
+    sol = least_squares(residuals, x0=x0, loss="huber", f_scale=1.0, x_scale=[0.01, 0.01])
     phi, dyaw = sol.x
     return (baseline * math.cos(phi), baseline * math.sin(phi), float(dyaw)), sol.fun
 
 
-def scale_from_floor(
-    points_unit: np.ndarray,
+def floor_homography(K: np.ndarray, T_left_right: np.ndarray, up_left: np.ndarray, height: float):
+    """Homography taking left pixels of floor points to right pixels.
+
+    The floor is ``up · X = -height`` in the left camera frame, so for floor
+    points ``X_right = (R - t up^T / height) X`` with ``(R, t)`` the left-to-right
+    motion (``x_right = R x_left + t``).
+    """
+    T_rl = cv.invert_pose(T_left_right)
+    R, t = T_rl[:3, :3], T_rl[:3, 3]
+    Hm = K @ (R - np.outer(t, up_left) / height) @ np.linalg.inv(K)
+    return Hm / Hm[2, 2]
+
+
+def floor_region(K: np.ndarray, shape, up_left: np.ndarray, height: float, max_range: float = 6.0):
+    """(H, W) bool: left pixels whose ray meets the floor within ``max_range`` metres."""
+    h, w = shape
+    rays = cv.pixel_rays(K, w, h)
+    down = -(rays @ up_left)  # height drop per unit z
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.where(down > 1e-6, height / down, np.inf)
+    dist = z * np.linalg.norm(rays, axis=2)
+    return np.isfinite(dist) & (dist < max_range)
+
+
+def _zncc_map(a: np.ndarray, b: np.ndarray, valid: np.ndarray, win: int) -> np.ndarray:
+    """Windowed zero-mean normalised cross-correlation of two float images."""
+    k = (win, win)
+    mean = lambda x: cv2.boxFilter(x, cv2.CV_64F, k, normalize=True)  # noqa: E731
+    ma, mb = mean(a), mean(b)
+    cov = mean(a * b) - ma * mb
+    va = mean(a * a) - ma**2
+    vb = mean(b * b) - mb**2
+    ok = valid & (mean(valid.astype(np.float64)) > 0.999) & (va > 1e-6) & (vb > 1e-6)
+    return np.where(ok, cov / np.sqrt(np.maximum(va * vb, 1e-18)), np.nan)
+
+
+def scale_from_floor_sweep(
+    grey_left: np.ndarray,
+    grey_right: np.ndarray,
+    K: np.ndarray,
+    T_unit: np.ndarray,
     up_left: np.ndarray,
     height: float,
-    band: float = 0.08,
-    min_points: int = 8,
-):
-    """Metric scale of a unit-baseline reconstruction from its floor points.
+    scale_range: tuple[float, float],
+    steps: int = 81,
+    win: int = 15,
+    min_fraction: float = 0.02,
+) -> dict:
+    """Metric scale of a unit-baseline pose by sweeping the known floor plane.
 
-    In the left camera frame the floor is the plane ``up · X = -height``. The
-    floor is the lowest layer of points below the camera that holds at least
-    ``min_points`` points within ``band`` (relative) of one depth below the
-    camera; the scale makes that depth ``height``.
+    The camera height fixes the floor plane in metres; for a trial baseline
+    ``s`` the floor homography maps the left image's floor onto the right one.
+    The right image is warped by it and compared with the left in windows
+    (ZNCC) over the left pixels that look at the floor. The floor is the one
+    surface that lines up at the true ``s``; furniture and walls line up at no
+    common ``s``, so the score over the region peaks at the metric baseline.
+    The peak is refined by a parabola through its neighbours.
 
     Returns:
-        (scale, number of floor points) or (None, 0) when no floor is seen.
+        ``{"scale": float | None, "score": peak mean ZNCC, "pixels": floor pixels scored,
+        "reason": str | None}``; no scale when the floor is seen by both cameras in
+        fewer than ``min_fraction`` of the pixels, or the peak is at the range's edge.
     """
-    h = -(np.asarray(points_unit, dtype=np.float64) @ np.asarray(up_left, dtype=np.float64))
-    below = np.sort(h[h > 0])
-    if len(below) < min_points:
-        return None, 0
-    support = (np.abs(below[None, :] / below[:, None] - 1.0) < band).sum(axis=1)
-    layers = np.nonzero(support >= min_points)[0]
-    if len(layers) == 0:
-        return None, 0
-    centre = below[layers[-1]]  # the lowest well-supported layer
-    on_floor = np.abs(below / centre - 1.0) < band
-    return float(height / np.median(below[on_floor])), int(on_floor.sum())
+    h, w = grey_left.shape
+    min_pixels = int(min_fraction * h * w)
+    region = floor_region(K, (h, w), up_left, height)
+    a = cv2.GaussianBlur(grey_left.astype(np.float64), (0, 0), 1.0)
+    b = cv2.GaussianBlur(grey_right.astype(np.float64), (0, 0), 1.0)
+    ones = np.ones_like(b)
+    scales = np.linspace(*scale_range, steps)
+    scores, counts = np.full(steps, np.nan), np.zeros(steps, int)
+    for i, sc in enumerate(scales):
+        T = T_unit.copy()
+        T[:3, 3] = T_unit[:3, 3] * sc
+        Hm = floor_homography(K, T, up_left, height)
+        flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
+        warped = cv2.warpPerspective(b, Hm, (w, h), flags=flags, borderValue=0)
+        inside = (
+            cv2.warpPerspective(
+                ones, Hm, (w, h), flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderValue=0
+            )
+            > 0.5
+        )
+        ncc = _zncc_map(a, warped, region & inside, win)
+        good = np.isfinite(ncc)
+        counts[i] = int(good.sum())
+        if counts[i] >= min_pixels:
+            scores[i] = float(np.mean(ncc[good]))
+    if not np.isfinite(scores).any():
+        return {
+            "scale": None,
+            "score": None,
+            "pixels": int(counts.max()),
+            "reason": f"the floor is seen by both cameras in fewer than {min_pixels} pixels",
+        }
+    k = int(np.nanargmax(scores))
+    best = float(scales[k])
+    if 0 < k < steps - 1 and np.isfinite(scores[k - 1 : k + 2]).all():
+        y0, y1, y2 = scores[k - 1 : k + 2]
+        denom = y0 - 2 * y1 + y2
+        if denom < 0:
+            best += 0.5 * (y0 - y2) / denom * (scales[1] - scales[0])
+    elif k in (0, steps - 1):
+        return {
+            "scale": None,
+            "score": float(scores[k]),
+            "pixels": int(counts[k]),
+            "reason": "floor alignment peaks at the edge of the scale range",
+        }
+    return {"scale": best, "score": float(scores[k]), "pixels": int(counts[k]), "reason": None}

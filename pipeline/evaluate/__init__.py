@@ -15,7 +15,7 @@ from pipeline.io import write_json
 
 log = logging.getLogger(__name__)
 
-STAGES = ("world", "plan", "render")
+STAGES = ("world", "plan", "render", "calibrate", "sparse")
 
 
 def run(cfg: Config, stage: str) -> Path:
@@ -26,6 +26,10 @@ def run(cfg: Config, stage: str) -> Path:
         from pipeline.evaluate.plan import plan_metrics as compute
     elif stage == "render":
         from pipeline.evaluate.render import render_metrics as compute
+    elif stage == "calibrate":
+        from pipeline.evaluate.calibrate import calibrate_metrics as compute
+    elif stage == "sparse":
+        from pipeline.evaluate.sparse import sparse_metrics as compute
     else:
         raise ValueError(f"unknown stage {stage!r}; expected one of {STAGES}")
     metrics = compute(cfg)

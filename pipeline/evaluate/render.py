@@ -12,13 +12,13 @@ import cv2
 import numpy as np
 
 from pipeline import conventions as cv
+from pipeline.calibrate.baselines import sift_matches
 from pipeline.config import Config
 from pipeline.io import read_depth, read_image, read_json, read_ply_mesh
 
 log = logging.getLogger(__name__)
 
 PERCENTILES = (50, 90, 99)
-RATIO = 0.8  # Lowe's ratio test
 MATCH_TOLERANCE_PX = 2.0  # a match is correct when GT puts it this close
 
 
@@ -102,52 +102,45 @@ def image_stats(rgb: np.ndarray) -> dict:
     }
 
 
-def sift_matches(grey_l: np.ndarray, grey_r: np.ndarray, ratio: float = RATIO):
-    """OpenCV SIFT keypoints of both images and Lowe ratio-test matches.
-
-    Returns:
-        (kp_l (N, 2), kp_r (M, 2), matches (P, 2) int index pairs).
-    """
-    sift = cv2.SIFT_create()
-    kl, dl = sift.detectAndCompute(grey_l, None)
-    kr, dr = sift.detectAndCompute(grey_r, None)
-    pl = np.array([k.pt for k in kl]).reshape(-1, 2)
-    pr = np.array([k.pt for k in kr]).reshape(-1, 2)
-    if dl is None or dr is None or len(kr) < 2:
-        return pl, pr, np.zeros((0, 2), dtype=np.int64)
-    knn = cv2.BFMatcher(cv2.NORM_L2).knnMatch(dl, dr, k=2)
-    good = [
-        (m.queryIdx, m.trainIdx)
-        for m, n in (p for p in knn if len(p) == 2)
-        if m.distance < ratio * n.distance
-    ]
-    return pl, pr, np.array(good, dtype=np.int64).reshape(-1, 2)
-
-
-def match_precision(
+def correct_matches(
     pl: np.ndarray,
     pr: np.ndarray,
     matches: np.ndarray,
     depth_l: np.ndarray,
     K: np.ndarray,
-    T_l,
-    T_r,
-) -> tuple[float | None, int]:
-    """Share of matches whose GT correspondence (via left GT depth) is within 2 px."""
+    T_l: np.ndarray,
+    T_r: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Which matches GT can judge, and which of those are right.
+
+    A match is judged when the left GT depth at its (nearest) pixel is valid; it
+    is correct when that 3-D point projects into the right image within
+    ``MATCH_TOLERANCE_PX`` of the matched right feature.
+
+    Returns:
+        (judged (K,) bool, correct (K,) bool).
+    """
     if len(matches) == 0:
-        return None, 0
+        return np.zeros(0, bool), np.zeros(0, bool)
     h, w = depth_l.shape
     uv_l = pl[matches[:, 0]]
     iu = np.clip(np.round(uv_l[:, 0]).astype(int), 0, w - 1)
     iv = np.clip(np.round(uv_l[:, 1]).astype(int), 0, h - 1)
     z = depth_l[iv, iu].astype(np.float64)
-    valid = z > 0
+    judged = z > 0
     rays = cv.pixel_rays(K, w, h)[iv, iu]
     X = (rays * z[:, None]) @ T_l[:3, :3].T + T_l[:3, 3]
     uv_r, _ = cv.project_points(X, K, T_r)
     err = np.linalg.norm(uv_r - pr[matches[:, 1]], axis=1)
-    correct = valid & (err < MATCH_TOLERANCE_PX)
-    return float(correct.sum() / max(valid.sum(), 1)), int(correct.sum())
+    return judged, judged & (err < MATCH_TOLERANCE_PX)
+
+
+def match_precision(pl, pr, matches, depth_l, K, T_l, T_r) -> tuple[float | None, int]:
+    """Share of GT-judged matches within 2 px of their GT correspondence, and their number."""
+    judged, correct = correct_matches(pl, pr, matches, depth_l, K, T_l, T_r)
+    if not judged.any():
+        return None, 0
+    return float(correct.sum() / judged.sum()), int(correct.sum())
 
 
 def station_metrics(cfg: Config, station: dict, distance, rng: np.random.Generator) -> dict:

@@ -253,6 +253,46 @@ def draw_deal_timeline(plan: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def draw_depth_error(sparse: dict, path: Path) -> None:
+    """Sparse depth error against GT depth, per-bin medians, and the stereo theory curve."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    sc = sparse["scatter"]
+    ax.scatter(sc["z_gt"], sc["abs_error"], s=3, alpha=0.3, color="#888", label="points")
+    bins = sparse["bins"]
+    if bins:
+        z = [b["z_m"] for b in bins]
+        ax.plot(
+            z,
+            [b["median_abs_error_m"] for b in bins],
+            "o-",
+            color="#c0392b",
+            label="median |error| per 0.5 m bin",
+        )
+        zz = np.linspace(0.0, max(z) + 0.25, 100)
+        theory = (
+            0.674
+            * zz**2
+            * sparse["disparity_sigma_px"]
+            / (sparse["baseline_median_m"] * sparse["focal_px"])
+        )
+        ax.plot(
+            zz,
+            theory,
+            "--",
+            color="#2e86c1",
+            label=f"theory: median of |N(0, Z²σd/(Bf))|, σd = {sparse['disparity_sigma_px']} px, "
+            f"B = {sparse['baseline_median_m']:.2f} m",
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel("GT depth Z (m)")
+    ax.set_ylabel("|Z - Z_GT| (m)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def _metrics(cfg: Config, stage: str) -> dict:
     path = cfg.metrics_dir / f"{stage}.json"
     if not path.is_file():
@@ -265,6 +305,8 @@ def run(cfg: Config) -> Path:
     world = _metrics(cfg, "world")
     plan = _metrics(cfg, "plan")
     render = _metrics(cfg, "render")
+    calibrate = _metrics(cfg, "calibrate")
+    sparse = _metrics(cfg, "sparse")
     out_dir = cfg.report_dir
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
@@ -302,6 +344,16 @@ def run(cfg: Config) -> Path:
                     "depth": f"assets/{depth_name}",
                 }
             gallery.append(entry)
+        pairs = []
+        sparse_by_id = {s["id"]: s for s in sparse["stations"]}
+        for st in calibrate["stations"]:
+            figs = {}
+            for key, src in (*st["figures"].items(), ("sparse", sparse_by_id[st["id"]]["figure"])):
+                name = f"{st['id']}_{key}.png"
+                shutil.copy(src, assets / name)
+                figs[key] = f"assets/{name}"
+            pairs.append({"station": st, "sparse": sparse_by_id[st["id"]], "figures": figs})
+        draw_depth_error(sparse, assets / "sparse_depth_error.png")
         html = env.get_template("index.html.j2").render(
             run=cfg.run,
             config_text=Path(cfg.path).read_text(),
@@ -312,6 +364,9 @@ def run(cfg: Config) -> Path:
             renegotiation=renegotiation,
             render=render,
             gallery=gallery,
+            calibrate=calibrate,
+            sparse=sparse,
+            pairs=pairs,
             benchmarks=read_benchmarks(cfg.benchmarks_dir),
             metrics_dir=str(cfg.metrics_dir),
         )

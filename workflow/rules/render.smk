@@ -22,5 +22,4 @@ rule render:
         "colony render --config {input.config} --station {wildcards.station} > {log} 2>&1"
 
 
-def rendered_cameras(wildcards):
-    return expand(f"{RENDERS}/{{station}}/cameras.json", station=planned_stations(wildcards))
+rendered_cameras = station_files(f"{RENDERS}/{{station}}/cameras.json")

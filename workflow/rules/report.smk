@@ -55,12 +55,54 @@ rule evaluate_render:
         "colony evaluate --config {input.config} --stage render > {log} 2>&1"
 
 
+rule evaluate_calibrate:
+    input:
+        config=CONFIG,
+        calib=station_files(f"{RESULTS}/pairs/{{station}}/calib.json"),
+        matches=station_files(f"{RESULTS}/pairs/{{station}}/matches.npz"),
+        cameras=rendered_cameras,
+    output:
+        f"{RESULTS}/metrics/calibrate.json",
+    log:
+        f"{LOGS}/evaluate_calibrate.log",
+    benchmark:
+        f"{BENCH}/evaluate_calibrate.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=30,
+    shell:
+        "colony evaluate --config {input.config} --stage calibrate > {log} 2>&1"
+
+
+rule evaluate_sparse:
+    input:
+        config=CONFIG,
+        info=station_files(f"{RESULTS}/pairs/{{station}}/sparse.json"),
+        points=station_files(f"{RESULTS}/pairs/{{station}}/sparse.npz"),
+        cameras=rendered_cameras,
+    output:
+        f"{RESULTS}/metrics/sparse.json",
+    log:
+        f"{LOGS}/evaluate_sparse.log",
+    benchmark:
+        f"{BENCH}/evaluate_sparse.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "colony evaluate --config {input.config} --stage sparse > {log} 2>&1"
+
+
 rule report:
     input:
         config=CONFIG,
         world=rules.evaluate_world.output,
         plan=rules.evaluate_plan.output,
         render=rules.evaluate_render.output,
+        calibrate=rules.evaluate_calibrate.output,
+        sparse=rules.evaluate_sparse.output,
     output:
         f"reports/{RUN}/index.html",
     log:

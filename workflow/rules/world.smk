@@ -45,3 +45,12 @@ def planned_stations(wildcards):
 
     with open(checkpoints.plan.get().output.stations) as f:
         return [s["id"] for s in json.load(f)["stations"]]
+
+
+def station_files(pattern):
+    """Input function: ``pattern`` (with ``{station}``) for every planned station."""
+
+    def files(wildcards):
+        return expand(pattern, station=planned_stations(wildcards))
+
+    return files

@@ -1,0 +1,73 @@
+"""Seconds per pair of each calibration method at the default resolution.
+
+Run as ``python -m bench.calibrate_bench``; prints one JSON object. Builds the
+default world and plan in a scratch directory, renders its first stations at
+the default resolution with few samples (the timing does not depend on the
+noise), and times each method on each pair: ours with and without gating (its
+phases apart), OpenCV SIFT + RANSAC, and pycolmap's two-view geometry.
+"""
+
+import argparse
+import dataclasses
+import json
+import os
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from pipeline import config as config_mod
+from pipeline import plan, render, world
+from pipeline.calibrate import calibrate_loaded, load_pair
+from pipeline.evaluate.calibrate import run_method
+from pipeline.io import read_json
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--config", default=str(config_mod.REPO_ROOT / "configs" / "default.yaml"))
+    parser.add_argument("--pairs", type=int, default=3)
+    parser.add_argument("--spp", type=int, default=16)
+    args = parser.parse_args()
+    base = config_mod.load(args.config)
+    cfg = dataclasses.replace(base, render=dataclasses.replace(base.render, spp=args.spp))
+    rows = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        os.chdir(tmp)
+        world.run(cfg)
+        plan.run(cfg)
+        ids = [s["id"] for s in read_json(Path(tmp) / cfg.plan_dir / "stations.json")["stations"]]
+        for sid in ids[: args.pairs]:
+            render.run(cfg, sid)
+            pair = load_pair(cfg, sid)
+            for name in ("gated", "ungated", "opencv_sift", "pycolmap_sift"):
+                t0 = time.perf_counter()
+                if name == "gated":
+                    res = calibrate_loaded(
+                        cfg, pair, dataclasses.replace(cfg.calibrate, gated=True)
+                    )
+                else:
+                    res = run_method(name, cfg, pair)
+                row = rows.setdefault(name, {"seconds": [], "phases": {}})
+                row["seconds"].append(time.perf_counter() - t0)
+                for key, value in res.extra.items():
+                    if key.startswith("seconds_"):
+                        row["phases"].setdefault(key[8:], []).append(value)
+    out = {
+        "width": cfg.camera.width,
+        "height": cfg.camera.height,
+        "pairs": min(args.pairs, len(ids)),
+        "num_features": cfg.calibrate.num_features,
+        "methods": {
+            name: {
+                "seconds_per_pair_median": statistics.median(r["seconds"]),
+                "phases_median": {k: statistics.median(v) for k, v in r["phases"].items()},
+            }
+            for name, r in rows.items()
+        },
+    }
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,220 @@
+"""Calibration metrics: each method's relative pose and matches against ground truth.
+
+On every station the configured calibration (read from ``calib.json`` and
+``matches.npz``) is scored beside the methods of ``evaluate.calibration_methods``,
+run here on the same images: ours without gating, OpenCV SIFT + ratio test +
+RANSAC, and pycolmap's two-view geometry on the same SIFT matches.
+
+Errors of a pose ``T`` against GT ``T*`` (both ``T_left_right``):
+rotation ``angle(R^T R*)``, translation direction ``angle(t, t*)``, scale
+``(|t| / |t*| - 1)`` in percent. Match precision is the share of GT-judged
+matches within 2 px of their GT correspondence (`correct_matches`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+
+import numpy as np
+
+from pipeline import conventions as cv
+from pipeline.calibrate import baselines, calibrate_loaded, load_pair, prior_of
+from pipeline.calibrate.core import CalibResult
+from pipeline.config import Config
+from pipeline.evaluate.render import correct_matches
+from pipeline.io import read_depth, read_json
+from pipeline.sparse import read_matches
+
+log = logging.getLogger(__name__)
+
+#: the configured method's key in the metrics
+OURS = "colony"
+LABELS = {
+    OURS: "colony (configured)",
+    "ungated": "colony without gating",
+    "opencv_sift": "OpenCV SIFT + RANSAC",
+    "pycolmap_sift": "pycolmap two-view (SIFT)",
+}
+
+
+def pose_errors(T: np.ndarray, T_gt: np.ndarray) -> dict:
+    """Rotation (deg), translation direction (deg) and scale (%) errors of ``T`` against GT."""
+    R = T[:3, :3].T @ T_gt[:3, :3]
+    rot = math.degrees(math.acos(float(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))))
+    t, t_gt = T[:3, 3], T_gt[:3, 3]
+    cosang = float(t @ t_gt / max(np.linalg.norm(t) * np.linalg.norm(t_gt), 1e-12))
+    return {
+        "rotation_error_deg": rot,
+        "direction_error_deg": math.degrees(math.acos(float(np.clip(cosang, -1.0, 1.0)))),
+        "scale_error_pct": 100.0 * abs(np.linalg.norm(t) / np.linalg.norm(t_gt) - 1.0),
+    }
+
+
+def method_metrics(res: CalibResult, T_gt, depth_l, K, T_l, T_r, seconds: float) -> dict:
+    """The numbers of one method on one pair."""
+    pl, pr = res.keypoints
+    judged, correct = correct_matches(pl, pr, res.matches, depth_l, K, T_l, T_r)
+    inl = res.inliers.astype(bool) if len(res.inliers) else np.zeros(len(res.matches), bool)
+    out = {
+        "status": res.status,
+        "reason": res.reason,
+        "num_candidates": int(res.num_candidates),
+        "num_matches": int(len(res.matches)),
+        "num_inliers": int(inl.sum()),
+        "inlier_ratio": float(inl.mean()) if len(inl) else None,
+        "num_judged": int(judged.sum()),
+        "match_precision": float(correct.sum() / judged.sum()) if judged.any() else None,
+        "wrong_match_share": float(1 - correct.sum() / judged.sum()) if judged.any() else None,
+        "inlier_precision": float((correct & inl).sum() / (judged & inl).sum())
+        if (judged & inl).any()
+        else None,
+        "scale_source": res.extra.get("scale_source") if res.T_left_right is not None else None,
+        "seconds": seconds,
+    }
+    if res.T_left_right is not None:
+        out.update(pose_errors(res.T_left_right, T_gt))
+    return out
+
+
+def _stored_result(cfg: Config, station_id: str) -> tuple[CalibResult, float]:
+    pdir = cfg.pairs_dir / station_id
+    calib = read_json(pdir / "calib.json")
+    data = read_matches(pdir / "matches.npz")
+    T = np.array(calib["T_left_right"]) if calib["status"] == "ok" else None
+    res = CalibResult(
+        calib["status"],
+        calib["reason"],
+        T,
+        (data["keypoints_left"], data["keypoints_right"]),
+        data["matches"],
+        data["inliers"].astype(bool),
+        calib["num_candidates"],
+        {"scale_source": calib.get("scale_source")},
+    )
+    return res, float(calib["seconds"].get("total", 0.0))
+
+
+def run_method(name: str, cfg: Config, pair: dict, sift=None) -> CalibResult:
+    """Run one comparison method on a loaded pair."""
+    params = cfg.calibrate
+    prior, _ = prior_of(pair["cameras"])
+    if name == "ungated":
+        return calibrate_loaded(cfg, pair, dataclasses.replace(params, gated=False))
+    fn = {"opencv_sift": baselines.opencv_sift, "pycolmap_sift": baselines.pycolmap_sift}[name]
+    return fn(
+        pair["grey"]["left"],
+        pair["grey"]["right"],
+        pair["K"],
+        prior,
+        ratio=params.ratio,
+        threshold_px=params.threshold_px,
+        min_inliers=params.min_inliers,
+        sift=sift,
+    )
+
+
+def station_metrics(cfg: Config, station_id: str) -> dict:
+    """All methods' metrics on one station."""
+    pair = load_pair(cfg, station_id)
+    cams = pair["cameras"]
+    K = pair["K"]
+    T_l, T_r = (np.array(cams[s]["T_world_cam"]) for s in ("left", "right"))
+    T_gt = cv.relative_pose(T_l, T_r)
+    prior, _ = prior_of(cams)
+    depth_l = read_depth(cfg.renders_dir / station_id / "left_depth.npy")
+    res, secs = _stored_result(cfg, station_id)
+    methods = {OURS: method_metrics(res, T_gt, depth_l, K, T_l, T_r, secs)}
+    sift, sift_seconds = None, 0.0
+    for name in cfg.evaluate.calibration_methods:
+        if name == "ungated" and not cfg.calibrate.gated:
+            continue  # the configured method already is ungated
+        uses_sift = name in ("opencv_sift", "pycolmap_sift")
+        if uses_sift and sift is None:  # both SIFT methods share one set of matches
+            t0 = time.perf_counter()
+            grey = pair["grey"]
+            sift = baselines.sift_matches(grey["left"], grey["right"], cfg.calibrate.ratio)
+            sift_seconds = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        r = run_method(name, cfg, pair, sift if uses_sift else None)
+        secs = time.perf_counter() - t0 + (sift_seconds if uses_sift else 0.0)
+        methods[name] = method_metrics(r, T_gt, depth_l, K, T_l, T_r, secs)
+    return {
+        "id": station_id,
+        "baseline_gt_m": float(np.linalg.norm(T_gt[:3, 3])),
+        "prior": pose_errors(prior, T_gt),
+        "prior_bounds": cams["prior_bounds"],
+        "figures": {
+            "features": str(cfg.pairs_dir / station_id / "features.png"),
+            "gating": str(cfg.pairs_dir / station_id / "gating.png"),
+        },
+        "methods": methods,
+    }
+
+
+SUMMARY_KEYS = (
+    "rotation_error_deg",
+    "direction_error_deg",
+    "scale_error_pct",
+    "num_candidates",
+    "num_matches",
+    "num_inliers",
+    "inlier_ratio",
+    "match_precision",
+    "wrong_match_share",
+    "seconds",
+)
+
+
+def summarise(stations: list[dict]) -> dict:
+    """Per method: medians over the pairs it calibrated, and its failure count."""
+    names = list(dict.fromkeys(n for st in stations for n in st["methods"]))
+    out = {}
+    for name in names:
+        rows = [st["methods"][name] for st in stations if name in st["methods"]]
+        ok = [r for r in rows if r["status"] == "ok"]
+        summary = {
+            "label": LABELS.get(name, name),
+            "pairs": len(rows),
+            "ok": len(ok),
+            "failed": len(rows) - len(ok),
+        }
+        for key in SUMMARY_KEYS:
+            pool = ok if key.endswith(("_deg", "_pct")) else rows
+            vals = [r[key] for r in pool if r.get(key) is not None]
+            summary[f"{key}_median"] = float(np.median(vals)) if vals else None
+        out[name] = summary
+    return out
+
+
+def calibrate_metrics(cfg: Config) -> dict:
+    """Metrics of every station of the plan."""
+    plan = read_json(cfg.plan_dir / "stations.json")
+    stations = []
+    for st in plan["stations"]:
+        stations.append(station_metrics(cfg, st["id"]))
+        m = stations[-1]["methods"]
+        log.info(
+            "evaluate calibrate %s: %s",
+            st["id"],
+            ", ".join(
+                f"{k} {v['status']}"
+                + (f" rot {v['rotation_error_deg']:.3f} deg" if "rotation_error_deg" in v else "")
+                for k, v in m.items()
+            ),
+        )
+    summary = summarise(stations)
+    ours = summary.get(OURS, {})
+    return {
+        "num_stations": len(stations),
+        "num_ok": ours.get("ok", 0),
+        "num_failed": ours.get("failed", 0),
+        "rotation_error_deg_median": ours.get("rotation_error_deg_median"),
+        "direction_error_deg_median": ours.get("direction_error_deg_median"),
+        "scale_error_pct_median": ours.get("scale_error_pct_median"),
+        "match_precision_median": ours.get("match_precision_median"),
+        "methods": summary,
+        "stations": stations,
+    }

@@ -1,0 +1,92 @@
+"""The calibrate and sparse stages by hand, their failure modes, and the comparison methods."""
+
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from pipeline import cli
+from pipeline import conventions as cv
+from pipeline.calibrate import baselines, pose
+from pipeline.evaluate.calibrate import pose_errors
+from pipeline.io import read_json, write_image
+
+from .conftest import TINY, copy_run
+from .test_pose import K, _scene
+
+
+def test_stages_write_the_contract_files(tiny_run, tmp_path, monkeypatch):
+    copy_run(tiny_run, tmp_path)
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["calibrate", "--config", str(TINY), "--station", "s00"]) == 0
+    assert cli.main(["sparse", "--config", str(TINY), "--station", "s00"]) == 0
+    pdir = tmp_path / "results" / "tiny" / "pairs" / "s00"
+    calib = read_json(pdir / "calib.json")
+    assert calib["status"] == "ok" and calib["reason"] is None and calib["gated"] is True
+    assert np.array(calib["T_left_right"]).shape == (4, 4)
+    assert calib["scale_source"] in ("ground_plane", "prior")
+    assert calib["num_candidates"] > calib["num_matches"] >= calib["num_inliers"] >= 30
+    with np.load(pdir / "matches.npz") as z:
+        assert z["matches"].shape == (calib["num_matches"], 2)
+        assert z["inliers"].sum() == calib["num_inliers"]
+    sparse = read_json(pdir / "sparse.json")
+    assert sparse["status"] == "ok" and sparse["num_points"] > 0
+    assert sparse["disparity_px"]["min"] <= sparse["disparity_px"]["max"]
+    for name in ("features.png", "gating.png", "sparse.ply", "sparse_depth.png"):
+        assert (pdir / name).is_file()
+
+
+def test_a_textureless_station_fails_downstream_with_its_reason(tiny_run, tmp_path, monkeypatch):
+    copy_run(tiny_run, tmp_path)
+    monkeypatch.chdir(tmp_path)
+    sdir = tmp_path / "renders" / "tiny" / "s01"
+    for side in ("left", "right"):
+        write_image(sdir / f"{side}.png", np.full((120, 160, 3), 128, np.uint8))
+    assert cli.main(["calibrate", "--config", str(TINY), "--station", "s01"]) == 0
+    assert cli.main(["sparse", "--config", str(TINY), "--station", "s01"]) == 0
+    pdir = tmp_path / "results" / "tiny" / "pairs" / "s01"
+    calib = read_json(pdir / "calib.json")
+    assert calib["status"] == "failed" and calib["T_left_right"] is None
+    assert "features" in calib["reason"]
+    sparse = read_json(pdir / "sparse.json")
+    assert sparse["status"] == "failed" and sparse["reason"].startswith("calibration failed")
+
+
+def test_missing_renders_are_bad_input_and_leave_nothing(tiny_run, tmp_path, monkeypatch, capsys):
+    copy_run(tiny_run, tmp_path)
+    monkeypatch.chdir(tmp_path)
+    shutil.rmtree(tmp_path / "renders" / "tiny" / "s00")
+    assert cli.main(["calibrate", "--config", str(TINY), "--station", "s00"]) == 2
+    assert "cameras.json" in capsys.readouterr().err
+    assert not (tmp_path / "results" / "tiny" / "pairs" / "s00").exists()
+    assert cli.main(["sparse", "--config", str(TINY), "--station", "s00"]) == 2
+
+
+@pytest.mark.parametrize("method", [baselines.opencv_sift, baselines.pycolmap_sift])
+def test_comparison_methods_recover_a_known_pose(method):
+    rng = np.random.default_rng(4)
+    T_lr, _, ml, mr, _, bad = _scene(rng, noise_px=0.3)
+    m = np.arange(len(ml))
+    grey = np.zeros((480, 640), np.uint8)  # only its size is used with given matches
+    res = method(grey, grey, K, T_lr, sift=(ml, mr, np.c_[m, m]))
+    assert res.status == "ok", res.reason
+    err = pose_errors(res.T_left_right, T_lr)
+    assert err["rotation_error_deg"] < 0.3 and err["direction_error_deg"] < 2.0
+    assert err["scale_error_pct"] < 1e-6  # scale from the (here exact) prior
+    assert res.inliers[~bad].mean() > 0.9 and res.inliers[bad].mean() < 0.1
+
+
+def test_pose_errors_of_a_known_perturbation():
+    T = pose.planar_relative_pose(0.0, -1.0, 0.0, 0.4, 0.0)
+    turn = np.eye(4)
+    turn[:3, :3] = cv.robot_to_camera_pose(0, 0, math.radians(2), 0, 0)[:3, :3] @ np.linalg.inv(
+        cv.robot_to_camera_pose(0, 0, 0, 0, 0)[:3, :3]
+    )
+    T2 = T.copy()
+    T2[:3, :3] = T[:3, :3] @ turn[:3, :3]
+    T2[:3, 3] *= 1.1
+    err = pose_errors(T2, T)
+    assert err["rotation_error_deg"] == pytest.approx(2.0, abs=1e-9)
+    assert err["direction_error_deg"] == pytest.approx(0.0, abs=1e-6)
+    assert err["scale_error_pct"] == pytest.approx(10.0)
