@@ -122,3 +122,20 @@ def test_the_floor_region_is_below_the_horizon():
     region = pose.floor_region(K, (480, 640), up, H, max_range=6.0)
     assert not region[:240].any()  # level camera: the upper half looks above the horizon
     assert region[-1].all()  # the bottom row sees the floor within 6 m
+
+
+def test_a_solver_error_is_a_failed_estimate_not_a_crash(monkeypatch):
+    """OpenCV's five-point solver raises on some degenerate samples (seen on hard.yaml)."""
+    from pipeline.calibrate import baselines
+
+    def raising(*args, **kwargs):
+        raise cv2.error("solvePoly: degenerate")
+
+    monkeypatch.setattr(cv2, "findEssentialMat", raising)
+    rng = np.random.default_rng(0)
+    _, _, ml, mr, _, _ = _scene(rng)
+    assert pose.essential(ml, mr, K) is None
+    grey = np.zeros((480, 640), np.uint8)
+    m = np.arange(len(ml))
+    res = baselines.opencv_sift(grey, grey, K, np.eye(4), sift=(ml, mr, np.c_[m, m]))
+    assert res.status == "failed" and "essential" in res.reason

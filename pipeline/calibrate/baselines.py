@@ -82,9 +82,12 @@ def opencv_sift(
 
     def estimate(pl, pr, m, extra):
         a, b = pl[m[:, 0]], pr[m[:, 1]]
-        E, mask = cv2.findEssentialMat(
-            a, b, K, method=cv2.RANSAC, prob=0.999, threshold=threshold_px
-        )
+        try:
+            E, mask = cv2.findEssentialMat(
+                a, b, K, method=cv2.RANSAC, prob=0.999, threshold=threshold_px
+            )
+        except cv2.error:  # the five-point solver meets a degenerate sample
+            E = None
         if E is None or E.shape != (3, 3):
             return "essential matrix estimation failed", np.zeros(len(m), bool)
         _, R_rl, t_rl, mask2 = cv2.recoverPose(E, a, b, K, mask=mask.copy())

@@ -32,15 +32,18 @@ def essential(m_left: np.ndarray, m_right: np.ndarray, K: np.ndarray, threshold_
     m_right = np.asarray(m_right, dtype=np.float64).reshape(-1, 2)
     if len(m_left) < 8:
         return None
-    E, mask = cv2.findEssentialMat(
-        m_left,
-        m_right,
-        K,
-        method=cv2.USAC_MAGSAC,
-        prob=0.9999,
-        threshold=threshold_px,
-        maxIters=10000,
-    )
+    try:
+        E, mask = cv2.findEssentialMat(
+            m_left,
+            m_right,
+            K,
+            method=cv2.USAC_MAGSAC,
+            prob=0.9999,
+            threshold=threshold_px,
+            maxIters=10000,
+        )
+    except cv2.error:  # the five-point solver meets a degenerate sample
+        return None
     if E is None or E.shape != (3, 3):
         return None
     _, R_rl, t_rl, mask2 = cv2.recoverPose(E, m_left, m_right, K, mask=mask.copy())
@@ -158,7 +161,7 @@ def floor_region(K: np.ndarray, shape, up_left: np.ndarray, height: float, max_r
     return np.isfinite(dist) & (dist < max_range)
 
 
-def _zncc_map(a: np.ndarray, b: np.ndarray, valid: np.ndarray, win: int) -> np.ndarray:
+def zncc_map(a: np.ndarray, b: np.ndarray, valid: np.ndarray, win: int) -> np.ndarray:
     """Windowed zero-mean normalised cross-correlation of two float images."""
     k = (win, win)
     mean = lambda x: cv2.boxFilter(x, cv2.CV_64F, k, normalize=True)  # noqa: E731
@@ -217,7 +220,7 @@ def scale_from_floor_sweep(
             )
             > 0.5
         )
-        ncc = _zncc_map(a, warped, region & inside, win)
+        ncc = zncc_map(a, warped, region & inside, win)
         good = np.isfinite(ncc)
         counts[i] = int(good.sum())
         if counts[i] >= min_pixels:

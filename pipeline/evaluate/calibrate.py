@@ -71,6 +71,9 @@ def method_metrics(res: CalibResult, T_gt, depth_l, K, T_l, T_r, seconds: float)
         "inlier_precision": float((correct & inl).sum() / (judged & inl).sum())
         if (judged & inl).any()
         else None,
+        "wrong_inlier_share": float(1 - (correct & inl).sum() / (judged & inl).sum())
+        if (judged & inl).any()
+        else None,
         "scale_source": res.extra.get("scale_source") if res.T_left_right is not None else None,
         "seconds": seconds,
     }
@@ -164,6 +167,8 @@ SUMMARY_KEYS = (
     "inlier_ratio",
     "match_precision",
     "wrong_match_share",
+    "inlier_precision",
+    "wrong_inlier_share",
     "seconds",
 )
 

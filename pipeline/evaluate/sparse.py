@@ -59,6 +59,7 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
         "status": info["status"],
         "reason": info["reason"],
         "figure": str(pdir / "sparse_depth.png"),
+        "figure_depth_range_m": info["figure_depth_range_m"],
     }
     if info["status"] != "ok":
         return out
