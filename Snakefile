@@ -1,5 +1,5 @@
-# colony workflow: world -> plan (checkpoint) -> render, calibrate, sparse per station
-# -> evaluate -> report.
+# colony workflow: world -> plan (checkpoint) -> render, calibrate, sparse
+# and dense per station -> evaluate -> report.
 # Every rule calls the `colony` CLI, so each step runs by hand exactly as here.
 from snakemake.utils import min_version, validate
 

@@ -23,18 +23,18 @@ def render_bench() -> list[dict]:
     return rows
 
 
-def calibrate_bench() -> dict:
+def pairs_bench() -> dict:
     proc = subprocess.run(
-        [sys.executable, "-m", "bench.calibrate_bench"], capture_output=True, text=True
+        [sys.executable, "-m", "bench.pairs_bench"], capture_output=True, text=True
     )
     if proc.returncode != 0:
         return {"error": proc.stderr.strip().splitlines()[-1:]}
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
-def calibrate_table(res: dict) -> str:
+def pairs_table(res: dict) -> str:
     if "error" in res:
-        return f"calibration benchmark failed: {res['error']}\n"
+        return f"pairs benchmark failed: {res['error']}\n"
     lines = [
         f"Calibration, {res['width']}x{res['height']}, median over {res['pairs']} pairs "
         f"({res['num_features']} interest points per image for ours)",
@@ -45,6 +45,21 @@ def calibrate_table(res: dict) -> str:
     for name, m in res["methods"].items():
         phases = ", ".join(f"{k} {v:.2f}" for k, v in m["phases_median"].items())
         lines.append(f"| {name} | {m['seconds_per_pair_median']:.2f} | {phases} |")
+    lines += [
+        "",
+        "Dense stereo, median seconds per pair",
+        "",
+        "| matcher | s / pair | detail |",
+        "|---|---|---|",
+    ]
+    for name, d in res.get("dense", {}).items():
+        detail = (
+            f"SGBM {d['matching']:.2f} s over {d['range']:.0f} disparities; the rest is "
+            "rectification, floor test, depth and cloud"
+            if "matching" in d
+            else "SGBM only, same rectified pair and range"
+        )
+        lines.append(f"| {name} | {d['seconds']:.2f} | {detail} |")
     return "\n".join(lines) + "\n"
 
 
@@ -56,12 +71,10 @@ def main() -> None:
     (OUT / "market.json").write_text(json.dumps({"schema": 1, "market": market}, indent=1) + "\n")
     (OUT / "market.md").write_text(market_bench.table(market))
     print(market_bench.table(market))
-    calib = calibrate_bench()
-    (OUT / "calibrate.json").write_text(
-        json.dumps({"schema": 1, "calibrate": calib}, indent=1) + "\n"
-    )
-    (OUT / "calibrate.md").write_text(calibrate_table(calib))
-    print(calibrate_table(calib))
+    calib = pairs_bench()
+    (OUT / "pairs.json").write_text(json.dumps({"schema": 1, "pairs": calib}, indent=1) + "\n")
+    (OUT / "pairs.md").write_text(pairs_table(calib))
+    print(pairs_table(calib))
     rows = render_bench()
     (OUT / "render.json").write_text(json.dumps({"schema": 1, "render": rows}, indent=1) + "\n")
     lines = [

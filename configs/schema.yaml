@@ -413,6 +413,104 @@ properties:
         default: 0.5
         description: Matching noise assumed for the depth uncertainty sigma_Z = Z^2 sigma_d / (B f), pixels.
 
+  dense:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Dense stereo of each calibrated pair (dense stage, paper section 4.3).
+    properties:
+      block_size:
+        type: integer
+        minimum: 1
+        maximum: 31
+        default: 5
+        description: SGBM matching block side, pixels (odd).
+      p1:
+        type: integer
+        minimum: 0
+        default: 0
+        description: SGBM penalty for disparity changes of 1 between neighbours; 0 = 8 * channels * block_size^2.
+      p2:
+        type: integer
+        minimum: 0
+        default: 0
+        description: SGBM penalty for larger disparity changes; 0 = 32 * channels * block_size^2.
+      mode:
+        type: string
+        enum: [sgbm, hh, sgbm_3way, hh4]
+        default: hh
+        description: "OpenCV StereoSGBM mode: 5 directions (sgbm), 8 directions (hh), the faster 3-way or 4-path variants."
+      uniqueness_ratio:
+        type: integer
+        minimum: 0
+        maximum: 100
+        default: 10
+        description: Margin (percent) by which the best cost must beat the second best.
+      speckle_window:
+        type: integer
+        minimum: 0
+        default: 200
+        description: Largest connected blob of disparities (pixels) removed as a speckle; 0 turns speckle filtering off.
+      speckle_range:
+        type: integer
+        minimum: 0
+        default: 2
+        description: Disparity variation within a blob that still counts as one speckle, pixels.
+      lr_max_diff:
+        type: number
+        minimum: 0
+        default: 1.0
+        description: Left-right consistency check, largest disagreement kept, pixels.
+      edge_jump_px:
+        type: number
+        minimum: 0
+        default: 2.0
+        description: Disparity steps above this (px) between neighbours are depth edges; pixels within half a block of one are dropped (block-matching fattening). 0 keeps them.
+      wls:
+        type: boolean
+        default: false
+        description: Smooth the disparity with opencv-contrib's edge-aware WLS filter (ximgproc) after the checks.
+      wls_lambda:
+        type: number
+        exclusiveMinimum: 0
+        default: 8000.0
+        description: WLS smoothness weight.
+      wls_sigma:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.5
+        description: WLS colour sensitivity.
+      disparity_margin:
+        type: number
+        minimum: 0
+        default: 0.2
+        description: The search range is the sparse points' disparity range widened by this share of its width on both sides (and at least 16 px).
+      max_num_disparities:
+        type: integer
+        minimum: 16
+        default: 800
+        description: A search range wider than this fails the pair.
+      max_epipole_margin:
+        type: number
+        minimum: 0
+        default: 0.5
+        description: Rectification fails when the epipole lies inside the image widened by this share of its size on every side.
+      floor_plane:
+        type: boolean
+        default: true
+        description: Test the known floor plane (camera height, calibrated pose) where SGBM found nothing, and give the pixels that pass the plane's depth.
+      floor_min_zncc:
+        type: number
+        minimum: -1
+        maximum: 1
+        default: 0.8
+        description: A pixel passes the floor test when the floor-warped right image agrees with the left in an 11x11 window by at least this ZNCC.
+      max_rectify_rotation_deg:
+        type: number
+        exclusiveMinimum: 0
+        default: 40.0
+        description: Rectification fails when it turns either camera by more than this.
+
   evaluate:
     type: object
     additionalProperties: false

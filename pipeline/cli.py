@@ -49,6 +49,26 @@ def _sparse(args, cfg):
     sparse.run(cfg, args.station)
 
 
+def _dense(args, cfg):
+    from pipeline import dense
+
+    standalone = (args.left, args.right, args.min_disparity, args.num_disparities, args.out)
+    if args.station is not None:
+        if cfg is None:
+            raise config_mod.ConfigError("--station needs --config")
+        if any(v is not None for v in standalone):
+            raise InputError("give either --config with --station, or the stand-alone options")
+        dense.run(cfg, args.station)
+        return
+    if any(v is None for v in standalone):
+        raise InputError(
+            "stand-alone stereo needs --left, --right, --min-disparity, --num-disparities and "
+            "--out (or give --config and --station)"
+        )
+    params = cfg.dense if cfg is not None else config_mod.from_dict({"run": "standalone"}).dense
+    dense.run_standalone(*standalone, params)
+
+
 def _evaluate(args, cfg):
     from pipeline import evaluate
 
@@ -73,11 +93,12 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "render": ("render one station's stereo pair and GT depth with Mitsuba", _render),
     "calibrate": ("recover one station's relative pose from prior-gated features", _calibrate),
     "sparse": ("triangulate one calibrated station's inlier matches", _sparse),
+    "dense": ("dense stereo of one station, or of any rectified pair (stand-alone)", _dense),
     "evaluate": ("score a stage's outputs against ground truth", _evaluate),
     "report": ("write the HTML report from the metrics files", _report),
     "auction": ("run the market alone on an instance file (DESIGN.md)", _auction),
 }
-NEEDS_CONFIG = {name for name in STAGES if name != "auction"}
+NEEDS_CONFIG = {name for name in STAGES if name not in ("auction", "dense")}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -89,6 +110,16 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_text, description=help_text)
         if name in NEEDS_CONFIG:
             p.add_argument("--config", required=True, metavar="FILE", help="run config (YAML)")
+        if name == "dense":
+            p.add_argument("--config", metavar="FILE", help="run config (YAML)")
+            p.add_argument("--station", metavar="ID", help="station id (with --config)")
+            p.add_argument("--left", metavar="L.png", help="stand-alone: rectified left image")
+            p.add_argument("--right", metavar="R.png", help="stand-alone: rectified right image")
+            p.add_argument("--min-disparity", type=int, metavar="A", help="stand-alone: px")
+            p.add_argument(
+                "--num-disparities", type=int, metavar="N", help="stand-alone: multiple of 16"
+            )
+            p.add_argument("--out", metavar="DIR", help="stand-alone: output folder")
         if name == "auction":
             p.add_argument("--instance", required=True, metavar="IN", help="instance JSON")
             p.add_argument("--out", required=True, metavar="OUT", help="result JSON")
@@ -116,7 +147,8 @@ def main(argv: list[str] | None = None) -> int:
         stream=sys.stderr,
     )
     try:
-        cfg = config_mod.load(args.config) if args.command in NEEDS_CONFIG else None
+        wants_config = args.command in NEEDS_CONFIG or getattr(args, "config", None)
+        cfg = config_mod.load(args.config) if wants_config else None
         STAGES[args.command][1](args, cfg)
     except (config_mod.ConfigError, InputError) as exc:
         print(f"colony {args.command}: error: {exc}", file=sys.stderr)

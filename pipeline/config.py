@@ -187,6 +187,30 @@ class SparseConfig:
 
 
 @dataclass(frozen=True)
+class DenseConfig:
+    """Dense stereo of a calibrated pair."""
+
+    block_size: int  #: SGBM block side, px
+    p1: int  #: SGBM small-change penalty (0 = auto)
+    p2: int  #: SGBM large-change penalty (0 = auto)
+    mode: str  #: sgbm | hh | sgbm_3way | hh4
+    uniqueness_ratio: int  #: percent
+    speckle_window: int  #: px, 0 = off
+    speckle_range: int  #: px
+    lr_max_diff: float  #: left-right check tolerance, px
+    edge_jump_px: float  #: disparity step that marks a depth edge, px (0 = keep edges)
+    wls: bool  #: WLS filtering
+    wls_lambda: float  #: WLS smoothness
+    wls_sigma: float  #: WLS colour sensitivity
+    disparity_margin: float  #: range widening share
+    max_num_disparities: int  #: wider ranges fail the pair
+    max_epipole_margin: float  #: epipole exclusion zone, share of image size
+    floor_plane: bool  #: fill the floor by testing its known plane
+    floor_min_zncc: float  #: floor test threshold
+    max_rectify_rotation_deg: float  #: largest rectifying rotation, deg
+
+
+@dataclass(frozen=True)
 class EvaluateConfig:
     """Scoring against ground truth."""
 
@@ -206,6 +230,7 @@ class Config:
     render: RenderConfig
     calibrate: CalibrateConfig
     sparse: SparseConfig
+    dense: DenseConfig
     evaluate: EvaluateConfig
     path: str = ""  #: file the config was read from
 

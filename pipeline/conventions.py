@@ -212,13 +212,16 @@ def project_points(points_world: np.ndarray, K: np.ndarray, T_world_cam: np.ndar
     return uv, z
 
 
-def stereo_rectification(K: np.ndarray, width: int, height: int, T_left_right: np.ndarray):
-    """Rectifying rotations and projections of a pair (OpenCV ``stereoRectify``, no zoom).
+def stereo_rectification(
+    K: np.ndarray, width: int, height: int, T_left_right: np.ndarray, alpha: float = -1.0
+):
+    """Rectifying rotations and projections of a pair (OpenCV ``stereoRectify``).
 
     After rectification both cameras look along the same axis and the baseline
     runs along rectified x. The principal points may differ (verged cameras), so
     a point's disparity is ``u_left - u_right = f B / Z + (cx_left - cx_right)``,
-    negative for far points of a converging pair.
+    negative for far points of a converging pair. ``alpha`` is OpenCV's free
+    scaling (-1: its default; 0: only valid pixels; 1: every source pixel).
 
     Returns:
         (R1, R2, P1, P2): rotations taking left/right camera coordinates to the
@@ -234,7 +237,7 @@ def stereo_rectification(K: np.ndarray, width: int, height: int, T_left_right: n
         (int(width), int(height)),
         T_rl[:3, :3].copy(),
         T_rl[:3, 3].reshape(3, 1).copy(),
-        alpha=-1,
+        alpha=alpha,
         flags=0,
     )
     return R1, R2, P1, P2

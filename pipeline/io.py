@@ -175,12 +175,8 @@ def write_ply(
             f.write(face_rec.tobytes())
 
 
-def read_ply_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read the vertices (N, 3) and triangles (M, 3) of a binary PLY written by `write_ply`.
-
-    Raises:
-        InputError: the file is missing or not such a PLY.
-    """
+def _read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """The vertex records and (M, 3) triangles of a binary PLY written by `write_ply`."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: file not found")
@@ -211,8 +207,30 @@ def read_ply_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         faces = np.frombuffer(data, dtype=fdtype, count=n_face, offset=offset + vert.nbytes)
     except ValueError as exc:
         raise InputError(f"{path}: truncated PLY: {exc}") from exc
+    return vert, faces["i"].astype(np.int64)
+
+
+def read_ply_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Read the vertices (N, 3) and triangles (M, 3) of a binary PLY written by `write_ply`.
+
+    Raises:
+        InputError: the file is missing or not such a PLY.
+    """
+    vert, faces = _read_ply(path)
+    return np.stack([vert["x"], vert["y"], vert["z"]], axis=1).astype(np.float64), faces
+
+
+def read_ply_points(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Read the points (N, 3) and uint8 colours (N, 3) of a point cloud written by `write_ply`.
+
+    Raises:
+        InputError: the file is missing, not such a PLY, or has no colours.
+    """
+    vert, _ = _read_ply(path)
+    if "red" not in (vert.dtype.names or ()):
+        raise InputError(f"{path}: the point cloud has no colours")
     xyz = np.stack([vert["x"], vert["y"], vert["z"]], axis=1).astype(np.float64)
-    return xyz, faces["i"].astype(np.int64)
+    return xyz, np.stack([vert["red"], vert["green"], vert["blue"]], axis=1)
 
 
 def read_image(path: str | Path) -> np.ndarray:

@@ -82,6 +82,7 @@ def opencv_sift(
 
     def estimate(pl, pr, m, extra):
         a, b = pl[m[:, 0]], pr[m[:, 1]]
+        cv2.setRNGSeed(0)  # reproducible RANSAC
         try:
             E, mask = cv2.findEssentialMat(
                 a, b, K, method=cv2.RANSAC, prob=0.999, threshold=threshold_px

@@ -32,6 +32,7 @@ def essential(m_left: np.ndarray, m_right: np.ndarray, K: np.ndarray, threshold_
     m_right = np.asarray(m_right, dtype=np.float64).reshape(-1, 2)
     if len(m_left) < 8:
         return None
+    cv2.setRNGSeed(0)  # RANSAC draws from OpenCV's global generator: same input, same answer
     try:
         E, mask = cv2.findEssentialMat(
             m_left,
@@ -106,7 +107,9 @@ def refine_planar(
 
     The translation direction angle ``phi`` and the heading ``dyaw`` are free;
     the prior enters as weak residuals ``(value - prior) / sigma``. The search
-    starts from ``start`` (e.g. the essential matrix's pose), else the prior.
+    starts from the prior and, if given, from ``start`` (e.g. the essential
+    matrix's pose); the lower robust cost wins, so neither a wrong prior nor a
+    poor essential matrix can hold it in a local minimum.
 
     Returns:
         ((dx, dy, dyaw), final residuals).
@@ -131,8 +134,16 @@ def refine_planar(
         ]
         return np.concatenate([r, weak])
 
-    x0 = [phi0, pyaw] if start is None else [math.atan2(start[1], start[0]), start[2]]
-    sol = least_squares(residuals, x0=x0, loss="huber", f_scale=1.0, x_scale=[0.01, 0.01])
+    starts = [[phi0, pyaw]]
+    if start is not None:
+        starts.append([math.atan2(start[1], start[0]), start[2]])
+    sol = min(
+        (
+            least_squares(residuals, x0=x0, loss="huber", f_scale=1.0, x_scale=[0.01, 0.01])
+            for x0 in starts
+        ),
+        key=lambda r: r.cost,
+    )
     phi, dyaw = sol.x
     return (baseline * math.cos(phi), baseline * math.sin(phi), float(dyaw)), sol.fun
 

@@ -15,7 +15,7 @@ from pipeline.io import write_json
 
 log = logging.getLogger(__name__)
 
-STAGES = ("world", "plan", "render", "calibrate", "sparse")
+STAGES = ("world", "plan", "render", "calibrate", "sparse", "dense")
 
 
 def run(cfg: Config, stage: str) -> Path:
@@ -30,6 +30,8 @@ def run(cfg: Config, stage: str) -> Path:
         from pipeline.evaluate.calibrate import calibrate_metrics as compute
     elif stage == "sparse":
         from pipeline.evaluate.sparse import sparse_metrics as compute
+    elif stage == "dense":
+        from pipeline.evaluate.dense import dense_metrics as compute
     else:
         raise ValueError(f"unknown stage {stage!r}; expected one of {STAGES}")
     metrics = compute(cfg)

@@ -24,7 +24,14 @@ import numpy as np  # noqa: E402
 
 from pipeline import conventions as cv  # noqa: E402
 from pipeline.config import Config  # noqa: E402
-from pipeline.io import InputError, read_depth, read_json, staged_outputs, write_image  # noqa: E402
+from pipeline.io import (  # noqa: E402
+    InputError,
+    read_depth,
+    read_json,
+    read_ply_points,
+    staged_outputs,
+    write_image,
+)
 from pipeline.world.groundtruth import draw_floorplan  # noqa: E402
 from pipeline.world.layout import footprint_corners  # noqa: E402
 
@@ -293,6 +300,72 @@ def draw_depth_error(sparse: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def draw_dense_error(dense: dict, path: Path) -> None:
+    """RMS and median depth error against Z for both matchers, beside the theory curves."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ok = [s for s in dense["stations"] if s["status"] == "ok"]
+    for key, colour, label in (
+        ("colony", "#c0392b", "colony"),
+        ("opencv_default", "#7f8c8d", "OpenCV SGBM defaults"),
+    ):
+        rows = {}
+        for s in ok:
+            for b in s[key]["bins"]:
+                rows.setdefault(b["z_m"], []).append(b)
+        if not rows:
+            continue
+        z = sorted(rows)
+        rms = [
+            np.sqrt(
+                np.average(
+                    [b["rms_error_m"] ** 2 for b in rows[k]], weights=[b["count"] for b in rows[k]]
+                )
+            )
+            for k in z
+        ]
+        med = [np.median([b["median_abs_error_m"] for b in rows[k]]) for k in z]
+        ax.plot(z, rms, "o-", color=colour, label=f"{label}: RMS")
+        ax.plot(z, med, "s:", color=colour, label=f"{label}: median |error|")
+        sd = dense["matchers"][key]["sigma_d_px"]
+        if sd:
+            zz = np.linspace(0.5, max(z) + 0.5, 100)
+            ax.plot(
+                zz,
+                zz**2 * sd / (dense["baseline_median_m"] * dense["focal_median_px"]),
+                "--",
+                color=colour,
+                alpha=0.6,
+                label=f"{label}: theory Z²σd/(Bf), σd = {sd:.2f} px",
+            )
+    ax.set_yscale("log")
+    ax.set_xlabel("GT depth Z (m)")
+    ax.set_ylabel("depth error (m)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def draw_cloud(ply_path: str, path: Path, max_points: int = 30000) -> None:
+    """A 3-D view of a pair's dense cloud (the paper's Figure 8), in the left camera frame."""
+    pts, colours = read_ply_points(ply_path)
+    if len(pts) > max_points:
+        keep = np.random.default_rng(0).choice(len(pts), max_points, replace=False)
+        pts, colours = pts[keep], colours[keep]
+    fig = plt.figure(figsize=(7, 5))
+    ax = fig.add_subplot(projection="3d")
+    # camera frame (x right, y down, z forward) shown with z forward and up = -y
+    ax.scatter(pts[:, 0], pts[:, 2], -pts[:, 1], c=colours / 255.0, s=0.5, depthshade=False)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z, forward (m)")
+    ax.set_zlabel("up (m)")
+    ax.view_init(elev=25, azim=-60)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def _metrics(cfg: Config, stage: str) -> dict:
     path = cfg.metrics_dir / f"{stage}.json"
     if not path.is_file():
@@ -307,6 +380,7 @@ def run(cfg: Config) -> Path:
     render = _metrics(cfg, "render")
     calibrate = _metrics(cfg, "calibrate")
     sparse = _metrics(cfg, "sparse")
+    dense = _metrics(cfg, "dense")
     out_dir = cfg.report_dir
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
@@ -354,6 +428,21 @@ def run(cfg: Config) -> Path:
                 figs[key] = f"assets/{name}"
             pairs.append({"station": st, "sparse": sparse_by_id[st["id"]], "figures": figs})
         draw_depth_error(sparse, assets / "sparse_depth_error.png")
+        dense_by_id = {s["id"]: s for s in dense["stations"]}
+        for p in pairs:
+            d = dense_by_id[p["station"]["id"]]
+            p["dense"] = d
+            name = f"{d['id']}_dense.png"
+            shutil.copy(d["preview"], assets / name)
+            p["figures"]["dense"] = f"assets/{name}"
+        draw_dense_error(dense, assets / "dense_depth_error.png")
+        cloud_station = max(
+            (s for s in dense["stations"] if s["status"] == "ok"),
+            key=lambda s: s["colony"]["completeness"] or 0,
+            default=None,
+        )
+        if cloud_station:
+            draw_cloud(cloud_station["cloud"], assets / "dense_cloud.png")
         html = env.get_template("index.html.j2").render(
             run=cfg.run,
             config_text=Path(cfg.path).read_text(),
@@ -367,6 +456,8 @@ def run(cfg: Config) -> Path:
             calibrate=calibrate,
             sparse=sparse,
             pairs=pairs,
+            dense=dense,
+            cloud_station=cloud_station,
             benchmarks=read_benchmarks(cfg.benchmarks_dir),
             metrics_dir=str(cfg.metrics_dir),
         )

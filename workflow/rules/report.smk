@@ -95,6 +95,26 @@ rule evaluate_sparse:
         "colony evaluate --config {input.config} --stage sparse > {log} 2>&1"
 
 
+rule evaluate_dense:
+    input:
+        config=CONFIG,
+        info=station_files(f"{RESULTS}/pairs/{{station}}/dense.json"),
+        depth=station_files(f"{RESULTS}/pairs/{{station}}/depth.npy"),
+        cameras=rendered_cameras,
+    output:
+        f"{RESULTS}/metrics/dense.json",
+    log:
+        f"{LOGS}/evaluate_dense.log",
+    benchmark:
+        f"{BENCH}/evaluate_dense.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    shell:
+        "colony evaluate --config {input.config} --stage dense > {log} 2>&1"
+
+
 rule report:
     input:
         config=CONFIG,
@@ -103,6 +123,7 @@ rule report:
         render=rules.evaluate_render.output,
         calibrate=rules.evaluate_calibrate.output,
         sparse=rules.evaluate_sparse.output,
+        dense=rules.evaluate_dense.output,
     output:
         f"reports/{RUN}/index.html",
     log:

@@ -1,10 +1,12 @@
-"""Seconds per pair of each calibration method at the default resolution.
+"""Seconds per pair of each calibration method and of dense stereo, at the default resolution.
 
-Run as ``python -m bench.calibrate_bench``; prints one JSON object. Builds the
+Run as ``python -m bench.pairs_bench``; prints one JSON object. Builds the
 default world and plan in a scratch directory, renders its first stations at
 the default resolution with few samples (the timing does not depend on the
-noise), and times each method on each pair: ours with and without gating (its
-phases apart), OpenCV SIFT + RANSAC, and pycolmap's two-view geometry.
+noise), and times each calibration method on each pair: ours with and without
+gating (its phases apart), OpenCV SIFT + RANSAC, and pycolmap's two-view
+geometry; then the dense stage (ours: SGBM with the checks, and the floor test)
+beside OpenCV SGBM with default parameters on the same rectified pair and range.
 """
 
 import argparse
@@ -16,10 +18,15 @@ import tempfile
 import time
 from pathlib import Path
 
+import cv2
+import numpy as np
+
+from pipeline import calibrate, dense, plan, render, sparse, world
 from pipeline import config as config_mod
-from pipeline import plan, render, world
 from pipeline.calibrate import calibrate_loaded, load_pair
+from pipeline.dense.rectify import rectify
 from pipeline.evaluate.calibrate import run_method
+from pipeline.evaluate.dense import opencv_default
 from pipeline.io import read_json
 
 
@@ -31,7 +38,7 @@ def main() -> None:
     args = parser.parse_args()
     base = config_mod.load(args.config)
     cfg = dataclasses.replace(base, render=dataclasses.replace(base.render, spp=args.spp))
-    rows = {}
+    rows, dense_rows = {}, {}
     with tempfile.TemporaryDirectory() as tmp:
         os.chdir(tmp)
         world.run(cfg)
@@ -53,6 +60,25 @@ def main() -> None:
                 for key, value in res.extra.items():
                     if key.startswith("seconds_"):
                         row["phases"].setdefault(key[8:], []).append(value)
+            calibrate.run(cfg, sid)
+            sparse.run(cfg, sid)
+            t0 = time.perf_counter()
+            dense.run(cfg, sid)
+            stage_s = time.perf_counter() - t0
+            info = read_json(cfg.pairs_dir / sid / "dense.json")
+            if info["status"] != "ok":
+                continue
+            calib = read_json(cfg.pairs_dir / sid / "calib.json")
+            K, w, h = pair["K"], cfg.camera.width, cfg.camera.height
+            rect, _ = rectify(K, w, h, np.array(calib["T_left_right"]), 0.5, 90.0)
+            grey = [cv2.cvtColor(pair["rgb"][s], cv2.COLOR_RGB2GRAY) for s in ("left", "right")]
+            rng = info["disparity_range_px"]
+            _, cv_s = opencv_default(rect, *grey, rng["min"], rng["num"], K, w, h)
+            d = dense_rows.setdefault("colony", {"seconds": [], "matching": [], "range": []})
+            d["seconds"].append(stage_s)
+            d["matching"].append(info["seconds_matching"])
+            d["range"].append(rng["num"])
+            dense_rows.setdefault("opencv_default", {"seconds": []})["seconds"].append(cv_s)
     out = {
         "width": cfg.camera.width,
         "height": cfg.camera.height,
@@ -64,6 +90,9 @@ def main() -> None:
                 "phases_median": {k: statistics.median(v) for k, v in r["phases"].items()},
             }
             for name, r in rows.items()
+        },
+        "dense": {
+            name: {k: statistics.median(v) for k, v in r.items()} for name, r in dense_rows.items()
         },
     }
     print(json.dumps(out))

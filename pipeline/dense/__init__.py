@@ -1,0 +1,262 @@
+"""Dense stage (paper §4.3): cooperative stereo of one calibrated pair.
+
+``colony dense --config F --station ID`` reads the station's images,
+``calib.json`` and the sparse points, and writes ``results/<run>/pairs/<ID>/``:
+
+- ``depth.npy``: float32 z-depth in the *left, unrectified* camera (m, 0 = invalid);
+- ``mask.png``: where ``depth.npy`` is valid: 255 from stereo, 128 from the floor-plane test;
+- ``dense.ply``: the valid pixels as coloured points with normals (Open3D), left camera frame;
+- ``dense.json``: status, reason, rectification (alpha, focal, baseline, kept share),
+  the disparity search range and where it came from, valid share, timings;
+- ``dense_preview.png``: colour-coded depth beside the mask (the paper's Figure 7).
+
+The pair is rectified from the *estimated* ``T_left_right``; the disparity
+search range comes from the sparse points projected into that rectification,
+widened by ``dense.disparity_margin``. Pairs whose calibration or sparse stage
+failed, whose epipole lies in or near the image, whose rectification turns a
+camera too far, or whose range is wider than ``dense.max_num_disparities``
+get ``status: failed`` with the reason.
+
+``colony dense --left L --right R --min-disparity A --num-disparities N --out DIR``
+runs the same matcher and filters on any already rectified pair and writes
+``DIR/disparity.npy`` (float32 px, NaN = invalid).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from pipeline import conventions as cv
+from pipeline.calibrate.figures import depth_colours
+from pipeline.calibrate.gating import up_in_camera
+from pipeline.config import Config, DenseConfig
+from pipeline.dense.floor import floor_depth
+from pipeline.dense.rectify import depth_in_left, rectify, rectify_images
+from pipeline.dense.stereo import disparity, num_disparities_for
+from pipeline.io import (
+    InputError,
+    read_image,
+    read_json,
+    staged_outputs,
+    write_image,
+    write_json,
+    write_ply,
+)
+
+log = logging.getLogger(__name__)
+
+#: ``mask.png`` value of pixels whose depth comes from the floor-plane test (stereo: 255)
+FLOOR_MASK_VALUE = 128
+
+
+def search_range(sparse: np.ndarray, floor: np.ndarray, params: DenseConfig) -> tuple[int, int]:
+    """(min disparity, number of disparities) covering the scene with a margin.
+
+    The scene is the sparse points (1st to 99th percentile: a stray wrong point does
+    not stretch the range) and the floor both cameras see.
+    """
+    lo, hi = np.percentile(sparse, [1, 99]) if len(sparse) else (np.inf, -np.inf)
+    if len(floor):
+        lo, hi = min(lo, floor.min()), max(hi, floor.max())
+    pad = max(16.0, params.disparity_margin * (hi - lo))
+    lo, hi = np.floor(lo - pad), np.ceil(hi + pad)
+    return int(lo), num_disparities_for(hi - lo)
+
+
+def depth_preview(depth: np.ndarray, mask: np.ndarray, z_range) -> np.ndarray:
+    """Colour-coded depth (turbo, invalid black) beside the validity mask (Figure 7)."""
+    colour = np.zeros((*depth.shape, 3), np.uint8)
+    colour[mask] = depth_colours(depth[mask], *z_range)
+    m = np.repeat((mask * 255).astype(np.uint8)[..., None], 3, axis=2)
+    return np.concatenate([colour, m], axis=1)
+
+
+def dense_cloud(depth: np.ndarray, rgb: np.ndarray, K: np.ndarray):
+    """Points (N, 3), colours (N, 3) and normals (N, 3) of the valid depth pixels (left frame)."""
+    import open3d as o3d
+
+    pts, pix = cv.backproject_depth(depth, K)
+    colours = rgb[pix[:, 1], pix[:, 0]]
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
+    if len(pts) >= 3:
+        pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=0.1, max_nn=30))
+        pcd.orient_normals_towards_camera_location(np.zeros(3))
+        normals = np.asarray(pcd.normals)
+    else:
+        normals = np.zeros_like(pts)
+    return pts, colours, normals
+
+
+def floor_disparities(rect, K, width, height, T_left_right, up_left, cam_height) -> np.ndarray:
+    """Rectified disparities of the floor the two cameras both see (known height and pose).
+
+    The floor near the robots is the closest surface in view and is rarely among
+    the sparse points, so the search range must reach it explicitly.
+    """
+    from pipeline.calibrate.pose import floor_region
+
+    region = floor_region(K, (height, width), up_left, cam_height, max_range=15.0)
+    v, u = np.nonzero(region[::4, ::4])
+    rays = np.c_[4 * u, 4 * v, np.ones(len(u))] @ np.linalg.inv(K).T
+    pts = rays * (cam_height / -(rays @ up_left))[:, None]
+    uv, z = cv.project_points(pts, K, T_left_right)
+    seen = (z > 0) & (uv[:, 0] >= 0) & (uv[:, 0] < width) & (uv[:, 1] >= 0) & (uv[:, 1] < height)
+    return cv.rectified_disparity(pts[seen], rect.R1, rect.P1, rect.P2)
+
+
+def below_floor(depth: np.ndarray, K: np.ndarray, up_left, cam_height, tol: float = 0.03):
+    """(H, W) bool: depth pixels whose point lies more than ``tol`` metres below the floor."""
+    h, w = depth.shape
+    rays = cv.pixel_rays(K, w, h)
+    height_above = cam_height + (rays @ up_left) * depth  # up . X + camera height
+    return (depth > 0) & (height_above < -tol)
+
+
+def _sparse_disparities(pdir: Path, rect) -> np.ndarray:
+    path = pdir / "sparse.npz"
+    if not path.is_file():
+        raise InputError(f"{path}: sparse points not found (run the sparse stage first)")
+    with np.load(path, allow_pickle=False) as z:
+        pts = z["points"]
+    return cv.rectified_disparity(pts, rect.R1, rect.P1, rect.P2) if len(pts) else np.zeros(0)
+
+
+def run(cfg: Config, station_id: str) -> Path:
+    """Dense stereo of one station; returns its pair directory."""
+    t0 = time.perf_counter()
+    pdir = cfg.pairs_dir / station_id
+    sdir = cfg.renders_dir / station_id
+    calib = read_json(pdir / "calib.json")
+    sparse = read_json(pdir / "sparse.json")
+    cams = read_json(sdir / "cameras.json")
+    rgb = {s: read_image(sdir / f"{s}.png") for s in ("left", "right")}
+    K = np.array(cams["left"]["K"])
+    w, h = cams["left"]["width"], cams["left"]["height"]
+    params = cfg.dense
+    rec: dict = {"station": station_id, "status": "ok", "reason": None}
+    depth = np.zeros((h, w), np.float32)
+    on_floor = None
+    if calib["status"] != "ok":
+        rec.update(status="failed", reason=f"calibration failed: {calib['reason']}")
+    elif sparse["status"] != "ok":
+        rec.update(status="failed", reason=f"sparse stage failed: {sparse['reason']}")
+    else:
+        T = np.array(calib["T_left_right"])
+        rect, why = rectify(K, w, h, T, params.max_epipole_margin, params.max_rectify_rotation_deg)
+        if rect is None:
+            rec.update(status="failed", reason=f"rectification refused: {why}")
+        else:
+            d_sparse = _sparse_disparities(pdir, rect)
+            up = up_in_camera(np.array(cams["left"]["T_world_cam_prior"]))
+            # With the floor test the floor needs no search; without it, the search must reach it.
+            d_floor = (
+                np.zeros(0)
+                if params.floor_plane
+                else floor_disparities(rect, K, w, h, T, up, cfg.camera.mount_height)
+            )
+            lo, n = search_range(d_sparse, d_floor, params)
+            rec["rectification"] = {
+                "alpha": rect.alpha,
+                "focal_px": rect.focal,
+                "baseline_m": rect.baseline,
+                "dcx_px": rect.dcx,
+                "left_pixels_kept": rect.coverage,
+            }
+            rec["disparity_range_px"] = {
+                "min": lo,
+                "num": n,
+                "source": f"{len(d_sparse)} sparse points and {len(d_floor)} floor samples",
+            }
+            if n > params.max_num_disparities:
+                rec.update(
+                    status="failed",
+                    reason=f"disparity range {n} px exceeds dense.max_num_disparities "
+                    f"({params.max_num_disparities})",
+                )
+            else:
+                gl, gr = (cv2.cvtColor(rgb[s], cv2.COLOR_RGB2GRAY) for s in ("left", "right"))
+                rl, rr = rectify_images(rect, gl, gr)
+                t1 = time.perf_counter()
+                disp = disparity(rl, rr, lo, n, params)
+                rec["seconds_matching"] = time.perf_counter() - t1
+                depth = depth_in_left(rect, disp, K, w, h)
+                # nothing lies below the floor: a wrong, too small disparity on a downward ray
+                below = below_floor(depth, K, up, cfg.camera.mount_height)
+                depth[below] = 0.0
+                rec["pixels_below_floor_dropped"] = int(below.sum())
+                if params.floor_plane:  # the floor test is strict, so it takes precedence
+                    z_floor = floor_depth(
+                        gl, gr, K, T, up, cfg.camera.mount_height, params.floor_min_zncc
+                    )
+                    on_floor = z_floor > 0
+                    depth[on_floor] = z_floor[on_floor]
+                    rec["pixels_floor_plane"] = int(on_floor.sum())
+                rec["pixels_stereo"] = int((depth > 0).sum()) - rec.get("pixels_floor_plane", 0)
+    mask = depth > 0
+    rec["valid_fraction"] = float(mask.mean())
+    mask_img = np.where(mask, 255, 0).astype(np.uint8)
+    if on_floor is not None:
+        mask_img[on_floor & mask] = FLOOR_MASK_VALUE
+    z = depth[mask]
+    z_range = (float(np.percentile(z, 2)), float(np.percentile(z, 98))) if len(z) else (0.0, 1.0)
+    rec["depth_range_m"] = list(z_range)
+    with staged_outputs(pdir) as tmp:
+        np.save(tmp / "depth.npy", depth)
+        write_image(tmp / "mask.png", mask_img)
+        write_image(tmp / "dense_preview.png", depth_preview(depth, mask, z_range))
+        pts, colours, normals = dense_cloud(depth, rgb["left"], K)
+        write_ply(tmp / "dense.ply", pts, normals=normals, colors=colours)
+        rec["num_points"] = int(len(pts))
+        rec["seconds"] = time.perf_counter() - t0
+        write_json(tmp / "dense.json", rec)
+    if rec["status"] == "ok":
+        log.info(
+            "dense %s: %d valid pixels (%.0f%%), disparity %d..%d px, alpha %.2f",
+            station_id,
+            rec["num_points"],
+            100 * rec["valid_fraction"],
+            rec["disparity_range_px"]["min"],
+            rec["disparity_range_px"]["min"] + rec["disparity_range_px"]["num"],
+            rec["rectification"]["alpha"],
+        )
+    else:
+        log.warning("dense %s: failed: %s", station_id, rec["reason"])
+    return pdir
+
+
+def run_standalone(
+    left: str, right: str, min_disparity: int, num_disparities: int, out: str, params: DenseConfig
+) -> Path:
+    """Stereo on an already rectified pair: ``out/disparity.npy`` (float32 px, NaN = invalid).
+
+    Raises:
+        InputError: unreadable images, different sizes, or a bad search range.
+    """
+    if num_disparities <= 0 or num_disparities % 16:
+        raise InputError(
+            f"--num-disparities: expected a positive multiple of 16, got {num_disparities}"
+        )
+    grey = []
+    for path in (left, right):
+        grey.append(cv2.cvtColor(read_image(path), cv2.COLOR_RGB2GRAY))
+    if grey[0].shape != grey[1].shape:
+        raise InputError(
+            f"{left} and {right} differ in size: {grey[0].shape[::-1]} vs {grey[1].shape[::-1]}"
+        )
+    disp = disparity(grey[0], grey[1], min_disparity, num_disparities, params)
+    out_dir = Path(out)
+    with staged_outputs(out_dir) as tmp:
+        np.save(tmp / "disparity.npy", disp)
+    log.info(
+        "dense: %s + %s: %.0f%% of pixels with a disparity -> %s",
+        left,
+        right,
+        100 * np.isfinite(disp).mean(),
+        out_dir / "disparity.npy",
+    )
+    return out_dir / "disparity.npy"

@@ -1,0 +1,142 @@
+"""Rectification of a calibrated pair, and its refusal when it would be garbage.
+
+``conventions.stereo_rectification`` defines the rectified frames (OpenCV's
+``stereoRectify``, which also fixes the disparity convention the sparse stage
+uses). This module picks OpenCV's free scaling ``alpha`` that keeps the most of
+the left image at full resolution, builds the remap tables, and refuses pairs
+whose epipole lies in or near the image (forward motion: rectification blows up)
+or whose rectifying rotations are extreme.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from pipeline import conventions as cv
+
+ALPHAS = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+@dataclass
+class Rectification:
+    """The rectified pair's geometry and remap tables."""
+
+    R1: np.ndarray
+    R2: np.ndarray
+    P1: np.ndarray
+    P2: np.ndarray
+    alpha: float
+    coverage: float  #: share of left pixels inside the rectified left image
+    maps: tuple  #: (left map x, left map y, right map x, right map y)
+
+    @property
+    def focal(self) -> float:
+        """Rectified focal length, px."""
+        return float(self.P1[0, 0])
+
+    @property
+    def baseline(self) -> float:
+        """Baseline, m (``P2[0, 3] = -f B``)."""
+        return float(-self.P2[0, 3] / self.P2[0, 0])
+
+    @property
+    def dcx(self) -> float:
+        """``cx_left - cx_right``: disparity = f B / Z + dcx."""
+        return float(self.P1[0, 2] - self.P2[0, 2])
+
+
+def epipole_check(K, width, height, T_left_right, margin: float) -> str | None:
+    """Why the pair cannot be rectified well (epipole in or near the image), or None."""
+    c = T_left_right[:3, 3]
+    if abs(c[2]) < 1e-9 * max(np.linalg.norm(c), 1e-12):
+        return None  # epipole at infinity: the ideal side-by-side pair
+    e = K @ c
+    ex, ey = e[0] / e[2], e[1] / e[2]
+    mx, my = margin * width, margin * height
+    if -mx <= ex <= width - 1 + mx and -my <= ey <= height - 1 + my:
+        return (
+            f"epipole at ({ex:.0f}, {ey:.0f}) px lies within {margin:.0%} of the image: "
+            "the robots stand one behind the other and rectification would blow up"
+        )
+    return None
+
+
+def _coverage(K, R1, P1, width, height) -> float:
+    """Share of left pixels that land inside the rectified left image."""
+    v, u = np.mgrid[0:height:4, 0:width:4]
+    pts = np.stack([u.ravel(), v.ravel()], 1).astype(np.float64).reshape(-1, 1, 2)
+    out = cv2.undistortPoints(pts, K, None, R=R1, P=P1).reshape(-1, 2)
+    inside = (out[:, 0] >= 0) & (out[:, 0] < width) & (out[:, 1] >= 0) & (out[:, 1] < height)
+    return float(inside.mean())
+
+
+def rectify(K, width, height, T_left_right, max_epipole_margin, max_rotation_deg):
+    """Rectification of the pair, or the reason it is refused.
+
+    Among ``ALPHAS`` it keeps the one with the largest share of the left image
+    that stays in view, weighted by the rectified resolution (a zoomed-out
+    rectification keeps more pixels at a coarser sampling).
+
+    Returns:
+        (Rectification, None) or (None, reason).
+    """
+    reason = epipole_check(K, width, height, T_left_right, max_epipole_margin)
+    if reason:
+        return None, reason
+    best = None
+    for alpha in ALPHAS:
+        R1, R2, P1, P2 = cv.stereo_rectification(K, width, height, T_left_right, alpha)
+        cov = _coverage(K, R1, P1, width, height)
+        score = cov * min(1.0, P1[0, 0] / K[0, 0]) ** 2
+        if best is None or score > best[0] + 1e-9:
+            best = (score, alpha, cov, R1, R2, P1, P2)
+    _, alpha, cov, R1, R2, P1, P2 = best
+    for name, R in (("left", R1), ("right", R2)):
+        angle = math.degrees(math.acos(np.clip((np.trace(R) - 1) / 2, -1, 1)))
+        if angle > max_rotation_deg:
+            return None, (
+                f"rectification turns the {name} camera by {angle:.0f} deg "
+                f"(> {max_rotation_deg:.0f}): the views are too verged for rectified stereo"
+            )
+    size = (int(width), int(height))
+    m1 = cv2.initUndistortRectifyMap(K, None, R1, P1, size, cv2.CV_32FC1)
+    m2 = cv2.initUndistortRectifyMap(K, None, R2, P2, size, cv2.CV_32FC1)
+    return Rectification(R1, R2, P1, P2, alpha, cov, (*m1, *m2)), None
+
+
+def rectify_images(rect: Rectification, left: np.ndarray, right: np.ndarray):
+    """The rectified left and right images (bilinear)."""
+    lx, ly, rx, ry = rect.maps
+    return (
+        cv2.remap(left, lx, ly, cv2.INTER_LINEAR),
+        cv2.remap(right, rx, ry, cv2.INTER_LINEAR),
+    )
+
+
+def depth_in_left(rect: Rectification, disp: np.ndarray, K, width, height) -> np.ndarray:
+    """Left (unrectified) z-depth (float32, 0 = invalid) from a rectified disparity map.
+
+    Each left pixel's ray is carried into the rectified left camera, the
+    disparity is read at the nearest rectified pixel (no blending across depth
+    edges), and the point it gives is expressed back in the left camera.
+    """
+    rays = cv.pixel_rays(K, width, height).reshape(-1, 3)
+    rr = rays @ rect.R1.T  # rays in the rectified left frame
+    uv = rr @ rect.P1[:, :3].T
+    u = uv[:, 0] / uv[:, 2]
+    v = uv[:, 1] / uv[:, 2]
+    hr, wr = disp.shape
+    iu, iv = np.round(u).astype(np.int64), np.round(v).astype(np.int64)
+    inside = (rr[:, 2] > 0) & (iu >= 0) & (iu < wr) & (iv >= 0) & (iv < hr)
+    d = np.full(len(rays), np.nan)
+    d[inside] = disp[iv[inside], iu[inside]]
+    fb = rect.focal * rect.baseline
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z_rect = fb / (d - rect.dcx)
+        z = z_rect / rr[:, 2]  # left rays have z = 1, so this is the left z-depth
+    ok = np.isfinite(z) & (z > 0)
+    return np.where(ok, z, 0.0).reshape(height, width).astype(np.float32)

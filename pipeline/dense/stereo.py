@@ -1,0 +1,127 @@
+"""Semi-global matching on a rectified pair, with the usual checks (paper §4.3).
+
+OpenCV's StereoSGBM gives disparities at 1/16 px. A second matcher run right to
+left (ximgproc's ``createRightMatcher``) gives the left-right consistency check;
+speckles are removed by SGBM's own filter; WLS smoothing (ximgproc) is optional
+and runs after the checks, so it never fills rejected pixels.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from pipeline.config import DenseConfig
+
+MODES = {
+    "sgbm": cv2.STEREO_SGBM_MODE_SGBM,
+    "hh": cv2.STEREO_SGBM_MODE_HH,
+    "sgbm_3way": cv2.STEREO_SGBM_MODE_SGBM_3WAY,
+    "hh4": cv2.STEREO_SGBM_MODE_HH4,
+}
+
+
+def num_disparities_for(width: float) -> int:
+    """SGBM's search width: the next multiple of 16 at or above ``width``."""
+    return int(16 * max(1, np.ceil(width / 16.0)))
+
+
+def matcher(min_disparity: int, num_disparities: int, params: DenseConfig, channels: int = 1):
+    """The configured ``cv2.StereoSGBM``."""
+    bs = params.block_size
+    return cv2.StereoSGBM_create(
+        minDisparity=int(min_disparity),
+        numDisparities=int(num_disparities),
+        blockSize=bs,
+        P1=params.p1 or 8 * channels * bs * bs,
+        P2=params.p2 or 32 * channels * bs * bs,
+        disp12MaxDiff=-1,  # the explicit left-right check below replaces it
+        uniquenessRatio=params.uniqueness_ratio,
+        speckleWindowSize=params.speckle_window,
+        speckleRange=params.speckle_range,
+        mode=MODES[params.mode],
+    )
+
+
+def near_jumps(disp: np.ndarray, params: DenseConfig) -> np.ndarray:
+    """(H, W) bool: pixels within half a block of a disparity jump between valid neighbours.
+
+    Block matching smears a foreground disparity over the background by about half
+    a block at occlusion edges ("fattening"); these pixels are the ones to drop.
+    """
+    jump = np.zeros(disp.shape, bool)
+    with np.errstate(invalid="ignore"):  # NaN neighbours compare False: no jump
+        dx = np.abs(np.diff(disp, axis=1)) > params.edge_jump_px
+        dy = np.abs(np.diff(disp, axis=0)) > params.edge_jump_px
+    jump[:, 1:] |= dx
+    jump[:, :-1] |= dx
+    jump[1:] |= dy
+    jump[:-1] |= dy
+    r = params.block_size // 2
+    if r == 0:
+        return jump
+    kernel = np.ones((2 * r + 1, 2 * r + 1), np.uint8)
+    return cv2.dilate(jump.astype(np.uint8), kernel) > 0
+
+
+def disparity(
+    left: np.ndarray,
+    right: np.ndarray,
+    min_disparity: int,
+    num_disparities: int,
+    params: DenseConfig,
+) -> np.ndarray:
+    """Left-image disparity (px, float32, NaN = invalid) of a rectified pair.
+
+    Args:
+        left: (H, W) uint8 grey or (H, W, 3) uint8 image, rectified.
+        right: the other rectified image, same shape.
+        min_disparity: smallest disparity searched, px (may be negative).
+        num_disparities: search width, a positive multiple of 16.
+        params: matcher and filter parameters.
+    """
+    if num_disparities <= 0 or num_disparities % 16:
+        raise ValueError(
+            f"num_disparities: expected a positive multiple of 16, got {num_disparities}"
+        )
+    if left.shape != right.shape:
+        raise ValueError(f"left and right differ in shape: {left.shape} vs {right.shape}")
+    channels = 1 if left.ndim == 2 else left.shape[2]
+    # SGBM gives up on a border as wide as the search range; pad so that only pixels whose
+    # match truly falls outside the other image are lost. The two paddings differ (black and
+    # white), so a block that reaches into them matches nothing.
+    pad = max(abs(min_disparity), abs(min_disparity + num_disparities))
+    padded = [
+        cv2.copyMakeBorder(im, 0, 0, pad, pad, cv2.BORDER_CONSTANT, value=(v, v, v))
+        for im, v in ((left, 0), (right, 255))
+    ]
+    m_left = matcher(min_disparity, num_disparities, params, channels)
+    raw_l = m_left.compute(*padded)[:, pad : pad + left.shape[1]]  # int16, 16 x disparity
+    invalid_code = (min_disparity - 1) * 16
+    m_right = cv2.ximgproc.createRightMatcher(m_left)
+    raw_r = m_right.compute(padded[1], padded[0])  # negative disparities of the right view
+    raw_r = raw_r[:, pad : pad + left.shape[1]]
+    disp = raw_l.astype(np.float32) / 16.0
+    valid = raw_l > invalid_code
+    # left-right check: the right view's disparity at x - d must agree
+    h, w = disp.shape
+    xs = np.arange(w, dtype=np.float32)[None, :] - disp
+    xr = np.round(np.where(valid, xs, -1)).astype(np.int64)
+    inside = valid & (xs >= 0) & (xs <= w - 1)  # the match must lie in the other image
+    rows = np.broadcast_to(np.arange(h)[:, None], (h, w))
+    back = np.full((h, w), np.nan, np.float32)
+    r_raw = raw_r[rows[inside], xr[inside]]
+    r_valid = r_raw > -(min_disparity + num_disparities) * 16  # createRightMatcher's invalid mark
+    back_vals = np.where(r_valid, -r_raw.astype(np.float32) / 16.0, np.nan)
+    back[inside] = back_vals
+    consistent = inside & (np.abs(back - disp) <= params.lr_max_diff)
+    if params.edge_jump_px > 0:
+        consistent &= ~near_jumps(np.where(consistent, disp, np.nan), params)
+    if params.wls:
+        wls = cv2.ximgproc.createDisparityWLSFilter(m_left)
+        wls.setLambda(params.wls_lambda)
+        wls.setSigmaColor(params.wls_sigma)
+        smooth = wls.filter(raw_l, left, disparity_map_right=raw_r).astype(np.float32) / 16.0
+        smooth[~np.isfinite(smooth)] = np.nan
+        disp = np.where(consistent, smooth, disp)
+    return np.where(consistent, disp, np.nan).astype(np.float32)

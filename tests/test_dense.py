@@ -1,0 +1,188 @@
+"""Dense stereo on synthetic pairs with known disparity and depth."""
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from pipeline import cli
+from pipeline import config as config_mod
+from pipeline import conventions as cv
+from pipeline.calibrate import pose
+from pipeline.dense.rectify import depth_in_left, epipole_check, rectify, rectify_images
+from pipeline.dense.stereo import disparity
+from pipeline.io import write_image
+
+PARAMS = config_mod.from_dict({"run": "t"}).dense
+W, H = 320, 240
+K = cv.intrinsics_from_fov(W, H, math.radians(60))
+
+
+def _texture(rng, n=1024):
+    t = cv2.GaussianBlur(rng.uniform(0, 255, (n, n)).astype(np.float32), (0, 0), 1.2)
+    return cv2.normalize(t, None, 0, 255, cv2.NORM_MINMAX)
+
+
+def _view_of_plane(texture, T_left_cam, normal, dist, extent=4.0):
+    """A camera (pose in the left frame) looking at the textured plane n.X = dist (left frame)."""
+    rays = cv.pixel_rays(K, W, H) @ T_left_cam[:3, :3].T
+    c = T_left_cam[:3, 3]
+    lam = (dist - c @ normal) / (rays @ normal)
+    X = c + lam[..., None] * rays
+    # texture coordinates: two axes in the plane
+    a = np.cross(normal, [0.0, 1.0, 0.0])
+    a /= np.linalg.norm(a)
+    b = np.cross(normal, a)
+    n = texture.shape[0]
+    mx = ((X @ a) / extent + 0.5) * n
+    my = ((X @ b) / extent + 0.5) * n
+    img = cv2.remap(texture, mx.astype(np.float32), my.astype(np.float32), cv2.INTER_LINEAR)
+    return img.astype(np.uint8), X[..., 2] / 1.0
+
+
+def test_sgbm_recovers_a_known_disparity_ramp():
+    rng = np.random.default_rng(0)
+    tex = _texture(rng, 512)
+    left = tex[:H, 100 : 100 + W].astype(np.uint8)
+    # right pixel x sees left pixel x + d, with d = 20 + 0.05 x_left
+    xl_of_xr = (np.arange(W) + 20) / 0.95
+    mapx = np.broadcast_to(xl_of_xr[None, :] + 100, (H, W)).astype(np.float32)
+    mapy = np.broadcast_to(np.arange(H)[:, None], (H, W)).astype(np.float32)
+    right = cv2.remap(tex, mapx, mapy, cv2.INTER_LINEAR).astype(np.uint8)
+    d = disparity(left, right, 0, 64, PARAMS)
+    truth = 20 + 0.05 * np.arange(W)[None, :].repeat(H, 0)
+    ok = np.isfinite(d)
+    assert ok[:, 80:].mean() > 0.9  # left of x = d the right image cannot see the scene
+    err = np.abs(d - truth)[:, 80:][ok[:, 80:]]
+    assert np.median(err) < 0.15 and np.percentile(err, 95) < 0.5
+
+
+def test_the_left_right_check_rejects_what_the_two_views_disagree_on():
+    import dataclasses
+
+    rng = np.random.default_rng(1)
+    a = cv2.GaussianBlur(rng.uniform(0, 255, (H, W)).astype(np.uint8), (0, 0), 1)
+    b = cv2.GaussianBlur(rng.uniform(0, 255, (H, W)).astype(np.uint8), (0, 0), 1)
+    # unrelated images: SGBM still returns disparities, the check throws most of them out
+    unchecked = disparity(a, b, 0, 64, dataclasses.replace(PARAMS, lr_max_diff=1e9))
+    checked = disparity(a, b, 0, 64, PARAMS)
+    assert np.isfinite(checked).mean() < 0.05
+    assert np.isfinite(checked).mean() < 0.5 * np.isfinite(unchecked).mean()
+
+
+def test_verged_pair_gives_the_plane_depth_in_the_left_camera():
+    rng = np.random.default_rng(2)
+    tex = _texture(rng)
+    T = pose.planar_relative_pose(0.0, -0.6, math.radians(6), 0.4, 0.0)  # 0.6 m, toed in
+    normal, dist = np.array([0.15, 0.0, 1.0]), 3.0
+    normal /= np.linalg.norm(normal)
+    left, z_true = _view_of_plane(tex, np.eye(4), normal, dist)
+    right, _ = _view_of_plane(tex, T, normal, dist)
+    rect, why = rectify(K, W, H, T, 0.5, 40.0)
+    assert why is None
+    rl, rr = rectify_images(rect, left, right)
+    # disparity range from the plane's depth range, as the sparse stage would give it
+    pts = cv.backproject_depth(z_true.astype(np.float32), K)[0]
+    dd = cv.rectified_disparity(pts, rect.R1, rect.P1, rect.P2)
+    lo = int(np.floor(dd.min())) - 16
+    disp = disparity(rl, rr, lo, 16 * int(np.ceil((dd.max() + 16 - lo) / 16)), PARAMS)
+    depth = depth_in_left(rect, disp, K, W, H)
+    valid = depth > 0
+    assert valid.mean() > 0.6
+    rel = np.abs(depth[valid] / z_true[valid] - 1)
+    assert np.median(rel) < 0.005 and np.percentile(rel, 95) < 0.02
+
+
+def test_forward_motion_is_refused_with_a_reason():
+    T = np.eye(4)
+    T[2, 3] = 1.0  # right camera straight ahead of the left: epipole at the image centre
+    assert "epipole" in epipole_check(K, W, H, T, 0.5)
+    rect, why = rectify(K, W, H, T, 0.5, 40.0)
+    assert rect is None and "epipole" in why
+
+
+def test_standalone_cli_writes_disparity_with_nan_for_invalid(tmp_path):
+    rng = np.random.default_rng(3)
+    tex = _texture(rng, 512).astype(np.uint8)
+    write_image(tmp_path / "l.png", tex[:H, 40 : 40 + W])
+    write_image(tmp_path / "r.png", tex[:H, 40 + 24 : 40 + 24 + W])  # constant disparity 24
+    out = tmp_path / "out"
+    args = ["dense", "--left", str(tmp_path / "l.png"), "--right", str(tmp_path / "r.png")]
+    assert (
+        cli.main([*args, "--min-disparity", "0", "--num-disparities", "48", "--out", str(out)]) == 0
+    )
+    d = np.load(out / "disparity.npy")
+    assert d.dtype == np.float32 and d.shape == (H, W)
+    assert np.isnan(d[:, :20]).mean() > 0.99  # no right pixel sees the left border
+    assert np.nanmedian(d) == pytest.approx(24.0, abs=0.1)
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--min-disparity", "0", "--num-disparities", "50"], "multiple of 16"),
+        (["--min-disparity", "0"], "needs --left"),
+    ],
+)
+def test_standalone_cli_rejects_bad_input(tmp_path, capsys, extra, message):
+    write_image(tmp_path / "l.png", np.zeros((H, W, 3), np.uint8))
+    write_image(tmp_path / "r.png", np.zeros((H, W, 3), np.uint8))
+    out = tmp_path / "out"
+    args = ["dense", "--left", str(tmp_path / "l.png"), "--right", str(tmp_path / "r.png")]
+    assert cli.main([*args, *extra, "--out", str(out)]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_standalone_cli_rejects_images_of_different_size(tmp_path, capsys):
+    write_image(tmp_path / "l.png", np.zeros((H, W, 3), np.uint8))
+    write_image(tmp_path / "r.png", np.zeros((H, W + 2, 3), np.uint8))
+    args = ["dense", "--left", str(tmp_path / "l.png"), "--right", str(tmp_path / "r.png")]
+    rc = cli.main(
+        [*args, "--min-disparity", "0", "--num-disparities", "16", "--out", str(tmp_path / "o")]
+    )
+    assert rc == 2 and "differ in size" in capsys.readouterr().err
+
+
+def test_points_below_the_floor_are_flagged():
+    from pipeline.dense import below_floor
+
+    left = cv.robot_to_camera_pose(0, 0, 0, 0.4, 0.0)
+    up = left[:3, :3].T @ np.array([0, 0, 1.0])
+    rays = cv.pixel_rays(K, W, H)
+    z_floor = 0.4 / -(rays @ up)  # depth where each downward ray meets the floor
+    depth = np.full((H, W), 2.0, np.float32)
+    row = H - 1  # bottom row: the floor is nearer than 2 m there
+    assert below_floor(depth, K, up, 0.4)[row].all()
+    depth[row] = z_floor[row] * 1.01  # 1 % beyond the floor: within the 3 cm tolerance
+    assert not below_floor(depth, K, up, 0.4)[row].any()
+    assert not below_floor(depth, K, up, 0.4)[: H // 2].any()  # upward rays never go below
+
+
+def test_dense_stage_writes_its_files_and_fails_after_a_failed_calibration(
+    tiny_run, tmp_path, monkeypatch
+):
+    from .conftest import TINY, copy_run
+
+    copy_run(tiny_run, tmp_path)
+    monkeypatch.chdir(tmp_path)
+    sdir = tmp_path / "renders" / "tiny" / "s01"
+    for side in ("left", "right"):
+        write_image(sdir / f"{side}.png", np.full((120, 160, 3), 128, np.uint8))
+    for sid in ("s00", "s01"):
+        for stage in ("calibrate", "sparse", "dense"):
+            assert cli.main([stage, "--config", str(TINY), "--station", sid]) == 0
+    from pipeline.io import read_json
+
+    pdir = tmp_path / "results" / "tiny" / "pairs"
+    ok = read_json(pdir / "s00" / "dense.json")
+    assert ok["status"] == "ok" and ok["disparity_range_px"]["num"] % 16 == 0
+    depth = np.load(pdir / "s00" / "depth.npy")
+    assert depth.dtype == np.float32 and depth.shape == (120, 160)
+    mask = cv2.imread(str(pdir / "s00" / "mask.png"), cv2.IMREAD_GRAYSCALE)
+    assert set(np.unique(mask)) <= {0, 128, 255}
+    assert ((mask > 0) == (depth > 0)).all()
+    failed = read_json(pdir / "s01" / "dense.json")
+    assert failed["status"] == "failed" and failed["reason"].startswith("calibration failed")
+    assert not np.load(pdir / "s01" / "depth.npy").any()
