@@ -52,6 +52,8 @@ log = logging.getLogger(__name__)
 
 #: ``mask.png`` value of pixels whose depth comes from the floor-plane test (stereo: 255)
 FLOOR_MASK_VALUE = 128
+#: stereo nearer than the floor plane by more than this share is taken to see an object
+FLOOR_AGREEMENT = 0.03
 
 
 def search_range(sparse: np.ndarray, floor: np.ndarray, params: DenseConfig) -> tuple[int, int]:
@@ -189,11 +191,15 @@ def run(cfg: Config, station_id: str) -> Path:
                 below = below_floor(depth, K, up, cfg.camera.mount_height)
                 depth[below] = 0.0
                 rec["pixels_below_floor_dropped"] = int(below.sum())
-                if params.floor_plane:  # the floor test is strict, so it takes precedence
+                if params.floor_plane:
                     z_floor = floor_depth(
                         gl, gr, K, T, up, cfg.camera.mount_height, params.floor_min_zncc
                     )
-                    on_floor = z_floor > 0
+                    # Stereo that sees something clearly in front of the floor (a cabinet's
+                    # foot, whose window may pass the floor test) keeps its depth; stereo
+                    # behind the floor is impossible and was dropped above.
+                    in_front = (depth > 0) & (depth < (1 - FLOOR_AGREEMENT) * z_floor)
+                    on_floor = (z_floor > 0) & ~in_front
                     depth[on_floor] = z_floor[on_floor]
                     rec["pixels_floor_plane"] = int(on_floor.sum())
                 rec["pixels_stereo"] = int((depth > 0).sum()) - rec.get("pixels_floor_plane", 0)

@@ -347,6 +347,52 @@ def draw_dense_error(dense: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def draw_baseline_sweep(dense: dict, path: Path) -> bool:
+    """The paper's Figure 3 measured: RMS depth error against Z per baseline, with theory.
+
+    Returns False (and draws nothing) when the run has fewer than two baselines.
+    """
+    ok = [s for s in dense["stations"] if s["status"] == "ok"]
+    by_b = {}
+    for s in ok:
+        by_b.setdefault(round(s["baseline_gt_m"], 2), []).append(s)
+    if len(by_b) < 2:
+        return False
+    sd = dense["sigma_d_px_median"]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    colours = plt.cm.viridis(np.linspace(0, 0.9, len(by_b)))
+    for colour, (b, stations) in zip(colours, sorted(by_b.items()), strict=True):
+        rows = {}
+        for s in stations:
+            for row in s["colony"]["bins"]:
+                rows.setdefault(row["z_m"], []).append(row)
+        z = sorted(rows)
+        rms = [
+            np.sqrt(
+                np.average(
+                    [r["rms_error_m"] ** 2 for r in rows[k]], weights=[r["count"] for r in rows[k]]
+                )
+            )
+            for k in z
+        ]
+        ax.plot(z, rms, "o-", color=colour, label=f"B = {b:g} m: measured RMS")
+        if sd:
+            zz = np.linspace(0.5, 16, 100)
+            ax.plot(zz, zz**2 * sd / (b * dense["focal_median_px"]), "--", color=colour, alpha=0.7)
+    ax.plot(
+        [], [], "k--", label=f"theory Z²σd/(Bf), σd = {sd:.2f} px (measured)" if sd else "theory"
+    )
+    ax.set_yscale("log")
+    ax.set_xlabel("GT depth Z (m)")
+    ax.set_ylabel("RMS depth error (m)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return True
+
+
 def draw_cloud(ply_path: str, path: Path, max_points: int = 30000) -> None:
     """A 3-D view of a pair's dense cloud (the paper's Figure 8), in the left camera frame."""
     pts, colours = read_ply_points(ply_path)
@@ -436,6 +482,7 @@ def run(cfg: Config) -> Path:
             shutil.copy(d["preview"], assets / name)
             p["figures"]["dense"] = f"assets/{name}"
         draw_dense_error(dense, assets / "dense_depth_error.png")
+        sweep = draw_baseline_sweep(dense, assets / "baseline_sweep.png")
         cloud_station = max(
             (s for s in dense["stations"] if s["status"] == "ok"),
             key=lambda s: s["colony"]["completeness"] or 0,
@@ -458,6 +505,7 @@ def run(cfg: Config) -> Path:
             pairs=pairs,
             dense=dense,
             cloud_station=cloud_station,
+            sweep=sweep,
             benchmarks=read_benchmarks(cfg.benchmarks_dir),
             metrics_dir=str(cfg.metrics_dir),
         )
