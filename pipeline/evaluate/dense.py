@@ -2,7 +2,9 @@
 
 Per station, over the left pixels whose GT surface point the right camera also
 sees (GT depth in both views agrees), the share whose estimate is within 5 % of
-GT (completeness), and the error by depth bin (median |error|, RMS). The
+GT (completeness), and the error of the stereo pixels by depth bin (median
+|error|, RMS; the floor-plane pixels are scored apart, they measure the
+calibration rather than the matching). The
 disparity error of each pixel, ``f B (1/Z - 1/Z_GT)`` in the rectified pair,
 gives the achieved matching noise ``σd`` (1.4826 × its median absolute value),
 and the theory curve is ``ΔZ = Z² σd / (B f)``.
@@ -58,10 +60,12 @@ def depth_metrics(depth, depth_gt, visible, focal, baseline, stereo=None) -> dic
     has = est > 0
     rel = np.abs(est / gt - 1)
     good = has & (rel < WITHIN)
-    e, g = est[has], gt[has]
-    err = e - g
     m = has & from_stereo
-    dd = focal * baseline * (1 / est[m] - 1 / gt[m])
+    # error bins and σd describe the matching: stereo pixels only
+    e, g = est[m], gt[m]
+    err = e - g
+    floor = has & ~from_stereo
+    dd = focal * baseline * (1 / e - 1 / g)
     sigma_d = float(1.4826 * np.median(np.abs(dd))) if len(dd) else None
     bins = []
     if len(g):
@@ -85,6 +89,9 @@ def depth_metrics(depth, depth_gt, visible, focal, baseline, stereo=None) -> dic
         "completeness": float(good.mean()) if len(good) else None,
         "density": float(has.mean()) if len(has) else None,
         "stereo_share": float(m.sum() / has.sum()) if has.any() else None,
+        "floor_plane_median_rel_error_pct": float(100 * np.median(rel[floor]))
+        if floor.any()
+        else None,
         "median_rel_error_pct": float(100 * np.median(rel[has])) if has.any() else None,
         "sigma_d_px": sigma_d,
         "bins": bins,

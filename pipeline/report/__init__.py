@@ -377,7 +377,7 @@ def draw_baseline_sweep(dense: dict, path: Path) -> bool:
         ]
         ax.plot(z, rms, "o-", color=colour, label=f"B = {b:g} m: measured RMS")
         if sd:
-            zz = np.linspace(0.5, 16, 100)
+            zz = np.linspace(0.5, max(z) + 0.5, 100)
             ax.plot(zz, zz**2 * sd / (b * dense["focal_median_px"]), "--", color=colour, alpha=0.7)
     ax.plot(
         [], [], "k--", label=f"theory Z²σd/(Bf), σd = {sd:.2f} px (measured)" if sd else "theory"
