@@ -90,12 +90,19 @@ def anms(points: np.ndarray, response: np.ndarray, num: int, chunk: int = 1024) 
     """
     order = np.argsort(-response, kind="stable")
     p, r = points[order], response[order]
+    # Sorted by strength, the points that suppress point i form a prefix: all j with
+    # ANMS_ROBUST * r_j > r_i. Squared distances come from one matrix product per chunk.
+    n_stronger = np.searchsorted(-ANMS_ROBUST * r, -r, side="left")
+    sq = (p**2).sum(1)
     radius = np.full(len(p), np.inf)
     for start in range(1, len(p), chunk):
         stop = min(start + chunk, len(p))
-        stronger = ANMS_ROBUST * r[:stop][None, :] > r[start:stop, None]  # (c, stop)
-        d2 = ((p[start:stop, None, :] - p[None, :stop, :]) ** 2).sum(-1)
-        d2 = np.where(stronger, d2, np.inf)
+        k = n_stronger[start:stop]
+        width = int(k.max()) if len(k) else 0
+        if width == 0:
+            continue
+        d2 = sq[start:stop, None] + sq[None, :width] - 2.0 * p[start:stop] @ p[:width].T
+        d2[np.arange(width)[None, :] >= k[:, None]] = np.inf
         radius[start:stop] = d2.min(axis=1)
     best = np.argsort(-radius, kind="stable")[:num]
     return order[np.sort(best)]  # keep strongest-first order among the survivors
