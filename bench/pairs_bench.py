@@ -18,13 +18,9 @@ import tempfile
 import time
 from pathlib import Path
 
-import cv2
-import numpy as np
-
 from pipeline import calibrate, dense, plan, render, sparse, world
 from pipeline import config as config_mod
-from pipeline.calibrate import calibrate_loaded, load_pair
-from pipeline.dense.rectify import rectify
+from pipeline.calibrate import load_pair
 from pipeline.evaluate.calibrate import run_method
 from pipeline.evaluate.dense import opencv_default
 from pipeline.io import read_json
@@ -47,20 +43,22 @@ def main() -> None:
         for sid in ids[: args.pairs]:
             render.run(cfg, sid)
             pair = load_pair(cfg, sid)
-            for name in ("gated", "ungated", "opencv_sift", "pycolmap_sift"):
+            # ours with gating is the calibrate stage itself (its phases, without figures)
+            calibrate.run(cfg, sid)
+            phases = read_json(cfg.pairs_dir / sid / "calib.json")["seconds"]
+            row = rows.setdefault("gated", {"seconds": [], "phases": {}})
+            row["seconds"].append(sum(v for k, v in phases.items() if k != "total"))
+            for key, value in phases.items():
+                if key != "total":
+                    row["phases"].setdefault(key, []).append(value)
+            for name in ("ungated", "opencv_sift", "pycolmap_sift"):
                 t0 = time.perf_counter()
-                if name == "gated":
-                    res = calibrate_loaded(
-                        cfg, pair, dataclasses.replace(cfg.calibrate, gated=True)
-                    )
-                else:
-                    res = run_method(name, cfg, pair)
+                res = run_method(name, cfg, pair)
                 row = rows.setdefault(name, {"seconds": [], "phases": {}})
                 row["seconds"].append(time.perf_counter() - t0)
                 for key, value in res.extra.items():
                     if key.startswith("seconds_"):
                         row["phases"].setdefault(key[8:], []).append(value)
-            calibrate.run(cfg, sid)
             sparse.run(cfg, sid)
             t0 = time.perf_counter()
             dense.run(cfg, sid)
@@ -68,12 +66,8 @@ def main() -> None:
             info = read_json(cfg.pairs_dir / sid / "dense.json")
             if info["status"] != "ok":
                 continue
-            calib = read_json(cfg.pairs_dir / sid / "calib.json")
-            K, w, h = pair["K"], cfg.camera.width, cfg.camera.height
-            rect, _ = rectify(K, w, h, np.array(calib["T_left_right"]), 0.5, 90.0)
-            grey = [cv2.cvtColor(pair["rgb"][s], cv2.COLOR_RGB2GRAY) for s in ("left", "right")]
+            _, cv_s = opencv_default(cfg, sid, info)
             rng = info["disparity_range_px"]
-            _, cv_s = opencv_default(rect, *grey, rng["min"], rng["num"], K, w, h)
             d = dense_rows.setdefault("colony", {"seconds": [], "matching": [], "range": []})
             d["seconds"].append(stage_s)
             d["matching"].append(info["seconds_matching"])

@@ -252,6 +252,18 @@ def rectified_disparity(points_left: np.ndarray, R1: np.ndarray, P1: np.ndarray,
     ) / z
 
 
+def nearest_pixel(uv: np.ndarray, shape) -> tuple[np.ndarray, np.ndarray]:
+    """Column and row indices ``(iu, iv)`` of the pixel centres nearest to (N, 2) ``uv``.
+
+    Indices are clipped to an image of ``shape`` (H, W, ...).
+    """
+    h, w = shape[:2]
+    uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+    iu = np.clip(np.round(uv[:, 0]).astype(np.int64), 0, w - 1)
+    iv = np.clip(np.round(uv[:, 1]).astype(np.int64), 0, h - 1)
+    return iu, iv
+
+
 def wrap_angle(a):
     """Wrap angles (rad) to [-pi, pi)."""
     return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi

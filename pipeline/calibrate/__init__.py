@@ -20,6 +20,7 @@ import logging
 import time
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from pipeline import conventions as cv
@@ -38,8 +39,6 @@ def load_pair(cfg: Config, station_id: str) -> dict:
     Raises:
         InputError: the renders are missing or corrupt.
     """
-    import cv2
-
     sdir = cfg.renders_dir / station_id
     cams = read_json(sdir / "cameras.json")
     rgb = {s: read_image(sdir / f"{s}.png") for s in ("left", "right")}

@@ -91,6 +91,12 @@ def gating_figure(rgb: dict, res, K, prior, up, bounds, num: int = 4) -> np.ndar
     return np.concatenate([left, right], axis=1)
 
 
+def colour_range(z: np.ndarray) -> tuple[float, float]:
+    """Depth range a colour map spans: the 2nd to 98th percentile (0-1 m when empty)."""
+    z = np.asarray(z)
+    return (float(np.percentile(z, 2)), float(np.percentile(z, 98))) if len(z) else (0.0, 1.0)
+
+
 def depth_colours(z: np.ndarray, z_min: float, z_max: float) -> np.ndarray:
     """(N, 3) uint8 RGB turbo colours of depths over ``[z_min, z_max]``."""
     t = np.clip((np.asarray(z) - z_min) / max(z_max - z_min, 1e-9), 0, 1)

@@ -161,15 +161,34 @@ def floor_homography(K: np.ndarray, T_left_right: np.ndarray, up_left: np.ndarra
     return Hm / Hm[2, 2]
 
 
-def floor_region(K: np.ndarray, shape, up_left: np.ndarray, height: float, max_range: float = 6.0):
-    """(H, W) bool: left pixels whose ray meets the floor within ``max_range`` metres."""
+def floor_z(K: np.ndarray, shape, up_left: np.ndarray, height: float) -> np.ndarray:
+    """(H, W) z-depth at which each left pixel's ray meets the floor (inf: it never does)."""
     h, w = shape
     rays = cv.pixel_rays(K, w, h)
     down = -(rays @ up_left)  # height drop per unit z
     with np.errstate(divide="ignore", invalid="ignore"):
-        z = np.where(down > 1e-6, height / down, np.inf)
-    dist = z * np.linalg.norm(rays, axis=2)
+        return np.where(down > 1e-6, height / down, np.inf)
+
+
+def floor_region(K: np.ndarray, shape, up_left: np.ndarray, height: float, max_range: float = 6.0):
+    """(H, W) bool: left pixels whose ray meets the floor within ``max_range`` metres."""
+    h, w = shape
+    dist = floor_z(K, shape, up_left, height) * np.linalg.norm(cv.pixel_rays(K, w, h), axis=2)
     return np.isfinite(dist) & (dist < max_range)
+
+
+def floor_zncc(a, b, K, T_left_right, up_left, height, region, win) -> np.ndarray:
+    """ZNCC map of left image ``a`` and right image ``b`` warped onto it by the floor homography.
+
+    NaN outside ``region``, where the warp leaves the right image, or on flat windows.
+    """
+    h, w = a.shape
+    Hm = floor_homography(K, T_left_right, up_left, height)
+    inverse = cv2.WARP_INVERSE_MAP
+    warped = cv2.warpPerspective(b, Hm, (w, h), flags=cv2.INTER_LINEAR | inverse, borderValue=0)
+    ones = np.ones_like(b)
+    inside = cv2.warpPerspective(ones, Hm, (w, h), flags=cv2.INTER_NEAREST | inverse) > 0.5
+    return zncc_map(a, warped, region & inside, win)
 
 
 def zncc_map(a: np.ndarray, b: np.ndarray, valid: np.ndarray, win: int) -> np.ndarray:
@@ -216,22 +235,12 @@ def scale_from_floor_sweep(
     region = floor_region(K, (h, w), up_left, height)
     a = cv2.GaussianBlur(grey_left.astype(np.float64), (0, 0), 1.0)
     b = cv2.GaussianBlur(grey_right.astype(np.float64), (0, 0), 1.0)
-    ones = np.ones_like(b)
     scales = np.linspace(*scale_range, steps)
     scores, counts = np.full(steps, np.nan), np.zeros(steps, int)
     for i, sc in enumerate(scales):
         T = T_unit.copy()
         T[:3, 3] = T_unit[:3, 3] * sc
-        Hm = floor_homography(K, T, up_left, height)
-        flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
-        warped = cv2.warpPerspective(b, Hm, (w, h), flags=flags, borderValue=0)
-        inside = (
-            cv2.warpPerspective(
-                ones, Hm, (w, h), flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP, borderValue=0
-            )
-            > 0.5
-        )
-        ncc = zncc_map(a, warped, region & inside, win)
+        ncc = floor_zncc(a, b, K, T, up_left, height, region, win)
         good = np.isfinite(ncc)
         counts[i] = int(good.sum())
         if counts[i] >= min_pixels:

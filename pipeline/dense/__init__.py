@@ -32,7 +32,7 @@ import cv2
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.calibrate.figures import depth_colours
+from pipeline.calibrate.figures import colour_range, depth_colours
 from pipeline.calibrate.gating import up_in_camera
 from pipeline.config import Config, DenseConfig
 from pipeline.dense.floor import floor_depth
@@ -100,12 +100,13 @@ def floor_disparities(rect, K, width, height, T_left_right, up_left, cam_height)
     The floor near the robots is the closest surface in view and is rarely among
     the sparse points, so the search range must reach it explicitly.
     """
-    from pipeline.calibrate.pose import floor_region
+    from pipeline.calibrate.pose import floor_region, floor_z
 
     region = floor_region(K, (height, width), up_left, cam_height, max_range=15.0)
-    v, u = np.nonzero(region[::4, ::4])
-    rays = np.c_[4 * u, 4 * v, np.ones(len(u))] @ np.linalg.inv(K).T
-    pts = rays * (cam_height / -(rays @ up_left))[:, None]
+    sample = np.zeros((height, width), np.float32)  # every 4th pixel of the floor
+    z_floor = floor_z(K, (height, width), up_left, cam_height)
+    sample[::4, ::4] = np.where(region, z_floor, 0.0)[::4, ::4]
+    pts, _ = cv.backproject_depth(sample, K)
     uv, z = cv.project_points(pts, K, T_left_right)
     seen = (z > 0) & (uv[:, 0] >= 0) & (uv[:, 0] < width) & (uv[:, 1] >= 0) & (uv[:, 1] < height)
     return cv.rectified_disparity(pts[seen], rect.R1, rect.P1, rect.P2)
@@ -209,7 +210,7 @@ def run(cfg: Config, station_id: str) -> Path:
     if on_floor is not None:
         mask_img[on_floor & mask] = FLOOR_MASK_VALUE
     z = depth[mask]
-    z_range = (float(np.percentile(z, 2)), float(np.percentile(z, 98))) if len(z) else (0.0, 1.0)
+    z_range = colour_range(z)
     rec["depth_range_m"] = list(z_range)
     with staged_outputs(pdir) as tmp:
         np.save(tmp / "depth.npy", depth)

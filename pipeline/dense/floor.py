@@ -15,8 +15,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from pipeline import conventions as cv
-from pipeline.calibrate.pose import floor_homography, floor_region, zncc_map
+from pipeline.calibrate.pose import floor_region, floor_z, floor_zncc
 
 
 def floor_depth(
@@ -33,16 +32,8 @@ def floor_depth(
     """(H, W) float32 z-depth of the pixels that pass the floor test, 0 elsewhere."""
     h, w = grey_left.shape
     region = floor_region(K, (h, w), up_left, height, max_range)
-    Hm = floor_homography(K, T_left_right, up_left, height)
-    flags = cv2.WARP_INVERSE_MAP
     a = cv2.GaussianBlur(grey_left.astype(np.float64), (0, 0), 0.8)
     b = cv2.GaussianBlur(grey_right.astype(np.float64), (0, 0), 0.8)
-    warped = cv2.warpPerspective(b, Hm, (w, h), flags=cv2.INTER_LINEAR | flags)
-    inside = cv2.warpPerspective(np.ones_like(b), Hm, (w, h), flags=cv2.INTER_NEAREST | flags) > 0.5
-    ncc = zncc_map(a, warped, region & inside, window)
+    ncc = floor_zncc(a, b, K, T_left_right, up_left, height, region, window)
     floor = np.nan_to_num(ncc, nan=-1.0) >= min_zncc
-    rays = cv.pixel_rays(K, w, h)
-    down = -(rays @ up_left)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        z = np.where(floor & (down > 0), height / down, 0.0)
-    return z.astype(np.float32)
+    return np.where(floor, floor_z(K, (h, w), up_left, height), 0.0).astype(np.float32)

@@ -98,9 +98,30 @@ def depth_metrics(depth, depth_gt, visible, focal, baseline, stereo=None) -> dic
     }
 
 
-def opencv_default(rect, grey_l, grey_r, lo, num, K, w, h):
-    """OpenCV StereoSGBM with its default parameters on the same rectified pair and range."""
-    rl, rr = rectify_images(rect, grey_l, grey_r)
+def opencv_default(cfg: Config, station_id: str, info: dict):
+    """OpenCV StereoSGBM with its default parameters on the dense stage's rectified pair and range.
+
+    Returns:
+        (left z-depth (H, W), seconds of matching).
+    """
+    sdir = cfg.renders_dir / station_id
+    cams = read_json(sdir / "cameras.json")
+    K = np.array(cams["left"]["K"])
+    w, h = cams["left"]["width"], cams["left"]["height"]
+    calib = read_json(cfg.pairs_dir / station_id / "calib.json")
+    rect, _ = rectify(
+        K,
+        w,
+        h,
+        np.array(calib["T_left_right"]),
+        cfg.dense.max_epipole_margin,
+        cfg.dense.max_rectify_rotation_deg,
+    )
+    grey = [
+        cv2.cvtColor(read_image(sdir / f"{s}.png"), cv2.COLOR_RGB2GRAY) for s in ("left", "right")
+    ]
+    rl, rr = rectify_images(rect, *grey)
+    lo, num = info["disparity_range_px"]["min"], info["disparity_range_px"]["num"]
     t0 = time.perf_counter()
     raw = cv2.StereoSGBM_create(minDisparity=lo, numDisparities=num).compute(rl, rr)
     seconds = time.perf_counter() - t0
@@ -124,7 +145,6 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
         return out
     cams = read_json(sdir / "cameras.json")
     K = np.array(cams["left"]["K"])
-    w, h = cams["left"]["width"], cams["left"]["height"]
     T_l, T_r = (np.array(cams[s]["T_world_cam"]) for s in ("left", "right"))
     gt_l, gt_r = (read_depth(sdir / f"{s}_depth.npy") for s in ("left", "right"))
     visible = visible_in_both(gt_l, gt_r, K, T_l, T_r)
@@ -134,20 +154,7 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
     baseline_gt = float(np.linalg.norm(T_r[:3, 3] - T_l[:3, 3]))
     out["colony"] = depth_metrics(depth, gt_l, visible, rect_info["focal_px"], baseline_gt, stereo)
     out["colony"]["seconds"] = info.get("seconds_matching")
-    calib = read_json(pdir / "calib.json")
-    rect, _ = rectify(
-        K,
-        w,
-        h,
-        np.array(calib["T_left_right"]),
-        cfg.dense.max_epipole_margin,
-        cfg.dense.max_rectify_rotation_deg,
-    )
-    grey = [
-        cv2.cvtColor(read_image(sdir / f"{s}.png"), cv2.COLOR_RGB2GRAY) for s in ("left", "right")
-    ]
-    rng = info["disparity_range_px"]
-    d_cv, secs = opencv_default(rect, *grey, rng["min"], rng["num"], K, w, h)
+    d_cv, secs = opencv_default(cfg, station_id, info)
     out["opencv_default"] = depth_metrics(d_cv, gt_l, visible, rect_info["focal_px"], baseline_gt)
     out["opencv_default"]["seconds"] = secs
     out["baseline_gt_m"] = baseline_gt

@@ -124,8 +124,7 @@ def correct_matches(
         return np.zeros(0, bool), np.zeros(0, bool)
     h, w = depth_l.shape
     uv_l = pl[matches[:, 0]]
-    iu = np.clip(np.round(uv_l[:, 0]).astype(int), 0, w - 1)
-    iv = np.clip(np.round(uv_l[:, 1]).astype(int), 0, h - 1)
+    iu, iv = cv.nearest_pixel(uv_l, depth_l.shape)
     z = depth_l[iv, iu].astype(np.float64)
     judged = z > 0
     rays = cv.pixel_rays(K, w, h)[iv, iu]

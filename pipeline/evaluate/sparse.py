@@ -12,6 +12,7 @@ import logging
 
 import numpy as np
 
+from pipeline import conventions as cv
 from pipeline.config import Config
 from pipeline.io import InputError, read_depth, read_json
 
@@ -77,9 +78,7 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
             - np.array(cams["left"]["T_world_cam"])[:3, 3]
         )
     )
-    h, w = depth.shape
-    iu = np.clip(np.round(uv[:, 0]).astype(int), 0, w - 1)
-    iv = np.clip(np.round(uv[:, 1]).astype(int), 0, h - 1)
+    iu, iv = cv.nearest_pixel(uv, depth.shape)
     z_gt = depth[iv, iu].astype(np.float64)
     judged = z_gt > 0
     z_gt, z_est, sigma = z_gt[judged], pts[judged, 2], sigma[judged]

@@ -260,6 +260,39 @@ def draw_deal_timeline(plan: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def _pooled_bins(stations: list[dict], key: str):
+    """Depth bins of several stations merged: (z, count-weighted RMS, median of medians)."""
+    rows = {}
+    for s in stations:
+        for b in s[key]["bins"]:
+            rows.setdefault(b["z_m"], []).append(b)
+    z = sorted(rows)
+    rms = [
+        float(
+            np.sqrt(
+                np.average(
+                    [b["rms_error_m"] ** 2 for b in rows[k]], weights=[b["count"] for b in rows[k]]
+                )
+            )
+        )
+        for k in z
+    ]
+    med = [float(np.median([b["median_abs_error_m"] for b in rows[k]])) for k in z]
+    return z, rms, med
+
+
+def _save_error_plot(fig, ax, ylabel: str, path: Path) -> None:
+    """Log-scale error axes against GT depth, legend, grid; saved and closed."""
+    ax.set_yscale("log")
+    ax.set_xlabel("GT depth Z (m)")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def draw_depth_error(sparse: dict, path: Path) -> None:
     """Sparse depth error against GT depth, per-bin medians, and the stereo theory curve."""
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -290,14 +323,7 @@ def draw_depth_error(sparse: dict, path: Path) -> None:
             label=f"theory: median of |N(0, Z²σd/(Bf))|, σd = {sparse['disparity_sigma_px']} px, "
             f"B = {sparse['baseline_median_m']:.2f} m",
         )
-    ax.set_yscale("log")
-    ax.set_xlabel("GT depth Z (m)")
-    ax.set_ylabel("|Z - Z_GT| (m)")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save_error_plot(fig, ax, "|Z - Z_GT| (m)", path)
 
 
 def draw_dense_error(dense: dict, path: Path) -> None:
@@ -308,22 +334,9 @@ def draw_dense_error(dense: dict, path: Path) -> None:
         ("colony", "#c0392b", "colony"),
         ("opencv_default", "#7f8c8d", "OpenCV SGBM defaults"),
     ):
-        rows = {}
-        for s in ok:
-            for b in s[key]["bins"]:
-                rows.setdefault(b["z_m"], []).append(b)
-        if not rows:
+        z, rms, med = _pooled_bins(ok, key)
+        if not z:
             continue
-        z = sorted(rows)
-        rms = [
-            np.sqrt(
-                np.average(
-                    [b["rms_error_m"] ** 2 for b in rows[k]], weights=[b["count"] for b in rows[k]]
-                )
-            )
-            for k in z
-        ]
-        med = [np.median([b["median_abs_error_m"] for b in rows[k]]) for k in z]
         ax.plot(z, rms, "o-", color=colour, label=f"{label}: RMS")
         ax.plot(z, med, "s:", color=colour, label=f"{label}: median |error|")
         sd = dense["matchers"][key]["sigma_d_px"]
@@ -337,14 +350,7 @@ def draw_dense_error(dense: dict, path: Path) -> None:
                 alpha=0.6,
                 label=f"{label}: theory Z²σd/(Bf), σd = {sd:.2f} px",
             )
-    ax.set_yscale("log")
-    ax.set_xlabel("GT depth Z (m)")
-    ax.set_ylabel("depth error (m)")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save_error_plot(fig, ax, "depth error (m)", path)
 
 
 def draw_baseline_sweep(dense: dict, path: Path) -> bool:
@@ -362,19 +368,7 @@ def draw_baseline_sweep(dense: dict, path: Path) -> bool:
     fig, ax = plt.subplots(figsize=(7, 4.5))
     colours = plt.cm.viridis(np.linspace(0, 0.9, len(by_b)))
     for colour, (b, stations) in zip(colours, sorted(by_b.items()), strict=True):
-        rows = {}
-        for s in stations:
-            for row in s["colony"]["bins"]:
-                rows.setdefault(row["z_m"], []).append(row)
-        z = sorted(rows)
-        rms = [
-            np.sqrt(
-                np.average(
-                    [r["rms_error_m"] ** 2 for r in rows[k]], weights=[r["count"] for r in rows[k]]
-                )
-            )
-            for k in z
-        ]
+        z, rms, _ = _pooled_bins(stations, "colony")
         ax.plot(z, rms, "o-", color=colour, label=f"B = {b:g} m: measured RMS")
         if sd:
             zz = np.linspace(0.5, max(z) + 0.5, 100)
@@ -382,14 +376,7 @@ def draw_baseline_sweep(dense: dict, path: Path) -> bool:
     ax.plot(
         [], [], "k--", label=f"theory Z²σd/(Bf), σd = {sd:.2f} px (measured)" if sd else "theory"
     )
-    ax.set_yscale("log")
-    ax.set_xlabel("GT depth Z (m)")
-    ax.set_ylabel("RMS depth error (m)")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save_error_plot(fig, ax, "RMS depth error (m)", path)
     return True
 
 

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.calibrate.figures import depth_points_figure
+from pipeline.calibrate.figures import colour_range, depth_points_figure
 from pipeline.config import Config, SparseConfig
 from pipeline.io import (
     InputError,
@@ -74,9 +74,8 @@ def sparse_points(
     """
     X = tri.triangulate(m_left, m_right, K, T_left_right)
     X, err, H = tri.refine(X, m_left, m_right, K, T_left_right)
-    z_right = (X @ cv.invert_pose(T_left_right)[:3, :3].T + cv.invert_pose(T_left_right)[:3, 3])[
-        :, 2
-    ]
+    T_rl = cv.invert_pose(T_left_right)
+    z_right = X @ T_rl[2, :3] + T_rl[2, 3]
     angle = np.degrees(tri.triangulation_angle(X, T_left_right))
     behind = ~((X[:, 2] > 0) & (z_right > 0) & np.isfinite(X).all(1))
     reproj = ~behind & (err.max(axis=1) > params.max_reprojection_px)
@@ -149,12 +148,11 @@ def run(cfg: Config, station_id: str) -> Path:
         if len(z) == 0:
             rec.update(status="failed", reason="no inlier survived triangulation")
     z = points["points"][:, 2]
-    z_range = (float(np.percentile(z, 2)), float(np.percentile(z, 98))) if len(z) else (0.0, 1.0)
+    z_range = colour_range(z)
     rec["figure_depth_range_m"] = list(z_range)
     with staged_outputs(pdir) as tmp:
-        uv = np.round(points["uv_left"]).astype(int).reshape(-1, 2)
-        h, w = rgb.shape[:2]
-        colours = rgb[np.clip(uv[:, 1], 0, h - 1), np.clip(uv[:, 0], 0, w - 1)]
+        iu, iv = cv.nearest_pixel(points["uv_left"], rgb.shape)
+        colours = rgb[iv, iu]
         write_ply(tmp / "sparse.ply", points["points"], colors=colours)
         np.savez_compressed(tmp / "sparse.npz", **points)
         write_image(
