@@ -466,6 +466,12 @@ properties:
         minimum: 0
         default: 2.0
         description: Disparity steps above this (px) between neighbours are depth edges; pixels within half a block of one are dropped (block-matching fattening). 0 keeps them.
+      min_zncc:
+        type: number
+        minimum: -1
+        maximum: 1
+        default: -1
+        description: A match is kept when the right image, warped onto the left by the window's mean disparity, agrees with the left in a 9x9 window by at least this ZNCC. It drops matches in render noise and flat areas, and also some correct low-contrast ones (default mission, 0.3 -> RMS/theory 2.65 -> 2.37, completeness -1.3 points). -1 turns the check off.
       wls:
         type: boolean
         default: false

@@ -199,6 +199,7 @@ class DenseConfig:
     speckle_range: int  #: px
     lr_max_diff: float  #: left-right check tolerance, px
     edge_jump_px: float  #: disparity step that marks a depth edge, px (0 = keep edges)
+    min_zncc: float  #: least ZNCC of a match's windows (-1 = off)
     wls: bool  #: WLS filtering
     wls_lambda: float  #: WLS smoothness
     wls_sigma: float  #: WLS colour sensitivity

@@ -65,10 +65,34 @@ def test_the_left_right_check_rejects_what_the_two_views_disagree_on():
     a = cv2.GaussianBlur(rng.uniform(0, 255, (H, W)).astype(np.uint8), (0, 0), 1)
     b = cv2.GaussianBlur(rng.uniform(0, 255, (H, W)).astype(np.uint8), (0, 0), 1)
     # unrelated images: SGBM still returns disparities, the check throws most of them out
-    unchecked = disparity(a, b, 0, 64, dataclasses.replace(PARAMS, lr_max_diff=1e9))
-    checked = disparity(a, b, 0, 64, PARAMS)
+    unchecked = disparity(a, b, 0, 64, dataclasses.replace(PARAMS, lr_max_diff=1e9, min_zncc=-1))
+    checked = disparity(a, b, 0, 64, dataclasses.replace(PARAMS, min_zncc=-1))
     assert np.isfinite(checked).mean() < 0.05
     assert np.isfinite(checked).mean() < 0.5 * np.isfinite(unchecked).mean()
+
+
+def test_the_zncc_check_rejects_matches_that_do_not_look_alike():
+    import dataclasses
+
+    rng = np.random.default_rng(1)
+    tex = _texture(rng, 512).astype(np.uint8)
+    left = tex[:H, 40 : 40 + W]
+    right = tex[:H, 40 + 24 : 40 + 24 + W].copy()  # constant disparity 24
+    noise = cv2.GaussianBlur(rng.uniform(0, 255, (H, W)).astype(np.uint8), (0, 0), 1)
+    right[:, W // 2 :] = noise[:, W // 2 :]  # nothing to match there
+    # only the ZNCC check is left to reject the noise
+    no_lr = dataclasses.replace(
+        PARAMS, lr_max_diff=1e9, uniqueness_ratio=0, speckle_window=0, edge_jump_px=0
+    )
+    unchecked = disparity(left, right, 0, 48, dataclasses.replace(no_lr, min_zncc=-1))
+    checked = disparity(left, right, 0, 48, dataclasses.replace(no_lr, min_zncc=0.5))
+    # the left pixels whose match lies in the noise (x - 24 >= W/2, a margin for the window)
+    noise = np.s_[:, W // 2 + 24 + 8 :]
+    clean = np.s_[:, 40 : W // 2 - 8]
+    assert np.isfinite(unchecked[noise]).mean() > 0.3  # SGBM "matches" noise
+    assert np.isfinite(checked[noise]).mean() < 0.1
+    assert np.isfinite(checked[clean]).mean() > 0.95
+    assert np.nanmedian(np.abs(checked[clean] - 24)) < 0.1
 
 
 def test_verged_pair_gives_the_plane_depth_in_the_left_camera():

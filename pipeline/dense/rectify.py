@@ -120,23 +120,37 @@ def rectify_images(rect: Rectification, left: np.ndarray, right: np.ndarray):
 def depth_in_left(rect: Rectification, disp: np.ndarray, K, width, height) -> np.ndarray:
     """Left (unrectified) z-depth (float32, 0 = invalid) from a rectified disparity map.
 
-    Each left pixel's ray is carried into the rectified left camera, the
-    disparity is read at the nearest rectified pixel (no blending across depth
-    edges), and the point it gives is expressed back in the left camera.
+    Each left pixel's ray is carried into the rectified left camera and the
+    disparity is read where the ray lands: bilinearly where the four rectified
+    neighbours are valid and agree within a pixel (a slanted surface), else at
+    the nearest rectified pixel (no blending across depth edges). The point it
+    gives is expressed back in the left camera.
     """
     rays = cv.pixel_rays(K, width, height).reshape(-1, 3)
     rr = rays @ rect.R1.T  # rays in the rectified left frame
     uv = rr @ rect.P1[:, :3].T
-    u = uv[:, 0] / uv[:, 2]
-    v = uv[:, 1] / uv[:, 2]
-    hr, wr = disp.shape
-    iu, iv = np.round(u).astype(np.int64), np.round(v).astype(np.int64)
-    inside = (rr[:, 2] > 0) & (iu >= 0) & (iu < wr) & (iv >= 0) & (iv < hr)
-    d = np.full(len(rays), np.nan)
-    d[inside] = disp[iv[inside], iu[inside]]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(rr[:, 2] > 0, uv[:, 0] / uv[:, 2], -1.0).astype(np.float32)
+        v = np.where(rr[:, 2] > 0, uv[:, 1] / uv[:, 2], -1.0).astype(np.float32)
+    u, v = u.reshape(height, width), v.reshape(height, width)
+    src = disp.astype(np.float32)
+    border = dict(borderMode=cv2.BORDER_CONSTANT, borderValue=np.nan)
+    nearest = cv2.remap(src, u, v, cv2.INTER_NEAREST, **border)
+    blended = cv2.remap(src, u, v, cv2.INTER_LINEAR, **border)  # NaN if a neighbour is
+    # the footprint of (u, v) starts at (floor u, floor v): the spread stored there
+    spread = cv2.remap(_neighbour_spread(src), u - 0.5, v - 0.5, cv2.INTER_NEAREST, **border)
+    smooth = np.isfinite(blended) & (spread <= 1.0)
+    d = np.where(smooth, blended, nearest).astype(np.float64)
     fb = rect.focal * rect.baseline
     with np.errstate(divide="ignore", invalid="ignore"):
         z_rect = fb / (d - rect.dcx)
-        z = z_rect / rr[:, 2]  # left rays have z = 1, so this is the left z-depth
+        z = z_rect / rr[:, 2].reshape(height, width)  # left rays have z = 1: the left z-depth
     ok = np.isfinite(z) & (z > 0)
-    return np.where(ok, z, 0.0).reshape(height, width).astype(np.float32)
+    return np.where(ok, z, 0.0).astype(np.float32)
+
+
+def _neighbour_spread(disp: np.ndarray) -> np.ndarray:
+    """Max minus min disparity over each pixel's 2x2 bilinear footprint (NaN where any is)."""
+    right = np.pad(disp, ((0, 1), (0, 1)), mode="edge")
+    quad = np.stack([right[:-1, :-1], right[:-1, 1:], right[1:, :-1], right[1:, 1:]])
+    return quad.max(axis=0) - quad.min(axis=0)

@@ -2,8 +2,12 @@
 
 OpenCV's StereoSGBM gives disparities at 1/16 px. A second matcher run right to
 left (ximgproc's ``createRightMatcher``) gives the left-right consistency check;
-speckles are removed by SGBM's own filter; WLS smoothing (ximgproc) is optional
-and runs after the checks, so it never fills rejected pixels.
+speckles are removed by SGBM's own filter. A match must also look alike: the
+right image warped onto the left by the disparity map must agree with it
+(windowed ZNCC at least ``dense.min_zncc``), which drops what SGBM's smoothness
+"matched" in render noise, dark corners and flat poster fields. WLS smoothing
+(ximgproc) is optional and runs after the checks, so it never fills rejected
+pixels.
 """
 
 from __future__ import annotations
@@ -11,7 +15,11 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from pipeline.calibrate.pose import zncc_map
 from pipeline.config import DenseConfig
+
+#: side of the window the match confidence (ZNCC) is measured over, px
+CONFIDENCE_WINDOW = 9
 
 MODES = {
     "sgbm": cv2.STEREO_SGBM_MODE_SGBM,
@@ -62,6 +70,35 @@ def near_jumps(disp: np.ndarray, params: DenseConfig) -> np.ndarray:
         return jump
     kernel = np.ones((2 * r + 1, 2 * r + 1), np.uint8)
     return cv2.dilate(jump.astype(np.uint8), kernel) > 0
+
+
+def match_zncc(left: np.ndarray, right: np.ndarray, disp: np.ndarray) -> np.ndarray:
+    """(H, W) ZNCC of each left window with the right image warped by the disparity map.
+
+    The warp uses the disparity averaged over the window, a plane through a
+    smooth surface's disparities: warping by each pixel's own disparity would
+    let a field of wild disparities in noise assemble a right image that looks
+    like the left one pixel by pixel. Invalid (NaN) disparities are filled from
+    the nearest valid pixel to their left first, so a window beside a hole is
+    still scored. NaN where a window is flat.
+    """
+    h, w = disp.shape
+    cols = np.where(np.isfinite(disp), np.arange(w)[None, :], 0)
+    np.maximum.accumulate(cols, axis=1, out=cols)
+    filled = np.nan_to_num(disp[np.arange(h)[:, None], cols], nan=0.0).astype(np.float32)
+    k = (CONFIDENCE_WINDOW, CONFIDENCE_WINDOW)
+    local = cv2.boxFilter(filled, cv2.CV_32F, k, borderType=cv2.BORDER_REPLICATE)
+    map_x = (np.arange(w, dtype=np.float32)[None, :] - local).astype(np.float32)
+    map_y = np.repeat(np.arange(h, dtype=np.float32)[:, None], w, axis=1)
+    a, b = (
+        cv2.GaussianBlur(im.astype(np.float64), (0, 0), 0.8) for im in (_grey(left), _grey(right))
+    )
+    warped = cv2.remap(b, map_x, map_y, cv2.INTER_LINEAR, borderValue=0)
+    return zncc_map(a, warped, np.ones((h, w), bool), CONFIDENCE_WINDOW)
+
+
+def _grey(im: np.ndarray) -> np.ndarray:
+    return im if im.ndim == 2 else cv2.cvtColor(im, cv2.COLOR_RGB2GRAY)
 
 
 def disparity(
@@ -117,6 +154,9 @@ def disparity(
     consistent = inside & (np.abs(back - disp) <= params.lr_max_diff)
     if params.edge_jump_px > 0:
         consistent &= ~near_jumps(np.where(consistent, disp, np.nan), params)
+    if params.min_zncc > -1:
+        score = match_zncc(left, right, np.where(consistent, disp, np.nan))
+        consistent &= np.nan_to_num(score, nan=-1.0) >= params.min_zncc
     if params.wls:
         wls = cv2.ximgproc.createDisparityWLSFilter(m_left)
         wls.setLambda(params.wls_lambda)
