@@ -1,5 +1,5 @@
 # colony workflow: world -> plan (checkpoint) -> render, calibrate, sparse
-# and dense per station -> evaluate -> report.
+# and dense per station -> integrate -> evaluate -> report.
 # Every rule calls the `colony` CLI, so each step runs by hand exactly as here.
 from snakemake.utils import min_version, validate
 
@@ -22,6 +22,7 @@ BENCH = f"{RESULTS}/benchmarks"
 include: "workflow/rules/world.smk"
 include: "workflow/rules/render.smk"
 include: "workflow/rules/pairs.smk"
+include: "workflow/rules/map.smk"
 include: "workflow/rules/report.smk"
 
 

@@ -517,6 +517,80 @@ properties:
         default: 40.0
         description: Rectification fails when it turns either camera by more than this.
 
+  integrate:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "Map integration (integrate stage): a GTSAM pose graph over every viewpoint of every calibrated station, and the fused map."
+    properties:
+      robust:
+        type: string
+        enum: [gnc, huber, none]
+        default: gnc
+        description: "How the pair and map-to-map factors are made robust: GTSAM's graduated non-convexity (truncated least squares; start priors and odometry are known inliers), a Huber kernel, or none. Levenberg-Marquardt underneath."
+      huber_k:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.345
+        description: Huber threshold in standard deviations (robust = huber).
+      gnc_inlier_probability:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.99
+        description: "GNC: a factor whose whitened error exceeds the chi-square quantile at this probability is an outlier."
+      pair_rot_sigma_deg:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+        description: Rotation std of a calibrated pair's relative pose at 200 inliers, deg; it grows as 1/sqrt(inliers).
+      pair_trans_sigma_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+        description: Translation std of a calibrated pair's relative pose at 200 inliers, m; it grows as 1/sqrt(inliers).
+      icp:
+        type: boolean
+        default: true
+        description: Add map-to-map factors from ICP between stations whose dense clouds overlap.
+      icp_voxel_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+        description: Voxel size the pair clouds are downsampled to for ICP, m.
+      icp_max_distance_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
+        description: Largest correspondence distance of the first ICP round, m; later rounds halve it twice. It must cover the pose error left after the pair factors (a few cm on the default mission); larger lets ICP slide onto the wrong wall.
+      icp_min_overlap:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.2
+        description: Share of either cloud within half icp_max_distance_m of the other under the current poses that makes two stations candidates.
+      icp_min_fitness:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.3
+        description: An ICP result is kept when at least this share of the source has a correspondence in the last round, and
+      icp_max_rmse_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.03
+        description: An ICP result is kept when, also, the inlier RMSE of the last round is at most this, m.
+      icp_effective_points:
+        type: number
+        exclusiveMinimum: 0
+        default: 200
+        description: "Independent constraints an ICP result is worth: Open3D's information matrix sums every correspondence as if independent, so it is scaled to this many points at the inlier RMSE."
+      fuse_voxel_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.02
+        description: Voxel size of the fused global map, m.
+
   evaluate:
     type: object
     additionalProperties: false

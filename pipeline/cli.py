@@ -69,6 +69,20 @@ def _dense(args, cfg):
     dense.run_standalone(*standalone, params)
 
 
+def _integrate(args, cfg):
+    from pipeline import integrate
+
+    standalone = (args.g2o, args.out)
+    if cfg is not None and not any(standalone):
+        integrate.run(cfg)
+        return
+    if cfg is None and all(standalone):
+        params = config_mod.from_dict({"run": "standalone"}).integrate
+        integrate.run_standalone(args.g2o, args.out, params)
+        return
+    raise InputError("give either --config, or --g2o IN.g2o with --out OUT.g2o")
+
+
 def _evaluate(args, cfg):
     from pipeline import evaluate
 
@@ -94,11 +108,12 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "calibrate": ("recover one station's relative pose from prior-gated features", _calibrate),
     "sparse": ("triangulate one calibrated station's inlier matches", _sparse),
     "dense": ("dense stereo of one station, or of any rectified pair (stand-alone)", _dense),
+    "integrate": ("pose-graph integration of the pair maps, or of any g2o file", _integrate),
     "evaluate": ("score a stage's outputs against ground truth", _evaluate),
     "report": ("write the HTML report from the metrics files", _report),
     "auction": ("run the market alone on an instance file (DESIGN.md)", _auction),
 }
-NEEDS_CONFIG = {name for name in STAGES if name not in ("auction", "dense")}
+NEEDS_CONFIG = {name for name in STAGES if name not in ("auction", "dense", "integrate")}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -120,6 +135,10 @@ def build_parser() -> argparse.ArgumentParser:
                 "--num-disparities", type=int, metavar="N", help="stand-alone: multiple of 16"
             )
             p.add_argument("--out", metavar="DIR", help="stand-alone: output folder")
+        if name == "integrate":
+            p.add_argument("--config", metavar="FILE", help="run config (YAML)")
+            p.add_argument("--g2o", metavar="IN.g2o", help="stand-alone: pose graph to optimise")
+            p.add_argument("--out", metavar="OUT.g2o", help="stand-alone: optimised graph")
         if name == "auction":
             p.add_argument("--instance", required=True, metavar="IN", help="instance JSON")
             p.add_argument("--out", required=True, metavar="OUT", help="result JSON")

@@ -212,6 +212,25 @@ class DenseConfig:
 
 
 @dataclass(frozen=True)
+class IntegrateConfig:
+    """Pose-graph integration of the pair maps."""
+
+    robust: str  #: gnc | huber | none
+    huber_k: float  #: Huber threshold, std
+    gnc_inlier_probability: float  #: GNC chi-square inlier probability
+    pair_rot_sigma_deg: float  #: pair factor rotation std at 200 inliers, deg
+    pair_trans_sigma_m: float  #: pair factor translation std at 200 inliers, m
+    icp: bool  #: map-to-map factors from ICP
+    icp_voxel_m: float  #: ICP downsampling voxel, m
+    icp_max_distance_m: float  #: first ICP round's correspondence distance, m
+    icp_min_overlap: float  #: candidate overlap share
+    icp_min_fitness: float  #: least ICP fitness kept
+    icp_max_rmse_m: float  #: largest ICP inlier RMSE kept, m
+    icp_effective_points: float  #: independent constraints per ICP result
+    fuse_voxel_m: float  #: global map voxel, m
+
+
+@dataclass(frozen=True)
 class EvaluateConfig:
     """Scoring against ground truth."""
 
@@ -232,6 +251,7 @@ class Config:
     calibrate: CalibrateConfig
     sparse: SparseConfig
     dense: DenseConfig
+    integrate: IntegrateConfig
     evaluate: EvaluateConfig
     path: str = ""  #: file the config was read from
 
@@ -260,6 +280,11 @@ class Config:
     def pairs_dir(self) -> Path:
         """``results/<run>/pairs`` (one folder per station)."""
         return self.results_dir / "pairs"
+
+    @property
+    def map_dir(self) -> Path:
+        """``results/<run>/map`` (pose graph, optimised poses, global map)."""
+        return self.results_dir / "map"
 
     @property
     def renders_dir(self) -> Path:

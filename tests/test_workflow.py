@@ -54,6 +54,26 @@ def test_tiny_mission_through_snakemake(tmp_path):
     # the report's headline number is the file's number
     render = read_json(tmp_path / "results" / "tiny" / "metrics" / "render.json")
     assert f"{render['backprojection_within_tolerance_min']:.4f}" in html
+    # integration: hand-placed stations have absolute priors, no odometry chain
+    run = tmp_path / "results" / "tiny"
+    info = read_json(run / "map" / "integrate.json")
+    poses = read_json(run / "map" / "poses.json")
+    calibrated = [
+        sid
+        for sid in ("s00", "s01")
+        if read_json(run / "pairs" / sid / "calib.json")["status"] == "ok"
+    ]
+    assert sorted(poses["views"]) == sorted(
+        f"{s}/{side}" for s in calibrated for side in ("left", "right")
+    )
+    if calibrated:
+        assert info["status"] == "ok" and "odometry" not in info["factors"]
+        assert info["factors"]["pair"] == len(calibrated)
+    metrics = read_json(run / "metrics" / "integrate.json")
+    assert "Map integration" in html and f"{metrics['map_f1_10cm']:.3f}" in html
+    assert (tmp_path / "reports" / "tiny" / "assets" / "plotly.min.js").is_file() == bool(
+        metrics["map"]["num_map_points"]
+    )
 
 
 def test_auctioned_stations_fan_out_to_renders(tmp_path):
@@ -66,6 +86,10 @@ def test_auctioned_stations_fan_out_to_renders(tmp_path):
         assert (tmp_path / "renders" / "tiny_auction" / st["id"] / "cameras.json").is_file()
     plan = read_json(run / "metrics" / "plan.json")
     assert plan["num_failures"] == 1 and plan["num_tasks_done"] == plan["num_tasks"]
+    info = read_json(run / "map" / "integrate.json")
+    if info["status"] == "ok":  # auction missions chain each robot's viewpoints by odometry
+        assert info["factors"]["prior"] == len(read_json(run / "plan" / "plan.json")["robots"])
+        assert info["factors"]["odometry"] >= 1
     html = (tmp_path / "reports" / "tiny_auction" / "index.html").read_text()
     assert (
         "assets/tours.png" in html

@@ -399,6 +399,89 @@ def draw_cloud(ply_path: str, path: Path, max_points: int = 30000) -> None:
     plt.close(fig)
 
 
+def draw_trajectories(world: dict, integrate: dict, path: Path) -> None:
+    """Camera positions over the GT plan: GT, odometry priors and optimised, each error drawn."""
+    fig, ax = _plan_axes(world, "Camera positions: GT, odometry prior, optimised")
+    views = integrate["trajectory"]["per_view"]
+    if views:
+        gt = np.array([v["gt"] for v in views])
+        ax.scatter(gt[:, 0], gt[:, 1], marker="x", color="k", s=18, zorder=5, label="GT")
+        t = integrate["trajectory"]
+        for key, label, colour in (
+            ("odometry", "odometry prior", "#e66101"),
+            ("optimised", "optimised", "#1f78b4"),
+        ):
+            est = np.array([v[key] for v in views])
+            for a, b in zip(gt, est, strict=True):
+                ax.plot([a[0], b[0]], [a[1], b[1]], color=colour, lw=0.8, zorder=3)
+            ate = t[key]["aligned_rmse_m"]
+            ax.scatter(
+                est[:, 0],
+                est[:, 1],
+                color=colour,
+                s=10,
+                zorder=4,
+                label=f"{label} (ATE {ate:.3f} m)",
+            )
+        ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def map_view_html(map_ply: str, mesh_ply: str, max_points: int = 40000) -> str:
+    """An interactive 3-D view (plotly) of the global map beside the GT mesh, as an HTML div.
+
+    The page loads ``assets/plotly.min.js`` (written beside it), so it works offline.
+    """
+    import plotly.graph_objects as go
+    import plotly.io as pio
+
+    from pipeline.io import read_ply_mesh
+
+    pts, colours = read_ply_points(map_ply)
+    if len(pts) > max_points:
+        keep = np.random.default_rng(0).choice(len(pts), max_points, replace=False)
+        pts, colours = pts[keep], colours[keep]
+    V, F = read_ply_mesh(mesh_ply)
+    rgb = [f"rgb({r},{g},{b})" for r, g, b in colours]
+    fig = go.Figure(
+        [
+            go.Mesh3d(
+                x=V[:, 0],
+                y=V[:, 1],
+                z=V[:, 2],
+                i=F[:, 0],
+                j=F[:, 1],
+                k=F[:, 2],
+                color="lightgrey",
+                opacity=0.25,
+                name="GT mesh",
+                showlegend=True,
+            ),
+            go.Scatter3d(
+                x=pts[:, 0],
+                y=pts[:, 1],
+                z=pts[:, 2],
+                mode="markers",
+                marker={"size": 1.5, "color": rgb},
+                name="global map",
+            ),
+        ]
+    )
+    fig.update_layout(
+        scene={
+            "aspectmode": "data",
+            "xaxis_title": "x (m)",
+            "yaxis_title": "y (m)",
+            "zaxis_title": "z (m)",
+        },
+        margin={"l": 0, "r": 0, "t": 0, "b": 0},
+        height=600,
+    )
+    return pio.to_html(fig, include_plotlyjs=False, full_html=False, div_id="map3d")
+
+
 def _metrics(cfg: Config, stage: str) -> dict:
     path = cfg.metrics_dir / f"{stage}.json"
     if not path.is_file():
@@ -414,6 +497,7 @@ def run(cfg: Config) -> Path:
     calibrate = _metrics(cfg, "calibrate")
     sparse = _metrics(cfg, "sparse")
     dense = _metrics(cfg, "dense")
+    integrate = _metrics(cfg, "integrate")
     out_dir = cfg.report_dir
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
@@ -477,6 +561,15 @@ def run(cfg: Config) -> Path:
         )
         if cloud_station:
             draw_cloud(cloud_station["cloud"], assets / "dense_cloud.png")
+        draw_trajectories(world, integrate, assets / "trajectories.png")
+        map_view = None
+        if integrate["map"]["num_map_points"]:
+            import plotly.offline
+
+            (assets / "plotly.min.js").write_text(plotly.offline.get_plotlyjs())
+            map_view = map_view_html(
+                str(cfg.map_dir / "global.ply"), str(cfg.world_dir / "mesh.ply")
+            )
         html = env.get_template("index.html.j2").render(
             run=cfg.run,
             config_text=Path(cfg.path).read_text(),
@@ -493,6 +586,8 @@ def run(cfg: Config) -> Path:
             dense=dense,
             cloud_station=cloud_station,
             sweep=sweep,
+            integrate=integrate,
+            map_view=map_view,
             benchmarks=read_benchmarks(cfg.benchmarks_dir),
             metrics_dir=str(cfg.metrics_dir),
         )

@@ -115,6 +115,28 @@ rule evaluate_dense:
         "colony evaluate --config {input.config} --stage dense > {log} 2>&1"
 
 
+rule evaluate_integrate:
+    input:
+        config=CONFIG,
+        poses=rules.integrate.output.poses,
+        cloud=rules.integrate.output.cloud,
+        info=rules.integrate.output.info,
+        mesh=rules.world.output.mesh,
+        cameras=rendered_cameras,
+    output:
+        f"{RESULTS}/metrics/integrate.json",
+    log:
+        f"{LOGS}/evaluate_integrate.log",
+    benchmark:
+        f"{BENCH}/evaluate_integrate.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=20,
+    shell:
+        "colony evaluate --config {input.config} --stage integrate > {log} 2>&1"
+
+
 rule report:
     input:
         config=CONFIG,
@@ -124,6 +146,7 @@ rule report:
         calibrate=rules.evaluate_calibrate.output,
         sparse=rules.evaluate_sparse.output,
         dense=rules.evaluate_dense.output,
+        integrate=rules.evaluate_integrate.output,
     output:
         f"reports/{RUN}/index.html",
     log:

@@ -1,0 +1,337 @@
+"""Pose-graph integration: noise models, robust optimisation, ICP factors, g2o files."""
+
+import math
+
+import gtsam
+import numpy as np
+import open3d as o3d
+import pytest
+
+from pipeline import cli
+from pipeline import config as config_mod
+from pipeline import conventions as cv
+from pipeline.evaluate.integrate import ate, rigid_align
+from pipeline.integrate import mount, odometry_covariance, planar_covariance
+from pipeline.integrate.graph import Factor, PoseGraph, check_g2o, optimise
+from pipeline.integrate.registration import register, to_right_perturbation
+from pipeline.io import InputError
+from pipeline.plan.odometry import OdometryNoise, dead_reckon
+
+CFG = config_mod.from_dict({"run": "t"})
+M = mount(CFG)
+ODO = CFG.plan.odometry
+
+
+def _cam(x, y, yaw):
+    return cv.robot_to_camera_pose(x, y, yaw, CFG.camera.mount_height, CFG.camera.pitch)
+
+
+@pytest.mark.parametrize("length, turn", [(3.0, math.pi / 2), (8.0, 0.3), (1.0, math.pi)])
+def test_odometry_covariance_matches_the_dead_reckoning_it_models(length, turn):
+    # the plan's own dead reckoning: turn in place, then one straight
+    noise = OdometryNoise(
+        ODO.trans_std, math.radians(ODO.yaw_std_per_m_deg), math.radians(ODO.yaw_std_per_rad_deg)
+    )
+    end_xy = np.array([length * math.cos(turn), length * math.sin(turn)])
+    (end,) = dead_reckon(
+        (0.0, 0.0, 0.0),
+        [(np.array([[0.0, 0.0], end_xy]), turn)],
+        noise,
+        np.random.default_rng(0),
+        20000,
+    )
+    cov = odometry_covariance(length, turn, ODO, M, direction=turn)
+    Ad = gtsam.Pose3(M).AdjointMap()  # back to the base frame
+    base = Ad @ cov @ Ad.T
+    assert math.sqrt(base[2, 2]) == pytest.approx(cv.wrap_angle(end[:, 2] - turn).std(), rel=0.05)
+    seen = np.cov((end[:, :2] - end_xy).T)
+    model = base[3:5, 3:5]
+    for u in (
+        np.array([math.cos(turn), math.sin(turn)]),
+        np.array([-math.sin(turn), math.cos(turn)]),
+    ):
+        assert math.sqrt(u @ model @ u) == pytest.approx(math.sqrt(u @ seen @ u), rel=0.15)
+
+
+def test_right_perturbation_information_is_the_same_quadratic_form():
+    rng = np.random.default_rng(1)
+    T = _cam(1.0, 2.0, 0.7)
+    A = rng.normal(size=(6, 6))
+    info_left = A @ A.T
+    xi_r = 1e-3 * rng.normal(size=6)
+    xi_l = gtsam.Pose3(T).AdjointMap() @ xi_r
+    # exp(xi_l) T == T exp(xi_r)
+    lhs = gtsam.Pose3.Expmap(xi_l).matrix() @ T
+    rhs = T @ gtsam.Pose3.Expmap(xi_r).matrix()
+    assert np.allclose(lhs, rhs, atol=1e-9)
+    info_right = to_right_perturbation(info_left, T)
+    assert xi_r @ info_right @ xi_r == pytest.approx(xi_l @ info_left @ xi_l, rel=1e-9)
+
+
+STOPS = 16
+
+
+def _two_robot_graph(rng, wrong_pair: bool = False):
+    """Two robots driving side by side and paired at each stop; r1's odometry is 10x better.
+
+    The pair factors carry r1's accuracy over to r0, so the optimum beats the odometry.
+    """
+    gt, graph = {}, PoseGraph()
+    cov_start = np.diag([1e-6] * 6)
+    for r, y0, scale in ((0, 0.0, 1.0), (1, 1.0, 0.1)):
+        poses = [(0.0, y0, 0.0)] + [
+            (1.5 * (k + 1), y0 + 0.3 * math.sin(k), 0.1 * k) for k in range(STOPS)
+        ]
+        prev_key = None
+        for k, p in enumerate(poses):
+            key = 100 * r + k
+            gt[key] = _cam(*p)
+            if k:
+                d = np.array(p) - np.array(poses[k - 1])
+                ds = float(np.hypot(d[0], d[1]))
+                # the robot's belief drifts: heading and distance errors
+                yaw_err = rng.normal(0, scale * math.radians(0.5) * math.sqrt(ds))
+                c, s = math.cos(yaw_err), math.sin(yaw_err)
+                rel = cv.relative_pose(_cam(*poses[k - 1]), _cam(*p))
+                base_rel = M @ rel @ np.linalg.inv(M)  # T_ci_cj = M^-1 T_bi_bj M
+                R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+                noisy = base_rel.copy()
+                noisy[:3, :3] = R @ base_rel[:3, :3]
+                noisy[:2, 3] += rng.normal(0, scale * 0.02 * math.sqrt(ds), 2)
+                meas = np.linalg.inv(M) @ noisy @ M
+                belief_T = graph.initial[prev_key] @ meas
+                graph.initial[key] = belief_T
+                var_yaw = (scale * math.radians(0.5)) ** 2 * ds
+                cov = planar_covariance(var_yaw, (scale * 0.02) ** 2 * ds + var_yaw * ds**2, M)
+                graph.add(Factor("odometry", prev_key, key, meas, cov))
+            else:
+                graph.initial[key] = gt[key]
+                graph.add(Factor("prior", key, None, gt[key], cov_start))
+            prev_key = key
+    for k in range(1, STOPS + 1):
+        T = cv.relative_pose(gt[k], gt[100 + k])
+        if wrong_pair and k == 5:
+            T = T @ _cam(1.0, 0.8, math.radians(30)) @ np.linalg.inv(_cam(0, 0, 0))
+        graph.add(Factor("pair", k, 100 + k, T, np.diag([1e-6] * 3 + [1e-4] * 3)))
+    return graph, gt
+
+
+def _ate(graph, poses, gt):
+    keys = sorted(gt)
+    return ate(np.array([poses[k][:3, 3] for k in keys]), np.array([gt[k][:3, 3] for k in keys]))[
+        "rmse_m"
+    ]
+
+
+@pytest.mark.parametrize("robust", ["gnc", "huber"])
+def test_a_wrong_pair_factor_does_not_bend_the_map(robust):
+    clean, gt = _two_robot_graph(np.random.default_rng(2))
+    bad, _ = _two_robot_graph(np.random.default_rng(2), wrong_pair=True)
+    odometry = _ate(clean, clean.initial, gt)
+    p_clean, s_clean = optimise(clean, robust, 1.345, 0.99)
+    p_bad, s_bad = optimise(bad, robust, 1.345, 0.99)
+    p_plain, _ = optimise(bad, "none", 1.345, 0.99)
+    a_clean, a_bad, a_plain = (_ate(clean, p, gt) for p in (p_clean, p_bad, p_plain))
+    assert a_clean < 0.5 * odometry
+    assert s_clean["error_after"] < s_clean["error_before"]
+    assert a_plain > 2.0 * a_clean  # plain least squares bends
+    if robust == "gnc":  # the default: within 10 % of the clean run, the factor named
+        assert a_bad <= 1.1 * a_clean
+        assert [o["j"] for o in s_bad["outliers"]] == [105]
+    else:  # Huber bounds the wrong factor's pull without removing it
+        assert a_bad < 0.5 * a_plain
+
+
+def _room_corner(rng, n=6000):
+    """Points on two walls and a ceiling patch of a room corner (camera frame), with normals."""
+    k = n // 3
+    wall_a = np.c_[rng.uniform(-2, 2, k), rng.uniform(-1, 1.4, k), np.full(k, 4.0)]
+    wall_b = np.c_[np.full(k, 2.0), rng.uniform(-1, 1.4, k), rng.uniform(1, 4, k)]
+    ceil = np.c_[rng.uniform(-2, 2, k), np.full(k, -1.0), rng.uniform(1, 4, k)]
+    normals = np.r_[
+        np.tile([0, 0, -1.0], (k, 1)), np.tile([-1.0, 0, 0], (k, 1)), np.tile([0, 1.0, 0], (k, 1))
+    ]
+    return np.r_[wall_a, wall_b, ceil], normals
+
+
+def _cloud(pts, normals):
+    c = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
+    c.normals = o3d.utility.Vector3dVector(normals)
+    return c
+
+
+def test_icp_recovers_a_known_motion_between_two_scans_of_a_corner():
+    rng = np.random.default_rng(3)
+    pts_t, n_t = _room_corner(rng)
+    pts_s, n_s = _room_corner(rng)
+    T_true = _cam(0.3, -0.2, 0.2) @ np.linalg.inv(_cam(0, 0, 0))  # some rigid motion
+    # the source is the same surfaces seen from the moved frame: x_t = T_true x_s
+    inv = np.linalg.inv(T_true)
+    src = _cloud(pts_s @ inv[:3, :3].T + inv[:3, 3], n_s @ inv[:3, :3].T)
+    src.points = o3d.utility.Vector3dVector(
+        np.asarray(src.points) + rng.normal(0, 0.003, (len(pts_s), 3))
+    )
+    tgt = _cloud(pts_t, n_t)
+    T_init = T_true @ gtsam.Pose3.Expmap(np.r_[0.004, -0.003, 0.005, 0.03, -0.02, 0.02]).matrix()
+    res = register(src, tgt, T_init, 0.1, CFG.integrate)
+    assert res["ok"], res["reason"]
+    d = np.linalg.inv(T_true) @ res["T"]
+    assert np.linalg.norm(d[:3, 3]) < 0.005
+    assert math.degrees(math.acos(np.clip((np.trace(d[:3, :3]) - 1) / 2, -1, 1))) < 0.1
+    assert res["constrained_dof"] == 6
+
+
+def test_icp_on_one_flat_wall_claims_nothing_along_it():
+    rng = np.random.default_rng(4)
+    k = 3000
+    wall = np.c_[rng.uniform(-2, 2, k), rng.uniform(-1, 1, k), np.full(k, 4.0)]
+    normals = np.tile([0, 0, -1.0], (k, 1))
+    src = _cloud(wall + rng.normal(0, 0.003, wall.shape), normals)
+    tgt = _cloud(np.c_[rng.uniform(-2, 2, k), rng.uniform(-1, 1, k), np.full(k, 4.0)], normals)
+    res = register(src, tgt, np.eye(4), 0.1, CFG.integrate)
+    assert res["constrained_dof"] == 3  # depth and the two tilts
+    if res["ok"]:
+        sigma = np.sqrt(np.diag(res["cov"]))
+        assert sigma[3] > 1.0 and sigma[4] > 1.0  # along the wall: unconstrained
+        assert sigma[5] < 0.01  # across it: pinned
+
+
+def test_rigid_alignment_undoes_a_rigid_motion():
+    rng = np.random.default_rng(5)
+    gt = rng.uniform(-5, 5, (20, 3))
+    T = _cam(1.0, -2.0, 0.4)
+    est = gt @ T[:3, :3].T + T[:3, 3]
+    R, t = rigid_align(est, gt)
+    assert np.allclose(est @ R.T + t, gt, atol=1e-9)
+    assert ate(est, gt)["aligned_rmse_m"] < 1e-9 and ate(est, gt)["rmse_m"] > 1.0
+
+
+def _write_square_g2o(path, wrong_loop=False):
+    """A 2-D square of 8 poses, noisy odometry, true loop closures (and optionally a wrong one)."""
+    rng = np.random.default_rng(6)
+    truth = [
+        (0, 0, 0),
+        (1, 0, 0),
+        (2, 0, math.pi / 2),
+        (2, 1, math.pi / 2),
+        (2, 2, math.pi),
+        (1, 2, math.pi),
+        (0, 2, -math.pi / 2),
+        (0, 1, -math.pi / 2),
+    ]
+    P = [gtsam.Pose2(*p) for p in truth]
+    lines, est = [], gtsam.Pose2(*truth[0])
+    info = "100 0 0 100 0 400"
+    odo = []
+    for i in range(len(P) - 1):
+        rel = P[i].between(P[i + 1])
+        noisy = gtsam.Pose2(
+            rel.x() + rng.normal(0, 0.05),
+            rel.y() + rng.normal(0, 0.05),
+            rel.theta() + rng.normal(0, 0.05),
+        )
+        odo.append((i, i + 1, noisy))
+    poses = [est]
+    for _, _, m in odo:
+        poses.append(poses[-1].compose(m))
+    for i, p in enumerate(poses):
+        lines.append(f"VERTEX_SE2 {i} {p.x()} {p.y()} {p.theta()}")
+    for i, j, m in odo:
+        lines.append(f"EDGE_SE2 {i} {j} {m.x()} {m.y()} {m.theta()} {info}")
+    for i, j in ((7, 0), (6, 1), (5, 2)):
+        m = P[i].between(P[j])
+        lines.append(f"EDGE_SE2 {i} {j} {m.x()} {m.y()} {m.theta()} {info}")
+    if wrong_loop:
+        lines.append(f"EDGE_SE2 4 0 0.5 0.5 1.0 {info}")
+    path.write_text("\n".join(lines) + "\n")
+    return truth
+
+
+def _optimise_file(tmp_path, name, wrong_loop):
+    truth = _write_square_g2o(tmp_path / f"{name}.g2o", wrong_loop)
+    out = tmp_path / f"{name}_out.g2o"
+    assert cli.main(["integrate", "--g2o", str(tmp_path / f"{name}.g2o"), "--out", str(out)]) == 0
+    graph, values = gtsam.readG2o(str(out), False)
+    _, before = gtsam.readG2o(str(tmp_path / f"{name}.g2o"), False)
+
+    def err(v):
+        return math.sqrt(
+            np.mean(
+                [
+                    (v.atPose2(i).x() - x) ** 2 + (v.atPose2(i).y() - y) ** 2
+                    for i, (x, y, _) in enumerate(truth)
+                ]
+            )
+        )
+
+    return graph, values, err(before), err(values)
+
+
+def test_g2o_round_trip_optimises_a_2d_graph_and_rejects_a_wrong_loop(tmp_path):
+    graph, values, before, clean = _optimise_file(tmp_path, "clean", False)
+    assert values.size() == 8 and graph.size() == 7 + 3  # every vertex and edge written back
+    assert clean < 0.6 * before
+    graph, values, _, wrong = _optimise_file(tmp_path, "wrong", True)
+    assert graph.size() == 7 + 3 + 1
+    assert wrong <= 1.1 * clean
+
+
+def test_g2o_round_trip_keeps_a_3d_graph(tmp_path):
+    graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
+    noise = gtsam.noiseModel.Diagonal.Sigmas(np.array([0.01] * 3 + [0.05] * 3))
+    for i in range(5):
+        values.insert(i, gtsam.Pose3(_cam(0.5 * i, 0.1 * i, 0.2 * i)))
+        if i:
+            graph.add(
+                gtsam.BetweenFactorPose3(
+                    i - 1,
+                    i,
+                    gtsam.Pose3(
+                        cv.relative_pose(
+                            _cam(0.5 * (i - 1), 0.1 * (i - 1), 0.2 * (i - 1)),
+                            _cam(0.5 * i, 0.1 * i, 0.2 * i),
+                        )
+                    ),
+                    noise,
+                )
+            )
+    gtsam.writeG2o(graph, values, str(tmp_path / "in.g2o"))
+    assert check_g2o(tmp_path / "in.g2o") is True
+    assert (
+        cli.main(
+            ["integrate", "--g2o", str(tmp_path / "in.g2o"), "--out", str(tmp_path / "out.g2o")]
+        )
+        == 0
+    )
+    g2, v2 = gtsam.readG2o(str(tmp_path / "out.g2o"), True)
+    assert v2.size() == 5 and g2.size() == 4
+    for i in range(5):
+        assert np.allclose(v2.atPose3(i).matrix(), values.atPose3(i).matrix(), atol=1e-5)
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("VERTEX_SE2 0 0 0\n", "needs 4 fields"),
+        ("VERTEX_SE2 0 0 0 x\n", "not a number"),
+        ("POINT 0 1 2\n", "unknown record"),
+        ("VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n", "not defined"),
+        ("# only a comment\n", "no VERTEX"),
+        ("VERTEX_SE2 0 0 0 0\nVERTEX_SE3:QUAT 1 0 0 0 0 0 0 1\n", "mixes"),
+    ],
+)
+def test_a_g2o_file_that_does_not_parse_is_bad_input(tmp_path, capsys, text, words):
+    (tmp_path / "bad.g2o").write_text(text)
+    with pytest.raises(InputError, match=words):
+        check_g2o(tmp_path / "bad.g2o")
+    code = cli.main(
+        ["integrate", "--g2o", str(tmp_path / "bad.g2o"), "--out", str(tmp_path / "out.g2o")]
+    )
+    assert code == cli.EXIT_BAD_INPUT
+    assert "bad.g2o" in capsys.readouterr().err
+    assert not (tmp_path / "out.g2o").exists()
+
+
+def test_integrate_needs_config_or_g2o(capsys):
+    assert cli.main(["integrate"]) == cli.EXIT_BAD_INPUT
+    assert "--g2o" in capsys.readouterr().err

@@ -1,0 +1,23 @@
+rule integrate:
+    input:
+        config=CONFIG,
+        plan=rules.plan.output.plan,
+        stations=rules.plan.output.stations,
+        calib=station_files(f"{RESULTS}/pairs/{{station}}/calib.json"),
+        clouds=station_files(f"{RESULTS}/pairs/{{station}}/dense.ply"),
+        dense=station_files(f"{RESULTS}/pairs/{{station}}/dense.json"),
+    output:
+        graph=f"{RESULTS}/map/posegraph.g2o",
+        poses=f"{RESULTS}/map/poses.json",
+        cloud=f"{RESULTS}/map/global.ply",
+        info=f"{RESULTS}/map/integrate.json",
+    log:
+        f"{LOGS}/integrate.log",
+    benchmark:
+        f"{BENCH}/integrate.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=20,
+    shell:
+        "colony integrate --config {input.config} > {log} 2>&1"
