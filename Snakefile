@@ -1,5 +1,5 @@
 # colony workflow: world -> plan (checkpoint) -> render, calibrate, sparse
-# and dense per station -> integrate -> evaluate -> report.
+# and dense per station -> integrate -> floorplan -> evaluate -> report.
 # Every rule calls the `colony` CLI, so each step runs by hand exactly as here.
 from snakemake.utils import min_version, validate
 

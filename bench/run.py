@@ -23,10 +23,9 @@ def render_bench() -> list[dict]:
     return rows
 
 
-def pairs_bench() -> dict:
-    proc = subprocess.run(
-        [sys.executable, "-m", "bench.pairs_bench"], capture_output=True, text=True
-    )
+def run_json(module: str) -> dict:
+    """The last stdout line of ``python -m module`` as JSON, or its error."""
+    proc = subprocess.run([sys.executable, "-m", module], capture_output=True, text=True)
     if proc.returncode != 0:
         return {"error": proc.stderr.strip().splitlines()[-1:]}
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -63,6 +62,22 @@ def pairs_table(res: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def map_table(res: dict) -> str:
+    if "error" in res:
+        return f"map benchmark failed: {res['error']}\n"
+    s = res["seconds_median"]
+    return (
+        f"Integration and floor plan of the `{res['run']}` run ({res['stations']} stations, "
+        f"factors {res['factors']}, {res['map_points']} map points), median seconds\n\n"
+        "| step | s |\n|---|---|\n"
+        f"| integrate (all) | {s['integrate']:.2f} |\n"
+        f"| of which ICP map-to-map | {s['icp']:.2f} |\n"
+        f"| of which graph building and optimisation | {s['optimise']:.2f} |\n"
+        f"| of which fusing the global map | {s['fuse']:.2f} |\n"
+        f"| floorplan | {s['floorplan']:.2f} |\n"
+    )
+
+
 def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     from bench import market_bench
@@ -71,10 +86,14 @@ def main() -> None:
     (OUT / "market.json").write_text(json.dumps({"schema": 1, "market": market}, indent=1) + "\n")
     (OUT / "market.md").write_text(market_bench.table(market))
     print(market_bench.table(market))
-    calib = pairs_bench()
+    calib = run_json("bench.pairs_bench")
     (OUT / "pairs.json").write_text(json.dumps({"schema": 1, "pairs": calib}, indent=1) + "\n")
     (OUT / "pairs.md").write_text(pairs_table(calib))
     print(pairs_table(calib))
+    mapping = run_json("bench.map_bench")
+    (OUT / "map.json").write_text(json.dumps({"schema": 1, "map": mapping}, indent=1) + "\n")
+    (OUT / "map.md").write_text(map_table(mapping))
+    print(map_table(mapping))
     rows = render_bench()
     (OUT / "render.json").write_text(json.dumps({"schema": 1, "render": rows}, indent=1) + "\n")
     lines = [

@@ -591,6 +591,57 @@ properties:
         default: 0.02
         description: Voxel size of the fused global map, m.
 
+  floorplan:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "Floor plan (floorplan stage): walls, doors and rooms from horizontal slices of the global map."
+    properties:
+      band_m:
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+        default: [2.15, 2.6]
+        description: "Height band (m, above the floor) the walls are cut from: above the door tops and the tallest furniture, below the ceiling, so only walls reach it and lintels carry them across doors."
+      door_band_m:
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+        default: [0.3, 2.0]
+        description: Height band (m) looked through for doors, below the door tops.
+      door_behind_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.3
+        description: A face is open where map points lie at least this far behind it (seen through a door), m.
+      resolution_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+        description: Cell size of the occupancy raster and the room raster, m.
+      min_points:
+        type: integer
+        minimum: 1
+        default: 40
+        description: Band points a wall face needs.
+      max_gap_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.3
+        description: A face unseen for longer than this along its line is split there; collinear pieces closer than this are one face.
+      min_wall_length_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.4
+        description: Shorter wall pieces are dropped.
+      min_room_area_m2:
+        type: number
+        exclusiveMinimum: 0
+        default: 2.0
+        description: Smaller enclosed regions are not rooms.
+
   evaluate:
     type: object
     additionalProperties: false

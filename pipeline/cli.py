@@ -83,6 +83,12 @@ def _integrate(args, cfg):
     raise InputError("give either --config, or --g2o IN.g2o with --out OUT.g2o")
 
 
+def _floorplan(args, cfg):
+    from pipeline import floorplan
+
+    floorplan.run(cfg)
+
+
 def _evaluate(args, cfg):
     from pipeline import evaluate
 
@@ -109,6 +115,7 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "sparse": ("triangulate one calibrated station's inlier matches", _sparse),
     "dense": ("dense stereo of one station, or of any rectified pair (stand-alone)", _dense),
     "integrate": ("pose-graph integration of the pair maps, or of any g2o file", _integrate),
+    "floorplan": ("cut walls, doors and rooms from the integrated map", _floorplan),
     "evaluate": ("score a stage's outputs against ground truth", _evaluate),
     "report": ("write the HTML report from the metrics files", _report),
     "auction": ("run the market alone on an instance file (DESIGN.md)", _auction),

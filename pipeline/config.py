@@ -231,6 +231,20 @@ class IntegrateConfig:
 
 
 @dataclass(frozen=True)
+class FloorplanConfig:
+    """Walls, doors and rooms from slices of the global map."""
+
+    band_m: tuple[float, float]  #: wall band, m above the floor
+    door_band_m: tuple[float, float]  #: door band, m above the floor
+    door_behind_m: float  #: points this far behind a face make it open, m
+    resolution_m: float  #: raster cell, m
+    min_points: int  #: band points per face
+    max_gap_m: float  #: split faces at longer gaps, m
+    min_wall_length_m: float  #: shorter pieces dropped, m
+    min_room_area_m2: float  #: smaller regions are not rooms, m^2
+
+
+@dataclass(frozen=True)
 class EvaluateConfig:
     """Scoring against ground truth."""
 
@@ -252,6 +266,7 @@ class Config:
     sparse: SparseConfig
     dense: DenseConfig
     integrate: IntegrateConfig
+    floorplan: FloorplanConfig
     evaluate: EvaluateConfig
     path: str = ""  #: file the config was read from
 
@@ -285,6 +300,11 @@ class Config:
     def map_dir(self) -> Path:
         """``results/<run>/map`` (pose graph, optimised poses, global map)."""
         return self.results_dir / "map"
+
+    @property
+    def floorplan_dir(self) -> Path:
+        """``results/<run>/floorplan``."""
+        return self.results_dir / "floorplan"
 
     @property
     def renders_dir(self) -> Path:
@@ -368,6 +388,13 @@ def _check_ranges(data: dict, source: str) -> None:
             f"{source}: world.door_height: {world['door_height']} must be below "
             f"world.ceiling_height {world['ceiling_height']}"
         )
+    for key in ("band_m", "door_band_m"):
+        lo, hi = data["floorplan"][key]
+        if not 0 <= lo < hi <= world["ceiling_height"]:
+            raise ConfigError(
+                f"{source}: floorplan.{key}: [{lo}, {hi}] must be an increasing range between "
+                f"the floor and world.ceiling_height {world['ceiling_height']}"
+            )
     if data["camera"]["mount_height"] >= world["ceiling_height"]:
         raise ConfigError(f"{source}: camera.mount_height: must be below world.ceiling_height")
     ids = [s["id"] for s in data["plan"]["stations"]]

@@ -74,6 +74,12 @@ def test_tiny_mission_through_snakemake(tmp_path):
     assert (tmp_path / "reports" / "tiny" / "assets" / "plotly.min.js").is_file() == bool(
         metrics["map"]["num_map_points"]
     )
+    plan = read_json(run / "floorplan" / "floorplan.json")
+    assert set(plan) >= {"schema", "walls", "doors", "rooms", "status"}
+    assert (run / "floorplan" / "floorplan.svg").read_text().startswith("<svg")
+    fp = read_json(run / "metrics" / "floorplan.json")
+    assert "Floor plan" in html and f"{fp['wall_f1_10cm']:.3f}" in html
+    assert (tmp_path / "reports" / "tiny" / "assets" / "floorplan_overlay.png").is_file()
 
 
 def test_auctioned_stations_fan_out_to_renders(tmp_path):

@@ -15,7 +15,7 @@ from pipeline.io import write_json
 
 log = logging.getLogger(__name__)
 
-STAGES = ("world", "plan", "render", "calibrate", "sparse", "dense", "integrate")
+STAGES = ("world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan")
 
 
 def run(cfg: Config, stage: str) -> Path:
@@ -34,6 +34,8 @@ def run(cfg: Config, stage: str) -> Path:
         from pipeline.evaluate.dense import dense_metrics as compute
     elif stage == "integrate":
         from pipeline.evaluate.integrate import integrate_metrics as compute
+    elif stage == "floorplan":
+        from pipeline.evaluate.floorplan import floorplan_metrics as compute
     else:
         raise ValueError(f"unknown stage {stage!r}; expected one of {STAGES}")
     metrics = compute(cfg)

@@ -429,6 +429,23 @@ def draw_trajectories(world: dict, integrate: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def draw_floorplan_overlay(world: dict, floorplan: dict, path: Path) -> None:
+    """The estimated floor plan (walls red, doors orange, rooms blue) over the GT plan (grey)."""
+    fig, ax = _plan_axes(world, "Floor plan: estimated (red) over GT (grey)")
+    est = read_json(floorplan["floorplan"])
+    for r in est["rooms"]:
+        poly = np.asarray(r["polygon"])
+        ax.fill(poly[:, 0], poly[:, 1], color="#90caf9", alpha=0.35, zorder=1)
+        ax.text(*poly.mean(axis=0), r["id"], fontsize=7, ha="center", color="#1565c0")
+    for x1, y1, x2, y2 in est["walls"]:
+        ax.plot([x1, x2], [y1, y2], color="#d32f2f", lw=1.6, zorder=6)
+    for x1, y1, x2, y2 in est["doors"]:
+        ax.plot([x1, x2], [y1, y2], color="#ef6c00", lw=2.5, ls="--", zorder=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def map_view_html(map_ply: str, mesh_ply: str, max_points: int = 40000) -> str:
     """An interactive 3-D view (plotly) of the global map beside the GT mesh, as an HTML div.
 
@@ -498,6 +515,7 @@ def run(cfg: Config) -> Path:
     sparse = _metrics(cfg, "sparse")
     dense = _metrics(cfg, "dense")
     integrate = _metrics(cfg, "integrate")
+    floorplan = _metrics(cfg, "floorplan")
     out_dir = cfg.report_dir
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
@@ -562,6 +580,8 @@ def run(cfg: Config) -> Path:
         if cloud_station:
             draw_cloud(cloud_station["cloud"], assets / "dense_cloud.png")
         draw_trajectories(world, integrate, assets / "trajectories.png")
+        draw_floorplan_overlay(world, floorplan, assets / "floorplan_overlay.png")
+        shutil.copy(floorplan["svg"], assets / "floorplan.svg")
         map_view = None
         if integrate["map"]["num_map_points"]:
             import plotly.offline
@@ -588,6 +608,7 @@ def run(cfg: Config) -> Path:
             sweep=sweep,
             integrate=integrate,
             map_view=map_view,
+            floorplan=floorplan,
             benchmarks=read_benchmarks(cfg.benchmarks_dir),
             metrics_dir=str(cfg.metrics_dir),
         )

@@ -137,6 +137,25 @@ rule evaluate_integrate:
         "colony evaluate --config {input.config} --stage integrate > {log} 2>&1"
 
 
+rule evaluate_floorplan:
+    input:
+        config=CONFIG,
+        plan=rules.floorplan.output.plan,
+        gt=rules.world.output.world,
+    output:
+        f"{RESULTS}/metrics/floorplan.json",
+    log:
+        f"{LOGS}/evaluate_floorplan.log",
+    benchmark:
+        f"{BENCH}/evaluate_floorplan.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "colony evaluate --config {input.config} --stage floorplan > {log} 2>&1"
+
+
 rule report:
     input:
         config=CONFIG,
@@ -147,6 +166,7 @@ rule report:
         sparse=rules.evaluate_sparse.output,
         dense=rules.evaluate_dense.output,
         integrate=rules.evaluate_integrate.output,
+        floorplan=rules.evaluate_floorplan.output,
     output:
         f"reports/{RUN}/index.html",
     log:

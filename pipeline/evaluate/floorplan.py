@@ -1,0 +1,157 @@
+"""Floor-plan metrics: the estimated wall faces and rooms against the GT plan.
+
+- Walls: both sets of segments are sampled every ``STEP`` metres. Precision is
+  the share of the estimated wall length within the tolerance of a GT wall face,
+  recall the share of the GT wall length within the tolerance of an estimated
+  one, F1 their harmonic mean (at 5, 10 and 20 cm). The Chamfer distance is the
+  mean of the two mean nearest-segment distances.
+- Doors: an estimated door is correct when its centre lies within
+  ``DOOR_TOLERANCE_M`` of a GT door's centre (one to one); precision and recall.
+- Rooms: each GT room is matched to the estimated room it overlaps most
+  (greedily, best pair first, one to one); IoU per GT room (0 when unmatched),
+  and their mean.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from pipeline.config import Config
+from pipeline.io import read_json
+
+STEP = 0.02
+DOOR_TOLERANCE_M = 0.5
+TOLERANCES_M = (0.05, 0.10, 0.20)
+
+
+def sample_segments(segments, step: float = STEP) -> tuple[np.ndarray, np.ndarray]:
+    """Points every ``step`` along the segments (M, 2) and the length each stands for (M,)."""
+    pts, w = [], []
+    for x1, y1, x2, y2 in segments:
+        a, b = np.array([x1, y1]), np.array([x2, y2])
+        length = float(np.linalg.norm(b - a))
+        n = max(1, int(np.ceil(length / step)))
+        t = (np.arange(n) + 0.5) / n
+        pts.append(a + t[:, None] * (b - a))
+        w.append(np.full(n, length / n))
+    if not pts:
+        return np.zeros((0, 2)), np.zeros(0)
+    return np.concatenate(pts), np.concatenate(w)
+
+
+def distance_to_segments(points: np.ndarray, segments) -> np.ndarray:
+    """(N,) distance of each 2-D point to the nearest segment (inf when there are none)."""
+    if len(segments) == 0:
+        return np.full(len(points), np.inf)
+    seg = np.asarray(segments, float)
+    a, b = seg[:, :2], seg[:, 2:]
+    ab = b - a
+    L2 = np.maximum(np.sum(ab**2, axis=1), 1e-12)
+    best = np.full(len(points), np.inf)
+    for start in range(0, len(points), 4096):
+        p = points[start : start + 4096, None, :]
+        t = np.clip(np.sum((p - a) * ab, axis=2) / L2, 0, 1)
+        d = np.linalg.norm(p - (a + t[..., None] * ab), axis=2)
+        best[start : start + 4096] = d.min(axis=1)
+    return best
+
+
+def wall_metrics(estimated, gt) -> dict:
+    """Precision, recall and F1 of the wall faces at each tolerance, and the Chamfer distance."""
+    pe, we = sample_segments(estimated)
+    pg, wg = sample_segments(gt)
+    de, dg = distance_to_segments(pe, gt), distance_to_segments(pg, estimated)
+    rows = []
+    for tol in TOLERANCES_M:
+        precision = float(np.sum(we * (de < tol)) / we.sum()) if len(we) else 0.0
+        recall = float(np.sum(wg * (dg < tol)) / wg.sum()) if len(wg) else 0.0
+        f1 = 2 * precision * recall / (precision + recall) if precision + recall else 0.0
+        rows.append({"tolerance_m": tol, "precision": precision, "recall": recall, "f1": f1})
+    chamfer = (
+        0.5 * (np.sum(we * de) / we.sum() + np.sum(wg * dg) / wg.sum())
+        if len(we) and len(wg)
+        else None
+    )
+    return {
+        "estimated_length_m": float(we.sum()),
+        "gt_length_m": float(wg.sum()),
+        "tolerances": rows,
+        "chamfer_m": float(chamfer) if chamfer is not None else None,
+    }
+
+
+def room_metrics(estimated: list[dict], gt: list[dict]) -> dict:
+    """IoU of every GT room with its one-to-one best-overlapping estimated room."""
+    E = [Polygon(r["polygon"]).buffer(0) for r in estimated]
+    G = [Polygon(r["polygon"]).buffer(0) for r in gt]
+    pairs = []
+    for i, g in enumerate(G):
+        for j, e in enumerate(E):
+            inter = g.intersection(e).area
+            if inter > 0:
+                pairs.append((inter / g.union(e).area, i, j))
+    pairs.sort(reverse=True)
+    used_g, used_e, iou = set(), set(), {}
+    for v, i, j in pairs:
+        if i not in used_g and j not in used_e:
+            used_g.add(i)
+            used_e.add(j)
+            iou[i] = (v, j)
+    rows = [
+        {
+            "gt_room": gt[i]["id"],
+            "estimated_room": estimated[iou[i][1]]["id"] if i in iou else None,
+            "iou": float(iou[i][0]) if i in iou else 0.0,
+        }
+        for i in range(len(G))
+    ]
+    return {
+        "num_estimated": len(E),
+        "num_gt": len(G),
+        "rooms": rows,
+        "mean_iou": float(np.mean([r["iou"] for r in rows])) if rows else None,
+    }
+
+
+def door_metrics(estimated, gt) -> dict:
+    """Precision and recall of the doors by their centres."""
+    ce = np.array([[0.5 * (a + c), 0.5 * (b + d)] for a, b, c, d in estimated]).reshape(-1, 2)
+    cg = np.array([[0.5 * (a + c), 0.5 * (b + d)] for a, b, c, d in gt]).reshape(-1, 2)
+    pairs = sorted(
+        (float(np.linalg.norm(ce[i] - cg[j])), i, j) for i in range(len(ce)) for j in range(len(cg))
+    )
+    used_e, used_g = set(), set()
+    for dist, i, j in pairs:
+        if dist < DOOR_TOLERANCE_M and i not in used_e and j not in used_g:
+            used_e.add(i)
+            used_g.add(j)
+    return {
+        "num_estimated": len(ce),
+        "num_gt": len(cg),
+        "correct": len(used_e),
+        "precision": len(used_e) / len(ce) if len(ce) else None,
+        "recall": len(used_g) / len(cg) if len(cg) else None,
+    }
+
+
+def floorplan_metrics(cfg: Config) -> dict:
+    """Wall and room metrics of the floorplan stage."""
+    est = read_json(cfg.floorplan_dir / "floorplan.json")
+    gt = read_json(cfg.world_dir / "floorplan_gt.json")
+    walls = wall_metrics(est["walls"], gt["walls"])
+    f1 = next(r["f1"] for r in walls["tolerances"] if r["tolerance_m"] == 0.10)
+    rooms = room_metrics(est["rooms"], gt["rooms"])
+    return {
+        "status": est["status"],
+        "reason": est["reason"],
+        "wall_f1_10cm": f1,
+        "chamfer_m": walls["chamfer_m"],
+        "room_mean_iou": rooms["mean_iou"],
+        "num_walls": len(est["walls"]),
+        "walls": walls,
+        "doors": door_metrics(est["doors"], gt["doors"]),
+        "rooms": rooms,
+        "floorplan": str(cfg.floorplan_dir / "floorplan.json"),
+        "svg": str(cfg.floorplan_dir / "floorplan.svg"),
+    }

@@ -1,0 +1,312 @@
+"""Walls, doors and rooms from a horizontal slice of the global map (paper §7).
+
+The walls come from a height band above the doors and below the ceiling
+(``floorplan.band_m``): nothing but walls reaches there in a building (the
+tallest furniture stands below the door tops), and the lintels carry each wall
+across its doors. The steps:
+
+1. the band's points and their normals (pointing at the free space the cameras
+   looked from), the dominant orientation from the normals' angles modulo 90°
+   (a circular mean of 4θ), every wall snapped to it;
+2. per normal direction (four), a histogram of the points' offsets along it; each
+   peak is a wall face. Its points, projected along the face, split where the
+   face is unseen for longer than ``floorplan.max_gap_m``, give segments, and
+   collinear pieces closer than that are one segment;
+3. doors: along each face, a run of 0.5–1.6 m where, below the door tops
+   (``floorplan.door_band_m``), the map has points *behind* the face (the camera
+   saw through it) and none on it. The face is cut there and the run is a door;
+4. rooms: the faces, doors closed, drawn into a raster; the free cells' connected
+   components that do not reach the raster's border and are at least
+   ``floorplan.min_room_area_m2`` are rooms, traced into polygons (shapely).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+#: histogram bin of the wall offsets, m
+OFFSET_BIN = 0.02
+#: points within this of a face's offset belong to it, m
+FACE_HALF_WIDTH = 0.05
+#: a normal within this angle of a direction counts for it, rad
+NORMAL_TOLERANCE = math.radians(25)
+#: door widths looked for, m
+DOOR_WIDTH = (0.5, 1.6)
+#: sampling step along a face, m
+STEP = 0.05
+#: a room is at least twice this wide everywhere it is widest, m
+MIN_ROOM_HALF_WIDTH = 0.4
+#: furniture stands at most this far in front of the wall behind it, m
+FURNITURE_DEPTH = 1.2
+
+
+@dataclass
+class Face:
+    """One wall face: points ``offset * n + s * t`` for s in [s0, s1]."""
+
+    normal: np.ndarray  #: unit 2-D normal, towards the free space
+    offset: float
+    s0: float
+    s1: float
+    support: int  #: band points on it
+
+    @property
+    def tangent(self) -> np.ndarray:
+        """Unit direction along the face (the normal turned by +90 degrees)."""
+        return np.array([-self.normal[1], self.normal[0]])
+
+    def point(self, s: float) -> np.ndarray:
+        """The face's point at ``s`` along it."""
+        return self.offset * self.normal + s * self.tangent
+
+    def segment(self, s0=None, s1=None) -> list[float]:
+        """``[x1, y1, x2, y2]`` of the face (or of its part from ``s0`` to ``s1``)."""
+        a, b = self.point(self.s0 if s0 is None else s0), self.point(self.s1 if s1 is None else s1)
+        return [float(a[0]), float(a[1]), float(b[0]), float(b[1])]
+
+
+def dominant_angle(normals_xy: np.ndarray) -> float:
+    """Dominant wall orientation (rad, in [-pi/4, pi/4)) from 2-D normals."""
+    ang = np.arctan2(normals_xy[:, 1], normals_xy[:, 0])
+    w = np.linalg.norm(normals_xy, axis=1)
+    theta = math.atan2(float(np.sum(w * np.sin(4 * ang))), float(np.sum(w * np.cos(4 * ang)))) / 4
+    return _quarter(theta)
+
+
+def _quarter(theta: float) -> float:
+    """An orientation modulo 90 degrees, in [-45, 45) degrees."""
+    return (theta + math.pi / 4) % (math.pi / 2) - math.pi / 4
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """[start, end) index ranges of the True runs of a 1-D bool array."""
+    d = np.diff(np.r_[0, mask.astype(np.int8), 0])
+    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1), strict=True))
+
+
+def refine_angle(xy: np.ndarray, faces: list[Face]) -> float:
+    """The dominant orientation re-estimated from the faces' own points (PCA per face).
+
+    Normals from stereo clouds are noisy and slightly biased; the directions of
+    long runs of points are not.
+    """
+    num, den = 0.0, 0.0
+    for f in faces:
+        t = f.tangent
+        s, d = xy @ t, xy @ f.normal - f.offset
+        on = (np.abs(d) < FACE_HALF_WIDTH) & (s >= f.s0) & (s <= f.s1)
+        if on.sum() < 10:
+            continue
+        p = xy[on] - xy[on].mean(axis=0)
+        _, _, vt = np.linalg.svd(p, full_matrices=False)
+        a = math.atan2(vt[0, 1], vt[0, 0])  # the face's direction
+        w = float(on.sum()) * (f.s1 - f.s0)
+        num += w * math.sin(4 * a)
+        den += w * math.cos(4 * a)
+    if den == 0 and num == 0:
+        return float("nan")
+    return _quarter(math.atan2(num, den) / 4)
+
+
+def find_faces(
+    xy: np.ndarray, normals: np.ndarray, theta: float, min_points: int, max_gap: float, min_length
+) -> list[Face]:
+    """Wall faces of the band points ``xy`` (N, 2) with 2-D ``normals`` (N, 2)."""
+    unit = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-9)
+    has_normal = np.linalg.norm(normals, axis=1) > 0.3  # not a horizontal surface
+    faces = []
+    for k in range(4):
+        a = theta + k * math.pi / 2
+        n = np.array([math.cos(a), math.sin(a)])
+        sel = has_normal & (unit @ n > math.cos(NORMAL_TOLERANCE))
+        if sel.sum() < min_points:
+            continue
+        p = xy[sel]
+        d = p @ n
+        lo, hi = d.min() - OFFSET_BIN, d.max() + OFFSET_BIN
+        hist, edges = np.histogram(
+            d, bins=max(1, int(np.ceil((hi - lo) / OFFSET_BIN))), range=(lo, hi)
+        )
+        # peaks: local maxima over +-FACE_HALF_WIDTH with enough points in the face's width
+        width = int(round(FACE_HALF_WIDTH / OFFSET_BIN))
+        smooth = np.convolve(hist, np.ones(2 * width + 1), mode="same")
+        order = np.argsort(-smooth)
+        taken = np.zeros(len(hist), bool)
+        for i in order:
+            if smooth[i] < min_points:
+                break
+            if taken[max(0, i - 2 * width) : i + 2 * width + 1].any():
+                continue
+            taken[i] = True
+            centre = 0.5 * (edges[i] + edges[i + 1])
+            on = np.abs(d - centre) < FACE_HALF_WIDTH
+            offset = float(np.median(d[on]))
+            on = np.abs(d - offset) < FACE_HALF_WIDTH
+            t = np.array([-n[1], n[0]])
+            s = np.sort(p[on] @ t)
+            breaks = np.flatnonzero(np.diff(s) > max_gap)
+            for lo_i, hi_i in zip(np.r_[0, breaks + 1], np.r_[breaks, len(s) - 1], strict=True):
+                count = hi_i - lo_i + 1
+                if s[hi_i] - s[lo_i] >= min_length and count >= min_points:
+                    faces.append(Face(n, offset, float(s[lo_i]), float(s[hi_i]), int(count)))
+    return faces
+
+
+def _same_line(a: Face, b: Face, tol: float = 0.1) -> bool:
+    return bool(a.normal @ b.normal > 0.99 and abs(a.offset - b.offset) < tol)
+
+
+def combine_bands(high: list[Face], low: list[Face], max_gap: float, min_low_length: float):
+    """Wall faces from the high band, completed by the low band's.
+
+    A low-band face on a high-band face's line extends it where the two overlap
+    or nearly touch (the cameras see a wall's lower part from closer). One with
+    a high-band face *behind* it over most of its extent is furniture standing
+    against that wall, and dropped. The rest (walls the cameras were too close
+    to see above the doors, as in a corridor) are kept when at least
+    ``min_low_length`` long.
+    """
+    faces = [Face(f.normal, f.offset, f.s0, f.s1, f.support) for f in high]
+    for lo in low:
+        merged = False
+        for f in faces:
+            if _same_line(f, lo) and lo.s0 <= f.s1 + max_gap and lo.s1 >= f.s0 - max_gap:
+                f.s0, f.s1 = min(f.s0, lo.s0), max(f.s1, lo.s1)
+                merged = True
+                break
+        if merged:
+            continue
+        furniture = False
+        for f in high:
+            if f.normal @ lo.normal > 0.99 and 0.1 < lo.offset - f.offset < FURNITURE_DEPTH:
+                overlap = min(f.s1, lo.s1) - max(f.s0, lo.s0)
+                if overlap > 0.5 * (lo.s1 - lo.s0):
+                    furniture = True
+                    break
+        if not furniture and lo.s1 - lo.s0 >= min_low_length:
+            faces.append(Face(lo.normal, lo.offset, lo.s0, lo.s1, lo.support))
+    return _merge_collinear(faces, max_gap)
+
+
+def _merge_collinear(faces: list[Face], max_gap: float) -> list[Face]:
+    """Faces on one line whose extents overlap or nearly touch become one."""
+    out: list[Face] = []
+    for f in sorted(faces, key=lambda f: (round(math.atan2(*f.normal), 3), f.offset, f.s0)):
+        for g in out:
+            if _same_line(g, f, 0.05) and f.s0 <= g.s1 + max_gap and f.s1 >= g.s0 - max_gap:
+                w = g.support + f.support
+                g.offset = (g.offset * g.support + f.offset * f.support) / w
+                g.s0, g.s1, g.support = min(g.s0, f.s0), max(g.s1, f.s1), w
+                break
+        else:
+            out.append(Face(f.normal, f.offset, f.s0, f.s1, f.support))
+    return out
+
+
+def merge_door_faces(doors: list[list[float]], max_apart: float = 0.4) -> list[list[float]]:
+    """One door per opening: the two faces of a wall each see it; keep their mid-line."""
+    out, used = [], set()
+    D = np.asarray(doors, float).reshape(-1, 4)
+    for i in range(len(D)):
+        if i in used:
+            continue
+        a = D[i]
+        ca, da = 0.5 * (a[:2] + a[2:]), a[2:] - a[:2]
+        for j in range(i + 1, len(D)):
+            b = D[j]
+            cb, db = 0.5 * (b[:2] + b[2:]), b[2:] - b[:2]
+            parallel = abs(da @ db) > 0.95 * np.linalg.norm(da) * np.linalg.norm(db)
+            if j not in used and parallel and np.linalg.norm(ca - cb) < max_apart + 0.5:
+                # orient b like a, then average the end points
+                b2 = b if da @ db > 0 else np.r_[b[2:], b[:2]]
+                if np.linalg.norm(ca - cb) < max_apart + 0.5 * np.linalg.norm(da):
+                    a = 0.5 * (a + b2)
+                    used.add(j)
+                    break
+        out.append([float(v) for v in a])
+    return out
+
+
+def doors_between(faces: list[Face], low_xy: np.ndarray, behind_m: float) -> list[list[float]]:
+    """Openings of door width between collinear faces that the cameras saw through."""
+    doors = []
+    for i, a in enumerate(faces):
+        for b in faces[i + 1 :]:
+            if not _same_line(a, b):
+                continue
+            first, second = (a, b) if a.s0 < b.s0 else (b, a)
+            gap = second.s0 - first.s1
+            if not DOOR_WIDTH[0] <= gap <= DOOR_WIDTH[1]:
+                continue
+            span = Face(first.normal, 0.5 * (a.offset + b.offset), first.s1, second.s0, 0)
+            n, t = span.normal, span.tangent
+            d = low_xy @ n - span.offset
+            s = low_xy @ t
+            inside = (s > span.s0 + STEP) & (s < span.s1 - STEP)
+            if np.sum(inside & (d < -behind_m)) >= 5:
+                doors.append(span.segment())
+    return doors
+
+
+def find_doors(face: Face, low_xy: np.ndarray, behind_m: float) -> list[tuple[float, float]]:
+    """(s0, s1) runs along ``face`` that look through it below the door tops."""
+    n, t = face.normal, face.tangent
+    d = low_xy @ n - face.offset  # > 0: in front (the cameras' side), < 0: behind
+    s = low_xy @ t
+    near = (s >= face.s0) & (s <= face.s1)
+    bins = np.arange(face.s0, face.s1 + STEP, STEP)
+    if len(bins) < 2:
+        return []
+    on = np.histogram(s[near & (np.abs(d) < FACE_HALF_WIDTH)], bins)[0] > 0
+    through = np.histogram(s[near & (d < -behind_m)], bins)[0] > 0
+    open_ = through & ~on
+    # close one-bin holes in the evidence: a door's far side is not seen at every step
+    open_ = np.convolve(open_, np.ones(3), mode="same") >= 2
+    open_ &= ~on
+    doors = []
+    for a, b in _runs(open_):
+        w = (b - a) * STEP
+        if DOOR_WIDTH[0] <= w <= DOOR_WIDTH[1]:
+            doors.append((float(bins[a]), float(bins[b])))
+    return doors
+
+
+def rooms_from_walls(
+    segments: list[list[float]], resolution: float, min_area: float, margin: float = 1.0
+) -> tuple[list[np.ndarray], dict]:
+    """Room polygons (world x-y) enclosed by the wall segments (doors included as closed)."""
+    if not segments:
+        return [], {}
+    seg = np.asarray(segments, float)
+    xs, ys = seg[:, [0, 2]].ravel(), seg[:, [1, 3]].ravel()
+    origin = np.array([xs.min() - margin, ys.min() - margin])
+    w = int(np.ceil((xs.max() - xs.min() + 2 * margin) / resolution)) + 1
+    h = int(np.ceil((ys.max() - ys.min() + 2 * margin) / resolution)) + 1
+    walls = np.zeros((h, w), np.uint8)
+    for x1, y1, x2, y2 in seg:
+        a = np.round((np.array([x1, y1]) - origin) / resolution).astype(int)
+        b = np.round((np.array([x2, y2]) - origin) / resolution).astype(int)
+        cv2.line(walls, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), 1, thickness=2)
+    free = (walls == 0).astype(np.uint8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4)
+    polygons = []
+    for i in range(1, n):
+        x, y, bw, bh, area = stats[i]
+        if x == 0 or y == 0 or x + bw >= w or y + bh >= h:
+            continue  # reaches the border: outside the building
+        if area * resolution**2 < min_area:
+            continue  # a sliver
+        mask = (labels == i).astype(np.uint8)
+        if cv2.distanceTransform(mask, cv2.DIST_L2, 3).max() * resolution < MIN_ROOM_HALF_WIDTH:
+            continue  # the inside of a wall between its two faces
+        mask = cv2.dilate(mask, np.ones((3, 3), np.uint8))  # give back the wall line's half
+        contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        c = max(contours, key=cv2.contourArea)
+        c = cv2.approxPolyDP(c, 1.5, True).reshape(-1, 2)
+        if len(c) >= 3:
+            polygons.append(c * resolution + origin)
+    return polygons, {"origin": origin.tolist(), "resolution": resolution, "shape": [h, w]}

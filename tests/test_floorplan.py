@@ -1,0 +1,134 @@
+"""Floor plan from a map: walls, doors and rooms of synthetic rooms, and the metrics."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeline import config as config_mod
+from pipeline.evaluate.floorplan import door_metrics, room_metrics, wall_metrics
+from pipeline.floorplan import extract, plan_svg
+
+PARAMS = config_mod.from_dict({"run": "t"}).floorplan
+CEILING = 2.8
+
+
+def _wall(rng, a, b, normal, z=(0.0, CEILING), density=400, skip=None):
+    """Points (and their normals) on the vertical rectangle over segment a-b, heights ``z``."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    length = np.linalg.norm(b - a)
+    n = int(density * length * (z[1] - z[0]))
+    t = rng.uniform(0, 1, n)
+    h = rng.uniform(*z, n)
+    xy = a + t[:, None] * (b - a)
+    keep = np.ones(n, bool)
+    if skip is not None:  # (t0, t1, z_top): a hole, e.g. a door
+        s = t * length
+        keep = ~((s > skip[0]) & (s < skip[1]) & (h < skip[2]))
+    pts = np.c_[xy, h][keep]
+    pts[:, :2] += rng.normal(0, 0.01, (len(pts), 2))  # stereo noise
+    nrm = np.tile([*normal, 0.0], (len(pts), 1))
+    return pts, nrm
+
+
+def _room(rng, angle=0.0):
+    """A 5 x 4 m room, a 1 m door (2.1 m high) in its south wall with a wall 3 m beyond it,
+    and a 1.9 m shelf standing 0.35 m in front of its north wall. Returns map and GT."""
+    parts = [
+        _wall(rng, (0, 0), (5, 0), (0, 1), skip=(2.0, 3.0, 2.1)),  # south, with the door
+        _wall(rng, (5, 0), (5, 4), (-1, 0)),
+        _wall(rng, (5, 4), (0, 4), (0, -1)),
+        _wall(rng, (0, 4), (0, 0), (1, 0)),
+        _wall(rng, (1.8, -3.0), (3.2, -3.0), (0, 1), z=(0.0, 2.1)),  # seen through the door
+        _wall(rng, (1.0, 3.65), (2.5, 3.65), (0, -1), z=(0.0, 1.9)),  # the shelf's front
+    ]
+    pts = np.concatenate([p for p, _ in parts])
+    nrm = np.concatenate([n for _, n in parts])
+    c, s = math.cos(angle), math.sin(angle)
+    R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    gt_walls = [[0, 0, 2, 0], [3, 0, 5, 0], [5, 0, 5, 4], [5, 4, 0, 4], [0, 4, 0, 0]]
+    gt = {
+        "walls": [_rot(w, R) for w in gt_walls],
+        "doors": [_rot([2, 0, 3, 0], R)],
+        "rooms": [
+            {
+                "id": "room0",
+                "polygon": [
+                    (R[:2, :2] @ p).tolist()
+                    for p in np.array([[0, 0], [5, 0], [5, 4], [0, 4]], float)
+                ],
+            }
+        ],
+    }
+    return pts @ R.T, nrm @ R.T, gt
+
+
+def _rot(seg, R):
+    a = R[:2, :2] @ np.array(seg[:2], float)
+    b = R[:2, :2] @ np.array(seg[2:], float)
+    return [*a.tolist(), *b.tolist()]
+
+
+@pytest.mark.parametrize("angle_deg", [0.0, 20.0])
+def test_a_room_with_a_door_and_a_shelf(angle_deg):
+    pts, nrm, gt = _room(np.random.default_rng(0), math.radians(angle_deg))
+    plan = extract(pts, nrm, PARAMS)
+    assert plan["status"] == "ok"
+    assert plan["dominant_angle_deg"] == pytest.approx(angle_deg, abs=0.3)
+    walls = wall_metrics(plan["walls"], gt["walls"])
+    f1 = {r["tolerance_m"]: r["f1"] for r in walls["tolerances"]}
+    assert f1[0.05] > 0.95  # the shelf is not a wall, the doorway is not a wall
+    doors = door_metrics(plan["doors"], gt["doors"])
+    assert doors["correct"] == 1 and doors["precision"] == 1.0
+    rooms = room_metrics(plan["rooms"], gt["rooms"])
+    assert rooms["num_estimated"] == 1 and rooms["mean_iou"] > 0.95
+    svg = plan_svg({**plan})
+    assert svg.startswith("<svg") and svg.count("<line") == len(plan["walls"]) + len(plan["doors"])
+
+
+def test_a_map_without_walls_in_the_band_fails_with_the_reason():
+    rng = np.random.default_rng(1)
+    pts, nrm = _wall(rng, (0, 0), (4, 0), (0, 1), z=(0.0, 1.0))  # nothing above 1 m
+    plan = extract(pts, nrm, PARAMS)
+    assert plan["status"] == "failed" and "wall band" in plan["reason"]
+
+
+def test_wall_metrics_score_exact_shifted_and_missing_walls():
+    gt = [[0, 0, 4, 0], [4, 0, 4, 3]]
+    same = wall_metrics(gt, gt)
+    assert all(r["f1"] == pytest.approx(1.0) for r in same["tolerances"])
+    assert same["chamfer_m"] == pytest.approx(0.0, abs=1e-9)
+    shifted = wall_metrics([[0, 0.15, 4, 0.15], [4.15, 0, 4.15, 3]], gt)
+    f1 = {r["tolerance_m"]: r["f1"] for r in shifted["tolerances"]}
+    assert f1[0.10] < 0.1 and f1[0.20] > 0.9
+    half = wall_metrics([[0, 0, 4, 0]], gt)
+    row = next(r for r in half["tolerances"] if r["tolerance_m"] == 0.10)
+    assert row["precision"] == pytest.approx(1.0) and row["recall"] == pytest.approx(
+        4 / 7, abs=0.02
+    )
+
+
+def test_room_and_door_metrics():
+    square = [[0, 0], [4, 0], [4, 4], [0, 4]]
+    half = [[0, 0], [2, 0], [2, 4], [0, 4]]
+    r = room_metrics([{"id": "a", "polygon": half}], [{"id": "g", "polygon": square}])
+    assert r["mean_iou"] == pytest.approx(0.5)
+    r = room_metrics([], [{"id": "g", "polygon": square}])
+    assert r["mean_iou"] == 0.0 and r["rooms"][0]["estimated_room"] is None
+    d = door_metrics([[0, 0, 1, 0], [5, 5, 6, 5]], [[0.1, 0, 1.1, 0]])
+    assert d["correct"] == 1 and d["precision"] == 0.5 and d["recall"] == 1.0
+
+
+def test_the_stage_reports_a_failed_integration_and_writes_its_files(in_tmp):
+    from pipeline import cli
+    from pipeline.io import read_json, write_json, write_ply
+
+    (in_tmp / "c.yaml").write_text("run: t\n")
+    info = {"status": "failed", "reason": "no station"}
+    write_json(in_tmp / "results/t/map/integrate.json", info)
+    write_ply(in_tmp / "results/t/map/global.ply", np.zeros((0, 3)), normals=np.zeros((0, 3)))
+    assert cli.main(["floorplan", "--config", str(in_tmp / "c.yaml")]) == 0
+    plan = read_json(in_tmp / "results/t/floorplan/floorplan.json")
+    assert plan["status"] == "failed" and "no station" in plan["reason"]
+    assert plan["walls"] == [] and plan["rooms"] == []
+    assert (in_tmp / "results/t/floorplan/floorplan.svg").is_file()
