@@ -71,6 +71,7 @@ def map_table(res: dict) -> str:
         f"factors {res['factors']}, {res['map_points']} map points), median seconds\n\n"
         "| step | s |\n|---|---|\n"
         f"| integrate (all) | {s['integrate']:.2f} |\n"
+        f"| of which PnP map-to-map (SIFT maps and matching) | {s['visual']:.2f} |\n"
         f"| of which ICP map-to-map | {s['icp']:.2f} |\n"
         f"| of which graph building and optimisation | {s['optimise']:.2f} |\n"
         f"| of which fusing the global map | {s['fuse']:.2f} |\n"

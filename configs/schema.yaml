@@ -549,6 +549,42 @@ properties:
         exclusiveMinimum: 0
         default: 0.01
         description: Translation std of a calibrated pair's relative pose at 200 inliers, m; it grows as 1/sqrt(inliers).
+      visual:
+        type: boolean
+        default: true
+        description: "Add map-to-map factors from image correspondences: each station's SIFT points, triangulated with its calibration, located in another station's left image by PnP."
+      visual_ratio:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.8
+        description: Lowe ratio of the SIFT matches (left-right within a station, and map to image).
+      visual_threshold_px:
+        type: number
+        exclusiveMinimum: 0
+        default: 2.0
+        description: PnP RANSAC reprojection threshold, px.
+      visual_min_inliers:
+        type: integer
+        minimum: 6
+        default: 20
+        description: A PnP result is kept with at least this many inliers.
+      visual_min_visible:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.2
+        description: Two stations are tried when this share of one's SIFT map projects into the other's left image under the poses optimised without map-to-map factors.
+      visual_max_correction_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+        description: A PnP result further than this from the poses optimised without map-to-map factors is refused (repeated textures in other rooms give confident wrong poses), m.
+      visual_max_correction_deg:
+        type: number
+        exclusiveMinimum: 0
+        default: 5.0
+        description: The same bound on rotation, deg.
       icp:
         type: boolean
         default: true

@@ -220,6 +220,13 @@ class IntegrateConfig:
     gnc_inlier_probability: float  #: GNC chi-square inlier probability
     pair_rot_sigma_deg: float  #: pair factor rotation std at 200 inliers, deg
     pair_trans_sigma_m: float  #: pair factor translation std at 200 inliers, m
+    visual: bool  #: map-to-map factors from PnP on SIFT maps
+    visual_ratio: float  #: SIFT ratio test
+    visual_threshold_px: float  #: PnP RANSAC threshold, px
+    visual_min_inliers: int  #: least PnP inliers kept
+    visual_min_visible: float  #: candidate share of a map in the other camera
+    visual_max_correction_m: float  #: largest PnP disagreement with the poses, m
+    visual_max_correction_deg: float  #: largest PnP disagreement with the poses, deg
     icp: bool  #: map-to-map factors from ICP
     icp_voxel_m: float  #: ICP downsampling voxel, m
     icp_max_distance_m: float  #: first ICP round's correspondence distance, m

@@ -10,6 +10,7 @@ import pytest
 from pipeline import cli
 from pipeline import config as config_mod
 from pipeline import conventions as cv
+from pipeline.calibrate import pose
 from pipeline.evaluate.integrate import ate, rigid_align
 from pipeline.integrate import mount, odometry_covariance, planar_covariance
 from pipeline.integrate.graph import Factor, PoseGraph, check_g2o, optimise
@@ -335,3 +336,63 @@ def test_a_g2o_file_that_does_not_parse_is_bad_input(tmp_path, capsys, text, wor
 def test_integrate_needs_config_or_g2o(capsys):
     assert cli.main(["integrate"]) == cli.EXIT_BAD_INPUT
     assert "--g2o" in capsys.readouterr().err
+
+
+def _scene_points(rng, n=300):
+    """Points 2-6 m in front of a camera at the origin, spread over its view."""
+    z = rng.uniform(2, 6, n)
+    x = rng.uniform(-0.5, 0.5, n) * z
+    y = rng.uniform(-0.35, 0.35, n) * z
+    return np.c_[x, y, z]
+
+
+K_TEST = cv.intrinsics_from_fov(640, 480, math.radians(60))
+
+
+def test_station_map_triangulates_metric_points_and_drops_off_epipolar_matches():
+    from pipeline.integrate.visual import ViewFeatures, station_map
+
+    rng = np.random.default_rng(7)
+    X = _scene_points(rng)
+    T_lr = pose.planar_relative_pose(0.0, -1.0, 0.1, 0.4, 0.0)  # right camera, 1 m aside
+    ul, _ = cv.project_points(X, K_TEST, np.eye(4))
+    ur, _ = cv.project_points(X, K_TEST, T_lr)
+    ur[:20, 1] += 8.0  # 20 matches off their epipolar lines
+    desc = rng.uniform(0, 1, (len(X), 128)).astype(np.float32)
+    m = station_map(ViewFeatures(ul, desc), ViewFeatures(ur, desc), K_TEST, T_lr, 0.8)
+    assert len(m.points) == len(X) - 20
+    assert np.allclose(m.points, X[20:], atol=1e-6)
+
+
+def test_pnp_factor_locates_a_camera_and_its_information_is_the_reprojection_one():
+    from pipeline.integrate.graph import whitened_errors
+    from pipeline.integrate.visual import StationMap, ViewFeatures, pnp_factor, pnp_information
+
+    rng = np.random.default_rng(8)
+    X = _scene_points(rng)
+    T_ij = pose.planar_relative_pose(0.4, 0.3, 0.15, 0.4, 0.0)  # camera j in frame i
+    uv, _ = cv.project_points(X, K_TEST, T_ij)
+    uv += rng.normal(0, 0.3, uv.shape)
+    desc = rng.uniform(0, 1, (len(X), 128)).astype(np.float32)
+    res = pnp_factor(StationMap(X, desc), ViewFeatures(uv, desc), K_TEST, 0.8, 2.0, 20)
+    assert res["ok"] and res["inliers"] >= 0.95 * len(X)
+    d = np.linalg.inv(T_ij) @ res["T"]
+    assert np.linalg.norm(d[:3, 3]) < 0.01
+    # the truth sits within the stated uncertainty
+    g = PoseGraph(initial={0: np.eye(4), 1: T_ij})
+    g.add(Factor("visual", 0, 1, res["T"], res["cov"]))
+    assert whitened_errors(g, g.initial)[0] < 6.0
+    # the analytic Jacobian against finite differences of the reprojection
+    Y = X @ np.linalg.inv(T_ij)[:3, :3].T + np.linalg.inv(T_ij)[:3, 3]
+
+    def project(xi):
+        T = T_ij @ gtsam.Pose3.Expmap(xi).matrix()
+        return cv.project_points(X, K_TEST, T)[0].ravel()
+
+    J = np.zeros((2 * len(X), 6))
+    for k in range(6):
+        e = np.zeros(6)
+        e[k] = 1e-6
+        J[:, k] = (project(e) - project(-e)) / 2e-6
+    JtJ = J.T @ J
+    assert np.allclose(pnp_information(Y, K_TEST, 1.0), JtJ, rtol=1e-4, atol=1e-7 * abs(JtJ).max())

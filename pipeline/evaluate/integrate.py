@@ -172,11 +172,19 @@ def integrate_metrics(cfg: Config) -> dict:
         "factors": info.get("factors"),
         "outliers": info.get("outliers", []),
         "icp_edges": info.get("icp_edges", []),
+        "visual_edges": info.get("visual_edges", []),
         "stations_used": info.get("stations_used", []),
         "stations_failed": info.get("stations_failed", {}),
         "trajectory": traj,
         "map": m,
         "seconds": {
-            k: info.get(k) for k in ("seconds", "seconds_icp", "seconds_optimise", "seconds_fuse")
+            k: info.get(k)
+            for k in (
+                "seconds",
+                "seconds_visual",
+                "seconds_icp",
+                "seconds_optimise",
+                "seconds_fuse",
+            )
         },
     }

@@ -275,6 +275,89 @@ def map_to_map_factors(cfg: Config, graph: PoseGraph, keys, poses, stations_ok) 
     return edges
 
 
+def pose_change(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
+    """(translation m, rotation deg) between two poses."""
+    d = cv.invert_pose(T_a) @ T_b
+    angle = math.degrees(math.acos(np.clip((np.trace(d[:3, :3]) - 1) / 2, -1, 1)))
+    return float(np.linalg.norm(d[:3, 3])), angle
+
+
+def visual_factors(cfg: Config, graph: PoseGraph, keys, poses, calibs, stations_ok) -> list[dict]:
+    """PnP map-to-map factors between stations whose SIFT maps the other's left camera sees."""
+    import cv2
+
+    from pipeline.integrate.visual import pnp_factor, sift, station_map, visible_share
+    from pipeline.io import read_image
+
+    p = cfg.integrate
+    maps, lefts, size = {}, {}, {}
+    for sid in stations_ok:
+        sdir = cfg.renders_dir / sid
+        cams = read_json(sdir / "cameras.json")
+        K = np.array(cams["left"]["K"])
+        grey = [
+            cv2.cvtColor(read_image(sdir / f"{s}.png"), cv2.COLOR_RGB2GRAY)
+            for s in ("left", "right")
+        ]
+        views = [sift(g) for g in grey]
+        lefts[sid] = views[0]
+        size[sid] = (K, cams["left"]["width"], cams["left"]["height"])
+        maps[sid] = station_map(*views, K, np.asarray(calibs[sid]["T_left_right"]), p.visual_ratio)
+    edges = []
+    for a, b in itertools.combinations(sorted(maps), 2):
+        T_ab = cv.relative_pose(poses[keys[f"{a}/left"]], poses[keys[f"{b}/left"]])
+        K, w, h = size[b]
+        share_ab = visible_share(maps[a], K, w, h, T_ab)
+        share_ba = visible_share(maps[b], K, w, h, cv.invert_pose(T_ab))
+        if max(share_ab, share_ba) < p.visual_min_visible:
+            continue
+        # the map the other camera sees more of, located in that camera
+        i, j = (a, b) if share_ab >= share_ba else (b, a)
+        res = pnp_factor(
+            maps[i],
+            lefts[j],
+            size[j][0],
+            p.visual_ratio,
+            p.visual_threshold_px,
+            p.visual_min_inliers,
+        )
+        edge = {
+            "from": i,
+            "to": j,
+            "visible": max(share_ab, share_ba),
+            "map_points": len(maps[i].points),
+        }
+        edge.update(
+            {k: res[k] for k in ("matches", "inliers", "rmse_px")},
+            accepted=res["ok"],
+            reason=res["reason"],
+        )
+        if res["ok"]:
+            T_ij = cv.relative_pose(poses[keys[f"{i}/left"]], poses[keys[f"{j}/left"]])
+            moved, turned = pose_change(T_ij, res["T"])
+            edge.update(moved_m=moved, turned_deg=turned)
+            if moved > p.visual_max_correction_m or turned > p.visual_max_correction_deg:
+                # the prior gates the correspondences' answer, as it gates the pair's matches:
+                # repeated posters and textures in other rooms give confident, wrong poses
+                edge.update(
+                    accepted=False,
+                    reason=f"contradicts the poses: {moved:.2f} m, {turned:.1f} deg from them",
+                )
+        edges.append(edge)
+        if edge["accepted"]:
+            graph.add(
+                Factor(
+                    "visual",
+                    keys[f"{i}/left"],
+                    keys[f"{j}/left"],
+                    res["T"],
+                    res["cov"],
+                    {"from": i, "to": j, "inliers": res["inliers"]},
+                )
+            )
+    return edges
+
+
 def fuse(cfg: Config, poses_by_name: dict[str, np.ndarray], stations_ok) -> tuple:
     """Every dense-ok station's cloud in the world, merged and voxel-downsampled."""
     import open3d as o3d
@@ -300,29 +383,46 @@ def fuse(cfg: Config, poses_by_name: dict[str, np.ndarray], stations_ok) -> tupl
     return pts, normals, colours, used
 
 
+def solve(cfg: Config, graph: PoseGraph, keys: dict, calibs: dict) -> tuple[dict, dict]:
+    """Optimise the graph, add the map-to-map factors under that estimate, optimise again.
+
+    Returns:
+        (poses ``{key: 4x4}``, record: the graph summary, the edges tried, timings).
+    """
+    p = cfg.integrate
+    ok = [sid for sid, c in calibs.items() if c["status"] == "ok"]
+    t1 = time.perf_counter()
+    poses, first = optimise(graph, p.robust, p.huber_k, p.gnc_inlier_probability)
+    rec = {"without_map_to_map": {k: first[k] for k in ("error_before", "error_after")}}
+    rec["visual_edges"], rec["icp_edges"] = [], []
+    if p.visual:
+        t2 = time.perf_counter()
+        rec["visual_edges"] = visual_factors(cfg, graph, keys, poses, calibs, ok)
+        rec["seconds_visual"] = time.perf_counter() - t2
+    if p.icp:
+        t2 = time.perf_counter()
+        rec["icp_edges"] = map_to_map_factors(cfg, graph, keys, poses, ok)
+        rec["seconds_icp"] = time.perf_counter() - t2
+    poses, summary = optimise(graph, p.robust, p.huber_k, p.gnc_inlier_probability)
+    spent = time.perf_counter() - t1
+    rec["seconds_optimise"] = spent - rec.get("seconds_icp", 0.0) - rec.get("seconds_visual", 0.0)
+    return poses, {**rec, **summary}
+
+
 def run(cfg: Config) -> Path:
     """Build, optimise and fuse; returns the map directory."""
     t0 = time.perf_counter()
-    p = cfg.integrate
     graph, keys, calibs = build_graph(cfg)
     ok = [sid for sid, c in calibs.items() if c["status"] == "ok"]
     rec: dict = {"status": "ok", "reason": None, "stations_used": ok}
     rec["stations_failed"] = {sid: c["reason"] for sid, c in calibs.items() if sid not in ok}
-    poses, edges = {}, []
+    poses = {}
     if not ok:
         rec.update(status="failed", reason="no station was calibrated: nothing to integrate")
+        rec["icp_edges"], rec["visual_edges"] = [], []
     else:
-        t1 = time.perf_counter()
-        poses, first = optimise(graph, p.robust, p.huber_k, p.gnc_inlier_probability)
-        rec["without_map_to_map"] = {k: first[k] for k in ("error_before", "error_after")}
-        if p.icp:
-            t2 = time.perf_counter()
-            edges = map_to_map_factors(cfg, graph, keys, poses, ok)
-            rec["seconds_icp"] = time.perf_counter() - t2
-        poses, summary = optimise(graph, p.robust, p.huber_k, p.gnc_inlier_probability)
-        rec["seconds_optimise"] = time.perf_counter() - t1 - rec.get("seconds_icp", 0.0)
-        rec.update(summary)
-    rec["icp_edges"] = edges
+        poses, solved = solve(cfg, graph, keys, calibs)
+        rec.update(solved)
     names = {k: n for n, k in keys.items()}
     by_name = {names[k]: T for k, T in poses.items()}
     t3 = time.perf_counter()
@@ -347,12 +447,14 @@ def run(cfg: Config) -> Path:
         write_json(tmp / "integrate.json", {"schema": 1, **rec})
     if rec["status"] == "ok":
         log.info(
-            "integrate: %d views, %s factors, %d of %d ICP edges kept, graph error %.1f -> %.1f, "
-            "%d outliers, %d map points",
+            "integrate: %d views, %s factors (%d of %d PnP and %d of %d ICP map-to-map edges "
+            "kept), graph error %.1f -> %.1f, %d outliers, %d map points",
             len(views),
             rec["factors"],
-            sum(e["accepted"] for e in edges),
-            len(edges),
+            sum(e["accepted"] for e in rec["visual_edges"]),
+            len(rec["visual_edges"]),
+            sum(e["accepted"] for e in rec["icp_edges"]),
+            len(rec["icp_edges"]),
             rec["error_before"],
             rec["error_after"],
             len(rec["outliers"]),

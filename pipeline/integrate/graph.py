@@ -19,6 +19,7 @@ from pathlib import Path
 
 import gtsam
 import numpy as np
+from scipy.stats import chi2
 
 from pipeline.io import InputError
 
@@ -126,7 +127,8 @@ def optimise(graph: PoseGraph, robust: str, huber_k: float, inlier_p: float):
 
     Returns:
         (optimised poses ``{key: 4x4}``, summary dict: graph errors before and after,
-        factors per kind, the factors GNC rejected or that end beyond 3 sigma).
+        factors per kind, and the outliers: the factors GNC dropped, or without GNC those
+        whose whitened error ends beyond the ``inlier_p`` chi-square quantile).
     """
     gaussian = graph.gtsam_graph("none")
     initial = graph.values()
@@ -137,10 +139,12 @@ def optimise(graph: PoseGraph, robust: str, huber_k: float, inlier_p: float):
     poses = {k: result.atPose3(k).matrix() for k in graph.initial}
     errors = whitened_errors(graph, poses)
     kinds = sorted({f.kind for f in graph.factors})
+    # GNC says which factors it dropped; without it, those beyond the inlier quantile
+    limit = math.sqrt(chi2.ppf(inlier_p, 6))
     rejected = []
     for n, f in enumerate(graph.factors):
-        out_w = weights is not None and weights[n] < 0.5
-        if f.kind not in KNOWN_INLIER_KINDS and (out_w or errors[n] > 3.0):
+        out = weights[n] < 0.5 if weights is not None else errors[n] > limit
+        if f.kind not in KNOWN_INLIER_KINDS and out:
             rejected.append(
                 {"kind": f.kind, "i": f.i, "j": f.j, "whitened_error": float(errors[n]), **f.info}
             )

@@ -1,0 +1,162 @@
+"""Map-to-map factors from image correspondences (paper §7: poses between maps from matches).
+
+Each calibrated station is a metric stereo rig, so its SIFT features matched
+between its left and right images, checked against the calibrated epipolar
+geometry and triangulated with the calibrated ``T_left_right``, are a small
+metric map in its left camera frame, each point with a descriptor. When another
+station's left camera looks at the same surfaces, its SIFT features matched to
+that map give the camera's pose in the map's frame by PnP (RANSAC, then
+Levenberg–Marquardt on the inliers): a between factor of the two stations' left
+views. Its information is the reprojection one, ``sum J^T J / sigma^2`` over the
+inliers, with ``sigma`` their RMS reprojection error (at least 1 px), in GTSAM's
+right-perturbation convention.
+
+Unlike ICP on the dense clouds, a PnP solution is pinned in all six directions
+by points spread over the image, and does not slide along a flat wall.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from pipeline import conventions as cv
+from pipeline.calibrate.pose import sampson
+
+#: epipolar distance a left-right SIFT match may have under the calibrated pose, px
+EPIPOLAR_PX = 1.5
+#: triangulated points farther than this are too uncertain to anchor a pose, m
+MAX_DEPTH = 12.0
+#: a point's reprojection in either view must be within this, px
+TRIANGULATION_PX = 1.5
+
+
+@dataclass
+class StationMap:
+    """SIFT points triangulated by one station, in its left camera frame."""
+
+    points: np.ndarray  #: (N, 3)
+    descriptors: np.ndarray  #: (N, 128) float32
+
+
+@dataclass
+class ViewFeatures:
+    """SIFT keypoints (N, 2) and descriptors (N, 128) of one image."""
+
+    keypoints: np.ndarray
+    descriptors: np.ndarray
+
+
+def sift(grey: np.ndarray) -> ViewFeatures:
+    """OpenCV SIFT of a grey image."""
+    kp, desc = cv2.SIFT_create(nfeatures=4000).detectAndCompute(grey, None)
+    pts = np.array([k.pt for k in kp], np.float64).reshape(-1, 2)
+    return ViewFeatures(pts, desc if desc is not None else np.zeros((0, 128), np.float32))
+
+
+def ratio_matches(d1: np.ndarray, d2: np.ndarray, ratio: float) -> np.ndarray:
+    """(M, 2) index pairs passing Lowe's ratio test from ``d1`` to ``d2``."""
+    if len(d1) == 0 or len(d2) < 2:
+        return np.zeros((0, 2), np.int64)
+    knn = cv2.BFMatcher(cv2.NORM_L2).knnMatch(d1, d2, k=2)
+    good = [
+        (m.queryIdx, m.trainIdx)
+        for m, n in (p for p in knn if len(p) == 2)
+        if m.distance < ratio * n.distance
+    ]
+    return np.array(good, np.int64).reshape(-1, 2)
+
+
+def station_map(
+    left: ViewFeatures, right: ViewFeatures, K, T_left_right, ratio: float
+) -> StationMap:
+    """The station's metric SIFT map from its two views and its calibration."""
+    m = ratio_matches(left.descriptors, right.descriptors, ratio)
+    if len(m) == 0:
+        return StationMap(np.zeros((0, 3)), np.zeros((0, 128), np.float32))
+    Kinv = np.linalg.inv(K)
+    xl = np.c_[left.keypoints[m[:, 0]], np.ones(len(m))] @ Kinv.T
+    xr = np.c_[right.keypoints[m[:, 1]], np.ones(len(m))] @ Kinv.T
+    m = m[np.abs(sampson(T_left_right, xl, xr)) * K[0, 0] < EPIPOLAR_PX]
+    if len(m) == 0:
+        return StationMap(np.zeros((0, 3)), np.zeros((0, 128), np.float32))
+    T_rl = cv.invert_pose(T_left_right)
+    P1 = K @ np.eye(3, 4)
+    P2 = K @ T_rl[:3]
+    ul, ur = left.keypoints[m[:, 0]], right.keypoints[m[:, 1]]
+    Xh = cv2.triangulatePoints(P1, P2, ul.T, ur.T)
+    X = (Xh[:3] / Xh[3]).T
+    uv_l, z_l = cv.project_points(X, K, np.eye(4))
+    uv_r, z_r = cv.project_points(X, K, T_left_right)
+    ok = (z_l > 0) & (z_r > 0) & (z_l < MAX_DEPTH)
+    ok &= np.linalg.norm(uv_l - ul, axis=1) < TRIANGULATION_PX
+    ok &= np.linalg.norm(uv_r - ur, axis=1) < TRIANGULATION_PX
+    return StationMap(X[ok], left.descriptors[m[ok, 0]])
+
+
+def pnp_information(points_j: np.ndarray, K: np.ndarray, sigma_px: float) -> np.ndarray:
+    """``sum J^T J / sigma^2`` of the reprojection residuals of points in camera j's frame.
+
+    For ``T_i_j exp(xi)`` the point in camera j moves by ``[Y]x omega - v``, so
+    ``J = J_proj [[Y]x, -I]``.
+    """
+    info = np.zeros((6, 6))
+    fx, fy = K[0, 0], K[1, 1]
+    for Y in points_j:
+        x, y, z = Y
+        Jp = np.array([[fx / z, 0, -fx * x / z**2], [0, fy / z, -fy * y / z**2]])
+        J = Jp @ np.c_[cv.skew(Y), -np.eye(3)]
+        info += J.T @ J
+    return info / sigma_px**2
+
+
+def pnp_factor(map_i: StationMap, view_j: ViewFeatures, K, ratio, threshold_px, min_inliers):
+    """Camera j's pose in station i's left frame (``T_i_j``) from the map's points it sees.
+
+    Returns:
+        dict with ``ok``, ``reason``, ``matches``, ``inliers``, ``rmse_px`` and, when ok,
+        ``T`` and ``cov`` (6x6, GTSAM convention).
+    """
+    m = ratio_matches(map_i.descriptors, view_j.descriptors, ratio)
+    out = {"matches": int(len(m)), "inliers": 0, "rmse_px": None}
+    if len(m) < min_inliers:
+        return {**out, "ok": False, "reason": f"{len(m)} matches < {min_inliers}"}
+    obj = map_i.points[m[:, 0]].astype(np.float64)
+    img = view_j.keypoints[m[:, 1]].astype(np.float64)
+    cv2.setRNGSeed(0)
+    found, rvec, tvec, inl = cv2.solvePnPRansac(
+        obj,
+        img,
+        K,
+        None,
+        iterationsCount=2000,
+        reprojectionError=threshold_px,
+        confidence=0.999,
+        flags=cv2.SOLVEPNP_SQPNP,
+    )
+    if not found or inl is None or len(inl) < min_inliers:
+        n = 0 if inl is None else len(inl)
+        return {**out, "ok": False, "reason": f"PnP found {n} inliers < {min_inliers}"}
+    inl = inl.ravel()
+    rvec, tvec = cv2.solvePnPRefineLM(obj[inl], img[inl], K, None, rvec, tvec)
+    R, _ = cv2.Rodrigues(rvec)
+    T_j_i = np.eye(4)
+    T_j_i[:3, :3], T_j_i[:3, 3] = R, tvec.ravel()
+    Y = obj[inl] @ R.T + tvec.ravel()
+    proj = Y[:, :2] / Y[:, 2:] * [K[0, 0], K[1, 1]] + K[:2, 2]
+    rmse = float(np.sqrt(np.mean(np.sum((proj - img[inl]) ** 2, axis=1))))
+    out.update(inliers=int(len(inl)), rmse_px=rmse)
+    info = pnp_information(Y, K, max(rmse, 1.0))
+    out.update(ok=True, reason=None, T=cv.invert_pose(T_j_i), cov=np.linalg.inv(info))
+    return out
+
+
+def visible_share(map_i: StationMap, K, width: int, height: int, T_i_j: np.ndarray) -> float:
+    """Share of station i's map points in front of and inside camera j (pose ``T_i_j``)."""
+    if len(map_i.points) == 0:
+        return 0.0
+    uv, z = cv.project_points(map_i.points, K, T_i_j)
+    inside = (z > 0) & (uv[:, 0] >= 0) & (uv[:, 0] < width) & (uv[:, 1] >= 0) & (uv[:, 1] < height)
+    return float(inside.mean())
