@@ -262,17 +262,15 @@ def map_to_map_factors(cfg: Config, graph: PoseGraph, keys, poses, stations_ok) 
         }
         edges.append(edge)
         if res["ok"]:
-            graph.add(
-                Factor(
-                    "icp",
-                    keys[f"{a}/left"],
-                    keys[f"{b}/left"],
-                    res["T"],
-                    res["cov"],
-                    {"from": a, "to": b, "fitness": res["fitness"]},
-                )
-            )
+            _add_map_to_map(graph, keys, "icp", a, b, res, fitness=res["fitness"])
     return edges
+
+
+def _add_map_to_map(graph: PoseGraph, keys, kind: str, a: str, b: str, res: dict, **info):
+    """A between factor of stations ``a`` and ``b``'s left views from a registration result."""
+    factor = Factor(kind, keys[f"{a}/left"], keys[f"{b}/left"], res["T"], res["cov"])
+    factor.info = {"from": a, "to": b, **info}
+    graph.add(factor)
 
 
 def pose_change(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
@@ -345,16 +343,7 @@ def visual_factors(cfg: Config, graph: PoseGraph, keys, poses, calibs, stations_
                 )
         edges.append(edge)
         if edge["accepted"]:
-            graph.add(
-                Factor(
-                    "visual",
-                    keys[f"{i}/left"],
-                    keys[f"{j}/left"],
-                    res["T"],
-                    res["cov"],
-                    {"from": i, "to": j, "inliers": res["inliers"]},
-                )
-            )
+            _add_map_to_map(graph, keys, "visual", i, j, res, inliers=res["inliers"])
     return edges
 
 
