@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from shapely.geometry import Polygon
 
 #: histogram bin of the wall offsets, m
 OFFSET_BIN = 0.02
@@ -307,6 +308,11 @@ def rooms_from_walls(
         contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
         c = max(contours, key=cv2.contourArea)
         c = cv2.approxPolyDP(c, 1.5, True).reshape(-1, 2)
-        if len(c) >= 3:
-            polygons.append(c * resolution + origin)
+        if len(c) < 3:
+            continue
+        poly = Polygon(c * resolution + origin).buffer(0)  # a valid polygon (shapely)
+        if poly.geom_type == "MultiPolygon":
+            poly = max(poly.geoms, key=lambda g: g.area)
+        if not poly.is_empty:
+            polygons.append(np.asarray(poly.exterior.coords)[:-1])
     return polygons, {"origin": origin.tolist(), "resolution": resolution, "shape": [h, w]}
