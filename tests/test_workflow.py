@@ -80,6 +80,51 @@ def test_tiny_mission_through_snakemake(tmp_path):
     fp = read_json(run / "metrics" / "floorplan.json")
     assert "Floor plan" in html and f"{fp['wall_f1_10cm']:.3f}" in html
     assert (tmp_path / "reports" / "tiny" / "assets" / "floorplan_overlay.png").is_file()
+    # the page in a real browser: everything loads, nothing complains
+    shot = tmp_path / "reports" / "tiny" / "screenshot.png"
+    n, missing, plotly, problems = check_in_browser(
+        tmp_path / "reports" / "tiny" / "index.html", shot
+    )
+    assert n == len([s for s in sources if not s.endswith(".js")])
+    assert missing == [] and problems == []
+    assert plotly == bool(metrics["map"]["num_map_points"])  # the 3-D view's script ran
+    assert shot.stat().st_size > 10000
+
+
+MISSING_IMAGES = (
+    "Array.from(document.images).filter(i => !(i.complete && i.naturalWidth > 0))"
+    ".map(i => i.getAttribute('src'))"
+)
+
+
+def check_in_browser(page, screenshot):
+    """Open a report in headless Chromium: images and scripts load, no console errors."""
+    from .browser import Browser
+
+    b = Browser()
+    try:
+        b.open(page)
+        missing = b.evaluate(MISSING_IMAGES)
+        plotly = b.evaluate("typeof Plotly !== 'undefined'")
+        problems = b.problems()  # a script that does not load is a failed load here
+        n_images = b.evaluate("document.images.length")
+        b.screenshot(screenshot)
+    finally:
+        b.close()
+    return n_images, missing, plotly, problems
+
+
+def test_the_browser_check_sees_a_broken_page(tmp_path):
+    page = tmp_path / "broken.html"
+    page.write_text(
+        '<html><body><img src="missing.png"><script src="gone.js"></script>'
+        "<script>console.error('boom')</script></body></html>"
+    )
+    n, missing, plotly, problems = check_in_browser(page, tmp_path / "shot.png")
+    assert n == 1 and missing == ["missing.png"] and not plotly
+    assert any("boom" in p for p in problems)
+    assert sum("ERR_FILE_NOT_FOUND" in p for p in problems) >= 2  # the image and the script
+    assert (tmp_path / "shot.png").stat().st_size > 0
 
 
 def test_auctioned_stations_fan_out_to_renders(tmp_path):
