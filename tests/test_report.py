@@ -22,3 +22,37 @@ def test_the_baseline_sweep_is_drawn_only_for_two_or_more_baselines(tmp_path):
     dense["stations"] = dense["stations"][:1]
     assert not draw_baseline_sweep(dense, tmp_path / "none.png")
     assert not (tmp_path / "none.png").exists()
+
+
+def test_the_scorecard_marks_each_target_met_or_missed():
+    from pipeline.report import mission_wall_clock, scorecard
+
+    metrics = {
+        "render": {"backprojection_within_tolerance_min": 0.999},
+        "plan": {"num_tasks_done": 20, "num_tasks_appeared": 21},
+        "calibrate": {
+            "rotation_error_deg_median": 0.02,
+            "direction_error_deg_median": 0.7,
+            "scale_error_pct_median": None,  # nothing calibrated: no verdict
+        },
+        "sparse": {"within_5pct": 0.9},
+        "dense": {"completeness_median": 0.86, "rms_over_theory_at_reference_median": 2.0},
+        "integrate": {"ate_ratio": 0.15, "map_f1_10cm": 0.7},
+        "floorplan": {"wall_f1_10cm": 0.9},
+    }
+    verdicts = [(r["stage"], r["ok"]) for r in scorecard(metrics)]
+    assert verdicts == [
+        ("render", True),
+        ("plan", False),
+        ("calibrate", True),  # rotation
+        ("calibrate", False),  # direction
+        ("calibrate", None),  # scale
+        ("sparse", None),  # no target
+        ("dense", True),  # completeness
+        ("dense", False),  # RMS against theory
+        ("integrate", True),  # ATE ratio
+        ("integrate", False),  # map F1
+        ("floorplan", True),
+    ]
+    jobs = [{"seconds": 30.0, "end": 100.0}, {"seconds": 50.0, "end": 200.0}]
+    assert mission_wall_clock(jobs) == 130.0 and mission_wall_clock([]) is None  # 70 -> 200

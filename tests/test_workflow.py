@@ -40,7 +40,7 @@ def test_tiny_mission_through_snakemake(tmp_path):
     html = (tmp_path / "reports" / "tiny" / "index.html").read_text()
     # every image the page refers to exists beside it
     sources = re.findall(r'src="([^"]+)"', html)
-    assert len(sources) >= 2 + 4 * 2
+    assert len(sources) >= 2 + 4
     for src in sources:
         assert (tmp_path / "reports" / "tiny" / src).is_file(), src
     for stage in ("world", "render"):
@@ -50,7 +50,13 @@ def test_tiny_mission_through_snakemake(tmp_path):
     for sid in ("s00", "s01"):
         assert (tmp_path / "renders" / "tiny" / sid / "cameras.json").is_file()
         assert (tmp_path / "results" / "tiny" / "benchmarks" / "render" / f"{sid}.tsv").is_file()
-    assert "Stage timings" in html and "render/s00" in html
+    assert "Stage timings" in html and "render/s00" in html and "Scorecard" in html
+    for sid in ("s00", "s01"):  # a page per station, every image beside it
+        page = tmp_path / "reports" / "tiny" / "stations" / f"{sid}.html"
+        text = page.read_text()
+        assert f"Station {sid}" in text and f'href="stations/{sid}.html"' in html
+        for src in re.findall(r'src="([^"]+)"', text):
+            assert (page.parent / src).is_file(), src
     # the report's headline number is the file's number
     render = read_json(tmp_path / "results" / "tiny" / "metrics" / "render.json")
     assert f"{render['backprojection_within_tolerance_min']:.4f}" in html

@@ -31,6 +31,7 @@ log = logging.getLogger(__name__)
 BIN_M = 1.0
 WITHIN = 0.05
 MAX_Z_CHECK = 15.0  # the theory comparison runs up to this depth
+REFERENCE_SIGMA_D = 0.25  # px: the matching noise the RMS is also compared at (issue 5)
 
 
 def visible_in_both(depth_l, depth_r, K, T_l, T_r, tol=0.02) -> np.ndarray:
@@ -189,7 +190,20 @@ def dense_metrics(cfg: Config) -> dict:
             n: med(n)
             for n in ("completeness", "density", "median_rel_error_pct", "sigma_d_px", "seconds")
         }
+    # the stereo RMS per 1-m bin over the theory curve, at each pair's achieved sigma_d and at
+    # the issue's reference sigma_d = 0.25 px (bins up to MAX_Z_CHECK)
+    at_own, at_ref = [], []
+    for st in ok:
+        for b in st["colony"]["bins"]:
+            if b["z_m"] <= MAX_Z_CHECK and b["theory_m"]:
+                at_own.append(b["rms_error_m"] / b["theory_m"])
+                ref = b["z_m"] ** 2 * REFERENCE_SIGMA_D / (st["baseline_gt_m"] * st["focal_px"])
+                at_ref.append(b["rms_error_m"] / ref)
     return {
+        "rms_over_theory_median": float(np.median(at_own)) if at_own else None,
+        "rms_over_theory_at_reference_median": float(np.median(at_ref)) if at_ref else None,
+        "reference_sigma_d_px": REFERENCE_SIGMA_D,
+        "num_depth_bins": len(at_ref),
         "num_stations": len(stations),
         "num_ok": len(ok),
         "num_failed": len(stations) - len(ok),

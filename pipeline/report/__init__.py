@@ -81,7 +81,127 @@ def read_benchmarks(bench_dir: Path) -> list[dict]:
             except ValueError:
                 return float("nan")
 
-        rows.append({"job": job, "seconds": _num("s"), "max_rss_mb": _num("max_rss")})
+        rows.append(
+            {
+                "job": job,
+                "seconds": _num("s"),
+                "max_rss_mb": _num("max_rss"),
+                "end": path.stat().st_mtime,
+            }
+        )
+    return rows
+
+
+def mission_wall_clock(benchmarks: list[dict]) -> float | None:
+    """Seconds from the first job's start to the last job's end (``read_benchmarks`` rows).
+
+    A benchmark file is written when its job ends, and its ``s`` is the job's length.
+    """
+    spans = [(b["end"] - b["seconds"], b["end"]) for b in benchmarks if np.isfinite(b["seconds"])]
+    if not spans:
+        return None
+    return max(e for _, e in spans) - min(s for s, _ in spans)
+
+
+def scorecard(m: dict) -> list[dict]:
+    """One line per stage: its key error against GT, the issue's target, and whether it is met."""
+
+    def row(stage, quantity, value, target, ok, fmt=".3f"):
+        return {
+            "stage": stage,
+            "quantity": quantity,
+            "value": value,
+            "fmt": fmt,
+            "target": target,
+            "ok": None if value is None else ok,
+        }
+
+    r, c, d, i, f = (m[k] for k in ("render", "calibrate", "dense", "integrate", "floorplan"))
+    p = m["plan"]
+    rows = [
+        row(
+            "render",
+            "GT depth self-check: worst image's share within 1 cm of the mesh",
+            r["backprojection_within_tolerance_min"],
+            "≥ 0.99",
+            (r["backprojection_within_tolerance_min"] or 0) >= 0.99,
+            ".4f",
+        ),
+        row(
+            "plan",
+            "tasks done of tasks appeared",
+            p["num_tasks_done"] / max(p["num_tasks_appeared"], 1),
+            "all",
+            p["num_tasks_done"] == p["num_tasks_appeared"],
+            ".2f",
+        ),
+        row(
+            "calibrate",
+            "median rotation error (deg)",
+            c["rotation_error_deg_median"],
+            "≤ 0.05",
+            (c["rotation_error_deg_median"] or 1e9) <= 0.05,
+        ),
+        row(
+            "calibrate",
+            "median translation direction error (deg)",
+            c["direction_error_deg_median"],
+            "≤ 0.5",
+            (c["direction_error_deg_median"] or 1e9) <= 0.5,
+        ),
+        row(
+            "calibrate",
+            "median scale error (%)",
+            c["scale_error_pct_median"],
+            "≤ 2",
+            (c["scale_error_pct_median"] or 1e9) <= 2.0,
+            ".2f",
+        ),
+        row(
+            "sparse",
+            "share of points within 5 % of GT depth",
+            m["sparse"]["within_5pct"],
+            "–",
+            None,
+        ),
+        row(
+            "dense",
+            "completeness (median over pairs)",
+            d["completeness_median"],
+            "≥ 0.85",
+            (d["completeness_median"] or 0) >= 0.85,
+        ),
+        row(
+            "dense",
+            f"RMS / theory per 1-m bin at σd = {d.get('reference_sigma_d_px', 0.25)} px (median)",
+            d.get("rms_over_theory_at_reference_median"),
+            "≤ 1.5",
+            (d.get("rms_over_theory_at_reference_median") or 1e9) <= 1.5,
+            ".2f",
+        ),
+        row(
+            "integrate",
+            "ATE optimised / ATE odometry (rigidly aligned)",
+            i["ate_ratio"],
+            "≤ 0.2",
+            (i["ate_ratio"] or 1e9) <= 0.2,
+            ".2f",
+        ),
+        row(
+            "integrate",
+            "global map F1 at 10 cm",
+            i["map_f1_10cm"],
+            "≥ 0.8",
+            i["map_f1_10cm"] >= 0.8,
+        ),
+        row(
+            "floorplan",
+            "wall-face F1 at 10 cm",
+            f["wall_f1_10cm"],
+            "≥ 0.85",
+            f["wall_f1_10cm"] >= 0.85,
+        ),
+    ]
     return rows
 
 
@@ -499,6 +619,58 @@ def map_view_html(map_ply: str, mesh_ply: str, max_points: int = 40000) -> str:
     return pio.to_html(fig, include_plotlyjs=False, full_html=False, div_id="map3d")
 
 
+def write_station_pages(env, out: Path, run: str, gallery, pairs, calibrate, render, integrate):
+    """``stations/<id>.html`` for every station; returns the rows of the index's table."""
+    views = {v["view"]: v for v in integrate["trajectory"]["per_view"]}
+    by_render = {s["id"]: s for s in render["stations"]}
+    images = {e["station"]["id"]: e["images"] for e in gallery}
+    labels = {k: m["label"] for k, m in calibrate["methods"].items()}
+    rows = []
+    for p in pairs:
+        sid = p["station"]["id"]
+
+        def err(side, key, sid=sid):
+            v = views.get(f"{sid}/{side}")
+            return None if v is None else float(np.linalg.norm(np.subtract(v[key], v["gt"])))
+
+        pose_error = (
+            {
+                "left": err("left", "optimised"),
+                "right": err("right", "optimised"),
+                "left_prior": err("left", "odometry"),
+                "right_prior": err("right", "odometry"),
+            }
+            if f"{sid}/left" in views
+            else None
+        )
+        rows.append(
+            {
+                "id": sid,
+                "robots": by_render[sid]["robots"],
+                "render": by_render[sid],
+                "images": images[sid],
+                "figures": p["figures"],
+                "calibration": p["station"],
+                "calib": p["station"]["methods"]["colony"],
+                "sparse": p["sparse"],
+                "dense": p["dense"],
+                "pose_error": pose_error,
+            }
+        )
+    (out / "stations").mkdir()
+    template = env.get_template("station.html.j2")
+    for k, st in enumerate(rows):
+        html = template.render(
+            run=run,
+            st=st,
+            method_labels=labels,
+            prev=rows[k - 1]["id"] if k else None,
+            next=rows[k + 1]["id"] if k + 1 < len(rows) else None,
+        )
+        (out / "stations" / f"{st['id']}.html").write_text(html)
+    return rows
+
+
 def _metrics(cfg: Config, stage: str) -> dict:
     path = cfg.metrics_dir / f"{stage}.json"
     if not path.is_file():
@@ -590,7 +762,23 @@ def run(cfg: Config) -> Path:
             map_view = map_view_html(
                 str(cfg.map_dir / "global.ply"), str(cfg.world_dir / "mesh.ply")
             )
+        benchmarks = read_benchmarks(cfg.benchmarks_dir)
+        metrics = {
+            "render": render,
+            "plan": plan,
+            "calibrate": calibrate,
+            "sparse": sparse,
+            "dense": dense,
+            "integrate": integrate,
+            "floorplan": floorplan,
+        }
+        station_pages = write_station_pages(
+            env, tmp, cfg.run, gallery, pairs, calibrate, render, integrate
+        )
         html = env.get_template("index.html.j2").render(
+            station_pages=station_pages,
+            scorecard=scorecard(metrics),
+            wall_clock_s=mission_wall_clock(benchmarks),
             run=cfg.run,
             config_text=Path(cfg.path).read_text(),
             config_path=cfg.path,
@@ -599,17 +787,15 @@ def run(cfg: Config) -> Path:
             plan=plan,
             renegotiation=renegotiation,
             render=render,
-            gallery=gallery,
             calibrate=calibrate,
             sparse=sparse,
-            pairs=pairs,
             dense=dense,
             cloud_station=cloud_station,
             sweep=sweep,
             integrate=integrate,
             map_view=map_view,
             floorplan=floorplan,
-            benchmarks=read_benchmarks(cfg.benchmarks_dir),
+            benchmarks=benchmarks,
             metrics_dir=str(cfg.metrics_dir),
         )
         (tmp / "index.html").write_text(html)
