@@ -12,6 +12,14 @@ if not workflow.overwrite_configfiles:
 CONFIG = str(workflow.overwrite_configfiles[-1]) if workflow.overwrite_configfiles else "configs/default.yaml"
 validate(config, schema="configs/schema.yaml")
 
+# Snakemake runs up to --cores jobs at once, each with its `threads:`. Numeric libraries
+# (torch, OpenBLAS, OpenMP) default to every core in each job, and parallel jobs then
+# thrash: two calibrations at once took 16 s, with one thread each 9 s.
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 RUN = config["run"]
 RESULTS = f"results/{RUN}"
 RENDERS = f"renders/{RUN}"

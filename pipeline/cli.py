@@ -92,7 +92,9 @@ def _floorplan(args, cfg):
 def _evaluate(args, cfg):
     from pipeline import evaluate
 
-    evaluate.run(cfg, args.stage)
+    if args.jobs < 1:
+        raise InputError(f"--jobs: expected a positive number of processes, got {args.jobs}")
+    evaluate.run(cfg, args.stage, args.jobs)
 
 
 def _report(args, cfg):
@@ -158,6 +160,13 @@ def build_parser() -> argparse.ArgumentParser:
 
             p.add_argument(
                 "--stage", required=True, choices=EVAL_STAGES, help="which stage to score"
+            )
+            p.add_argument(
+                "--jobs",
+                type=int,
+                default=1,
+                metavar="N",
+                help="processes for per-station scoring (calibrate)",
             )
     return parser
 

@@ -18,8 +18,11 @@ log = logging.getLogger(__name__)
 STAGES = ("world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan")
 
 
-def run(cfg: Config, stage: str) -> Path:
-    """Compute the metrics of one stage and write ``metrics/<stage>.json``."""
+def run(cfg: Config, stage: str, jobs: int = 1) -> Path:
+    """Compute the metrics of one stage and write ``metrics/<stage>.json``.
+
+    ``jobs``: processes for the stages whose scoring runs per station (calibrate).
+    """
     if stage == "world":
         from pipeline.evaluate.world import world_metrics as compute
     elif stage == "plan":
@@ -38,7 +41,7 @@ def run(cfg: Config, stage: str) -> Path:
         from pipeline.evaluate.floorplan import floorplan_metrics as compute
     else:
         raise ValueError(f"unknown stage {stage!r}; expected one of {STAGES}")
-    metrics = compute(cfg)
+    metrics = compute(cfg, jobs) if stage == "calibrate" else compute(cfg)
     out = cfg.metrics_dir / f"{stage}.json"
     write_json(out, {"stage": stage, "run": cfg.run, **metrics})
     log.info("evaluate %s: wrote %s", stage, out)

@@ -194,13 +194,22 @@ def summarise(stations: list[dict]) -> dict:
     return out
 
 
-def calibrate_metrics(cfg: Config) -> dict:
-    """Metrics of every station of the plan."""
+def calibrate_metrics(cfg: Config, jobs: int = 1) -> dict:
+    """Metrics of every station of the plan, ``jobs`` stations at a time (processes)."""
     plan = read_json(cfg.plan_dir / "stations.json")
-    stations = []
-    for st in plan["stations"]:
-        stations.append(station_metrics(cfg, st["id"]))
-        m = stations[-1]["methods"]
+    ids = [st["id"] for st in plan["stations"]]
+    if jobs > 1 and len(ids) > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+        from functools import partial
+
+        spawn = multiprocessing.get_context("spawn")  # no fork of torch's or OpenCV's threads
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=spawn) as pool:
+            stations = list(pool.map(partial(station_metrics, cfg), ids))
+    else:
+        stations = [station_metrics(cfg, sid) for sid in ids]
+    for st in stations:
+        m = st["methods"]
         log.info(
             "evaluate calibrate %s: %s",
             st["id"],

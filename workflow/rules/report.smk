@@ -67,12 +67,12 @@ rule evaluate_calibrate:
         f"{LOGS}/evaluate_calibrate.log",
     benchmark:
         f"{BENCH}/evaluate_calibrate.tsv"
-    threads: 1
+    threads: workflow.cores  # the comparison methods run per station, in parallel
     resources:
         mem_mb=3000,
         runtime=30,
     shell:
-        "colony evaluate --config {input.config} --stage calibrate > {log} 2>&1"
+        "colony evaluate --config {input.config} --stage calibrate --jobs {threads} > {log} 2>&1"
 
 
 rule evaluate_sparse:
