@@ -1,12 +1,13 @@
-# colony — make setup | run | test | bench | lint | clean
+# colony — make setup | run | test | bench | sweep | lint | clean
 SHELL := /bin/bash
 PY := .venv/bin/python
 STAMP := .venv/.installed-$(shell sha1sum pyproject.toml | cut -c1-12)
 APT_PACKAGES := libllvm19 libusb-1.0-0 chromium
 CORES ?= 2
 RUN ?= default
+SWEEP ?= failures
 
-.PHONY: setup run test bench lint clean
+.PHONY: setup run test bench sweep lint clean
 
 setup: $(STAMP)
 	@missing=""; for p in $(APT_PACKAGES); do \
@@ -30,6 +31,9 @@ run: setup
 
 test: setup
 	source .venv/bin/activate && pytest -q
+
+sweep: setup
+	source .venv/bin/activate && colony sweep --config configs/$(SWEEP).yaml --cores $(CORES)
 
 bench: setup
 	source .venv/bin/activate && python -m bench.run

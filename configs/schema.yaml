@@ -245,17 +245,6 @@ properties:
         items: {type: string, enum: [single, swap, bundle]}
         default: [single, swap, bundle]
         description: Deal kinds the robots may trade; empty = the executive's greedy awards alone.
-      failures:
-        type: array
-        default: []
-        description: Robots that fail during the mission.
-        items:
-          type: object
-          additionalProperties: false
-          required: [robot, time]
-          properties:
-            robot: {type: string, description: Robot id.}
-            time: {type: number, minimum: 0, description: Mission time of the failure, seconds.}
       odometry:
         type: object
         additionalProperties: false
@@ -677,6 +666,55 @@ properties:
         exclusiveMinimum: 0
         default: 2.0
         description: Smaller enclosed regions are not rooms.
+
+  failures:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "The colony's casualties: robots that die during the mission (auction mode: the market re-bids their tasks) and robots whose cameras degrade (a sensor model applied to their renders, seeded by render.seed)."
+    properties:
+      robots:
+        type: array
+        default: []
+        description: Robots that fail during the mission.
+        items:
+          type: object
+          additionalProperties: false
+          required: [robot, time]
+          properties:
+            robot: {type: string, description: Robot id.}
+            time: {type: number, minimum: 0, description: Mission time of the failure, seconds.}
+      cameras:
+        type: array
+        default: []
+        description: Robots whose camera is degraded.
+        items:
+          type: object
+          additionalProperties: false
+          required: [robot]
+          properties:
+            robot: {type: string, description: Robot id.}
+            noise_std: {type: number, minimum: 0, default: 0.0, description: "Extra Gaussian sensor noise, grey levels (0-255), independent per pixel and channel."}
+            blur_sigma_px: {type: number, minimum: 0, default: 0.0, description: Defocus blur (Gaussian), pixels.}
+            dead_pixels: {type: number, minimum: 0, maximum: 1, default: 0.0, description: Share of pixels stuck at black or white (the same pixels in every image of that camera).}
+            exposure_drift: {type: number, default: 0.0, description: "Exposure change in stops per minute of mission time (at capture time t the image is scaled by 2^(drift t / 60))."}
+
+  sweep:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "Variants of this mission for `colony sweep` (the workflow itself ignores it)."
+    properties:
+      failed_robots:
+        type: array
+        default: []
+        description: "One entry per variant: the robots that fail in it (e.g. [[], [r1], [r1, r2]])."
+        items: {type: array, items: {type: string}, uniqueItems: true}
+      failure_time:
+        type: number
+        minimum: 0
+        default: 60.0
+        description: Mission time at which the variant's robots fail, seconds.
 
   evaluate:
     type: object

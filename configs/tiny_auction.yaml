@@ -23,5 +23,6 @@ plan:
     - {id: r0, x: 0.5, y: 1.0}
     - {id: r1, x: 3.0, y: 1.0}
     - {id: r2, x: 2.0, y: 0.6}
-  failures:
+failures:
+  robots:
     - {robot: r2, time: 20.0}

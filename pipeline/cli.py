@@ -89,6 +89,14 @@ def _floorplan(args, cfg):
     floorplan.run(cfg)
 
 
+def _sweep(args, cfg):
+    from pipeline import sweep
+
+    if args.cores < 1:
+        raise InputError(f"--cores: expected a positive number, got {args.cores}")
+    sweep.run(cfg, args.cores)
+
+
 def _evaluate(args, cfg):
     from pipeline import evaluate
 
@@ -121,6 +129,7 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "evaluate": ("score a stage's outputs against ground truth", _evaluate),
     "report": ("write the HTML report from the metrics files", _report),
     "auction": ("run the market alone on an instance file (DESIGN.md)", _auction),
+    "sweep": ("run the mission once per sweep variant (failed robots) and compare", _sweep),
 }
 NEEDS_CONFIG = {name for name in STAGES if name not in ("auction", "dense", "integrate")}
 
@@ -148,6 +157,8 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--config", metavar="FILE", help="run config (YAML)")
             p.add_argument("--g2o", metavar="IN.g2o", help="stand-alone: pose graph to optimise")
             p.add_argument("--out", metavar="OUT.g2o", help="stand-alone: optimised graph")
+        if name == "sweep":
+            p.add_argument("--cores", type=int, default=2, help="Snakemake cores per variant")
         if name == "auction":
             p.add_argument("--instance", required=True, metavar="IN", help="instance JSON")
             p.add_argument("--out", required=True, metavar="OUT", help="result JSON")

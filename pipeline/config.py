@@ -146,7 +146,6 @@ class PlanConfig:
     speed: float  #: robot speed, m/s
     dwell: float  #: time at a task, s
     deals: tuple[str, ...]  #: deal kinds allowed
-    failures: tuple[FailureConfig, ...]  #: robot failures
     odometry: OdometryConfig  #: dead-reckoning noise
 
 
@@ -252,6 +251,33 @@ class FloorplanConfig:
 
 
 @dataclass(frozen=True)
+class CameraFaultConfig:
+    """A robot whose camera is degraded (applied to its renders, seeded)."""
+
+    robot: str  #: robot id
+    noise_std: float  #: extra sensor noise, grey levels (0-255)
+    blur_sigma_px: float  #: defocus blur, px
+    dead_pixels: float  #: share of pixels stuck black or white
+    exposure_drift: float  #: exposure change, stops per minute of mission time
+
+
+@dataclass(frozen=True)
+class FailuresConfig:
+    """The casualties: robots that die, cameras that degrade."""
+
+    robots: tuple[FailureConfig, ...]  #: robots that fail during the mission
+    cameras: tuple[CameraFaultConfig, ...]  #: degraded cameras
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """Variants of the mission that ``colony sweep`` runs."""
+
+    failed_robots: tuple[tuple[str, ...], ...]  #: robots lost in each variant
+    failure_time: float  #: when they fail, mission s
+
+
+@dataclass(frozen=True)
 class EvaluateConfig:
     """Scoring against ground truth."""
 
@@ -274,6 +300,8 @@ class Config:
     dense: DenseConfig
     integrate: IntegrateConfig
     floorplan: FloorplanConfig
+    failures: FailuresConfig
+    sweep: SweepConfig
     evaluate: EvaluateConfig
     path: str = ""  #: file the config was read from
 
@@ -404,6 +432,16 @@ def _check_ranges(data: dict, source: str) -> None:
             )
     if data["camera"]["mount_height"] >= world["ceiling_height"]:
         raise ConfigError(f"{source}: camera.mount_height: must be below world.ceiling_height")
+    plan = data["plan"]
+    robots = {r["id"] for r in plan["robots"]} if plan["mode"] == "auction" else set()
+    robots |= {s[side]["robot"] for s in plan["stations"] for side in ("left", "right")}
+    for kind in ("robots", "cameras"):
+        for i, f in enumerate(data["failures"][kind]):
+            if f["robot"] not in robots:
+                raise ConfigError(
+                    f"{source}: failures.{kind}[{i}].robot: {f['robot']!r} is not a robot of "
+                    f"this mission ({', '.join(sorted(robots)) or 'none'})"
+                )
     ids = [s["id"] for s in data["plan"]["stations"]]
     dupes = sorted({i for i in ids if ids.count(i) > 1})
     if dupes:

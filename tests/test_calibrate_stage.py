@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from pipeline import cli
+from pipeline import config as config_mod
 from pipeline import conventions as cv
 from pipeline.calibrate import baselines, pose
 from pipeline.evaluate.calibrate import pose_errors
@@ -90,3 +91,25 @@ def test_pose_errors_of_a_known_perturbation():
     assert err["rotation_error_deg"] == pytest.approx(2.0, abs=1e-9)
     assert err["direction_error_deg"] == pytest.approx(0.0, abs=1e-6)
     assert err["scale_error_pct"] == pytest.approx(10.0)
+
+
+def test_the_ungated_comparison_reuses_the_stage_features_to_the_same_result(
+    tiny_run, tmp_path, monkeypatch
+):
+    from pipeline.calibrate import load_pair
+    from pipeline.evaluate.calibrate import run_method, stored_features
+
+    copy_run(tiny_run, tmp_path)
+    monkeypatch.chdir(tmp_path)
+    cfg = config_mod.load(TINY)
+    assert cli.main(["calibrate", "--config", str(TINY), "--station", "s00"]) == 0
+    features, seconds = stored_features(cfg, "s00")
+    assert features is not None and seconds > 0
+    pair = load_pair(cfg, "s00")
+    fresh, reused = (
+        run_method("ungated", cfg, pair),
+        run_method("ungated", cfg, pair, None, features),
+    )
+    assert fresh.status == reused.status and len(fresh.matches) == len(reused.matches)
+    if fresh.status == "ok":
+        assert np.allclose(fresh.T_left_right, reused.T_left_right, atol=1e-9)

@@ -20,10 +20,11 @@ def tiny_world(tiny_run, tiny_cfg, tmp_path, monkeypatch):
     return tmp_path
 
 
-def _auction_cfg(cfg, **plan_changes):
+def _auction_cfg(cfg, failures=(), **plan_changes):
     robots = (RobotConfig("r0", 0.5, 1.0), RobotConfig("r1", 3.0, 1.0), RobotConfig("r2", 2.0, 0.6))
     pcfg = dataclasses.replace(cfg.plan, mode="auction", robots=robots, **plan_changes)
-    return dataclasses.replace(cfg, plan=pcfg)
+    fails = dataclasses.replace(cfg.failures, robots=tuple(failures))
+    return dataclasses.replace(cfg, plan=pcfg, failures=fails)
 
 
 def test_auction_mode_generates_covering_stations_with_priors(tiny_world, tiny_cfg):
@@ -89,12 +90,13 @@ def test_same_config_same_plan(tiny_world, tiny_cfg):
     [
         (dict(robots=(RobotConfig("r0", -5.0, -5.0),)), "plan.robots[0]"),
         (dict(robots=()), "plan.robots"),
-        (dict(failures=(FailureConfig("r9", 3.0),)), "plan.failures[0].robot"),
+        (dict(failures=(FailureConfig("r9", 3.0),)), "failures.robots[0].robot"),
         (dict(hidden_rooms=("attic",), cities=2), "plan.hidden_rooms"),
     ],
 )
 def test_bad_auction_configs_are_named(tiny_world, tiny_cfg, changes, message):
-    cfg = _auction_cfg(tiny_cfg)
+    changes = dict(changes)
+    cfg = _auction_cfg(tiny_cfg, failures=changes.pop("failures", ()))
     cfg = dataclasses.replace(cfg, plan=dataclasses.replace(cfg.plan, **changes))
     with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
         plan.run(cfg)

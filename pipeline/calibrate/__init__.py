@@ -6,7 +6,8 @@ bounds; never the ground truth) and writes ``results/<run>/pairs/<ID>/``:
 
 - ``calib.json`` (DESIGN.md): status, reason, ``T_left_right``, scale source,
   counts, timings;
-- ``matches.npz``: ``keypoints_left`` (N, 2), ``keypoints_right`` (M, 2),
+- ``matches.npz``: ``keypoints_left`` (N, 2), ``keypoints_right`` (M, 2), their
+  ``descriptors_left`` / ``descriptors_right``,
   ``matches`` (K, 2) index pairs, ``inliers`` (K,) bool;
 - ``features.png`` (the paper's Figure 4) and ``gating.png`` (Figure 5).
 
@@ -53,8 +54,10 @@ def prior_of(cams: dict) -> tuple[np.ndarray, np.ndarray]:
     return cv.relative_pose(Tl, Tr), up_in_camera(Tl)
 
 
-def calibrate_loaded(cfg: Config, pair: dict, params: CalibrateConfig) -> CalibResult:
-    """Run `calibrate_pair` on a loaded pair with the robots' priors."""
+def calibrate_loaded(
+    cfg: Config, pair: dict, params: CalibrateConfig, features=None
+) -> CalibResult:
+    """Run `calibrate_pair` on a loaded pair with the robots' priors (``features``: reused)."""
     cams = pair["cameras"]
     prior, up = prior_of(cams)
     mount = (cfg.camera.mount_height, cfg.camera.pitch)
@@ -67,6 +70,7 @@ def calibrate_loaded(cfg: Config, pair: dict, params: CalibrateConfig) -> CalibR
         cams["prior_bounds"],
         mount,
         params,
+        features,
     )
 
 
@@ -113,6 +117,8 @@ def run(cfg: Config, station_id: str) -> Path:
             keypoints_right=res.keypoints[1],
             matches=res.matches,
             inliers=res.inliers,
+            descriptors_left=res.descriptors[0],
+            descriptors_right=res.descriptors[1],
         )
         write_image(tmp / "features.png", figures.features_figure(pair["rgb"], res))
         write_image(

@@ -40,6 +40,7 @@ class CalibResult:
     inliers: np.ndarray
     num_candidates: int
     extra: dict = field(default_factory=dict)
+    descriptors: tuple | None = None  #: (left (N, D), right (M, D)) of ``keypoints``
 
 
 def _features(grey: np.ndarray, params: CalibrateConfig):
@@ -65,6 +66,7 @@ def calibrate_pair(
     bounds: dict,
     mount: tuple[float, float],
     params: CalibrateConfig,
+    features: tuple | None = None,
 ) -> CalibResult:
     """Calibrate one robot pair.
 
@@ -77,17 +79,22 @@ def calibrate_pair(
         bounds: ``{"dtheta_max": rad, "dT_max": m}``.
         mount: camera height (m) and pitch (rad).
         params: calibration parameters.
+        features: ``((points, descriptors) left, (points, descriptors) right)`` computed
+            before with the same ``params.descriptor`` (e.g. another gating setting on the
+            same pair); None computes them.
     """
     t0 = time.perf_counter()
-    pl, dl = _features(grey_left, params)
-    pr, dr = _features(grey_right, params)
+    if features is None:
+        (pl, dl), (pr, dr) = _features(grey_left, params), _features(grey_right, params)
+    else:
+        (pl, dl), (pr, dr) = features
     extra: dict = {"seconds_features": time.perf_counter() - t0}
     matches = np.zeros((0, 2), np.int64)
     inl = np.zeros(0, bool)
     n_cand = 0
 
     def failed(reason: str) -> CalibResult:
-        return CalibResult("failed", reason, None, (pl, pr), matches, inl, n_cand, extra)
+        return CalibResult("failed", reason, None, (pl, pr), matches, inl, n_cand, extra, (dl, dr))
 
     if len(pl) < 8 or len(pr) < 8:
         return failed(f"too few features ({len(pl)} left, {len(pr)} right; textureless images?)")
@@ -165,4 +172,4 @@ def calibrate_pair(
             f"beyond {slack} x the bounds ({math.degrees(bounds['dtheta_max']):.2f} deg, "
             f"{bounds['dT_max']:.3f} m)"
         )
-    return CalibResult("ok", None, T, (pl, pr), matches, inl, n_cand, extra)
+    return CalibResult("ok", None, T, (pl, pr), matches, inl, n_cand, extra, (dl, dr))

@@ -10,7 +10,6 @@ clustering them on the most textured patch.
 from __future__ import annotations
 
 import numpy as np
-import torch
 
 ANMS_ROBUST = 0.9  # a neighbour suppresses a point only if clearly stronger
 
@@ -37,6 +36,7 @@ def harris_points(
         (points (N, 2) float64 ``(x, y)``, scale (N,), response (N,)), strongest first.
     """
     import kornia
+    import torch  # here, not at import: every stage that imports this package pays for it
 
     img = np.asarray(grey)
     if img.ndim != 2:

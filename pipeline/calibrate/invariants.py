@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import torch
 
 EPS2 = np.array([[0.0, 1.0], [-1.0, 0.0]])
 #: degree of each invariant in the derivatives (v1 .. v9)
@@ -63,6 +62,7 @@ def local_jet(image: np.ndarray, sigma: float) -> dict[tuple[int, int], np.ndarr
         {(a, b): (H, W) float64 map of d^(a+b) L / dx^a dy^b, times sigma^(a+b)}.
     """
     import kornia
+    import torch  # here, not at import: every stage that imports this package pays for it
 
     img = np.array(image, dtype=np.float64)  # a contiguous copy (torch refuses negative strides)
     if img.ndim != 2:

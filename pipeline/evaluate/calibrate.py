@@ -100,12 +100,26 @@ def _stored_result(cfg: Config, station_id: str) -> tuple[CalibResult, float]:
     return res, float(calib["seconds"].get("total", 0.0))
 
 
-def run_method(name: str, cfg: Config, pair: dict, sift=None) -> CalibResult:
-    """Run one comparison method on a loaded pair."""
+def stored_features(cfg: Config, station_id: str) -> tuple[tuple | None, float]:
+    """The calibrate stage's (points, descriptors) of both images and their seconds, if stored."""
+    pdir = cfg.pairs_dir / station_id
+    z = read_matches(pdir / "matches.npz")
+    if "descriptors_left" not in z:
+        return None, 0.0
+    features = (
+        (z["keypoints_left"], z["descriptors_left"]),
+        (z["keypoints_right"], z["descriptors_right"]),
+    )
+    seconds = read_json(pdir / "calib.json")["seconds"].get("features", 0.0)
+    return features, float(seconds)
+
+
+def run_method(name: str, cfg: Config, pair: dict, sift=None, features=None) -> CalibResult:
+    """Run one comparison method on a loaded pair (``features``: the stage's, for ungated)."""
     params = cfg.calibrate
     prior, _ = prior_of(pair["cameras"])
     if name == "ungated":
-        return calibrate_loaded(cfg, pair, dataclasses.replace(params, gated=False))
+        return calibrate_loaded(cfg, pair, dataclasses.replace(params, gated=False), features)
     fn = {"opencv_sift": baselines.opencv_sift, "pycolmap_sift": baselines.pycolmap_sift}[name]
     return fn(
         pair["grey"]["left"],
@@ -130,6 +144,8 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
     depth_l = read_depth(cfg.renders_dir / station_id / "left_depth.npy")
     res, secs = _stored_result(cfg, station_id)
     methods = {OURS: method_metrics(res, T_gt, depth_l, K, T_l, T_r, secs)}
+    # ungated differs from the stage only after the features: reuse them, and count their time
+    stage_features, features_seconds = stored_features(cfg, station_id)
     sift, sift_seconds = None, 0.0
     for name in cfg.evaluate.calibration_methods:
         if name == "ungated" and not cfg.calibrate.gated:
@@ -141,8 +157,8 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
             sift = baselines.sift_matches(grey["left"], grey["right"], cfg.calibrate.ratio)
             sift_seconds = time.perf_counter() - t0
         t0 = time.perf_counter()
-        r = run_method(name, cfg, pair, sift if uses_sift else None)
-        secs = time.perf_counter() - t0 + (sift_seconds if uses_sift else 0.0)
+        r = run_method(name, cfg, pair, sift if uses_sift else None, stage_features)
+        secs = time.perf_counter() - t0 + (sift_seconds if uses_sift else features_seconds)
         methods[name] = method_metrics(r, T_gt, depth_l, K, T_l, T_r, secs)
     return {
         "id": station_id,

@@ -196,6 +196,7 @@ def station_metrics(cfg: Config, station: dict, distance, rng: np.random.Generat
         "sift_correct_matches": n_correct,
         "variant": cams["render"]["variant"],
         "spp": cams["render"]["spp"],
+        "degraded": cams["render"].get("degraded", {}),  # camera faults applied, per side
     }
 
 

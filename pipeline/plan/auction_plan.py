@@ -177,10 +177,10 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
             )
         starts[r.id] = (r.x, r.y, math.radians(r.yaw_deg))
     ids = [r.id for r in pcfg.robots]
-    for i, f in enumerate(pcfg.failures):
+    for i, f in enumerate(cfg.failures.robots):
         if f.robot not in ids:
             raise ConfigError(
-                f"{cfg.path}: plan.failures[{i}].robot: {f.robot!r} is not in plan.robots"
+                f"{cfg.path}: failures.robots[{i}].robot: {f.robot!r} is not in plan.robots"
             )
     rng = np.random.default_rng(pcfg.seed)
     # 1. Tasks: stereo stations and observation points.
@@ -205,7 +205,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
         np.array([starts[r][:2] for r in ids]),
         tasks,
         doors,
-        {f.robot: f.time for f in pcfg.failures},
+        {f.robot: f.time for f in cfg.failures.robots},
         pcfg.speed,
         pcfg.dwell,
         set(pcfg.deals),
@@ -257,7 +257,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     if known_cities and not stations:
         pts = np.array([starts[r][:2] for r in ids] + [t.points[0] for t in known_cities])
         near = baselines.near_optimal(costs.matrix(pts), len(ids), time_limit_s=2.0)
-    failed_at = {f.robot: f.time for f in pcfg.failures if f.robot not in m.alive}
+    failed_at = {f.robot: f.time for f in cfg.failures.robots if f.robot not in m.alive}
     plan_rec = {
         "mode": "auction",
         "metric": "grid",

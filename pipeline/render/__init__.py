@@ -16,6 +16,7 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.config import Config
 from pipeline.io import InputError, read_json, staged_outputs, write_image, write_json
+from pipeline.render import sensor
 from pipeline.render.mitsuba_backend import Renderer, linear_to_srgb8, rooms_at, scene_dict
 
 log = logging.getLogger(__name__)
@@ -72,6 +73,8 @@ def run(cfg: Config, station_id: str) -> Path:
     hfov_deg = float(np.degrees(cv.hfov_from_intrinsics(K, w)))
     out_dir = cfg.renders_dir / station_id
     seconds = {}
+    faults = {f.robot: f for f in cfg.failures.cameras}
+    degraded: dict = {}
     with staged_outputs(out_dir, replace_dir=True) as tmp:
         for i, side in enumerate(SIDES):
             T = np.array(station[side]["T_world_cam"])
@@ -80,7 +83,15 @@ def run(cfg: Config, station_id: str) -> Path:
             seed = rcfg.seed * 1000 + 2 * sum(map(ord, station_id)) + i
             rgb = renderer.rgb(T, hfov_deg, w, h, rcfg.spp, rcfg.near_clip, seed=seed)
             depth = renderer.z_depth(T, K, hfov_deg, w, h, rcfg.near_clip)
-            write_image(tmp / f"{side}.png", linear_to_srgb8(rgb, rcfg.exposure))
+            fault = faults.get(station[side]["robot"])
+            if fault is None:
+                img = linear_to_srgb8(rgb, rcfg.exposure)
+            else:  # the robot's camera is degraded (failures.cameras)
+                t_capture = float(station.get("capture_time") or 0.0)
+                rgb = sensor.degrade_linear(rgb, fault, t_capture)
+                img = sensor.degrade_8bit(linear_to_srgb8(rgb, rcfg.exposure), fault, seed)
+                degraded[side] = sensor.describe(fault, t_capture)
+            write_image(tmp / f"{side}.png", img)
             np.save(tmp / f"{side}_depth.npy", depth)
             seconds[side] = time.perf_counter() - t1
             done = i + 1
@@ -104,6 +115,7 @@ def run(cfg: Config, station_id: str) -> Path:
             "near_clip": rcfg.near_clip,
             "scene_load_seconds": load_s,
             "seconds": seconds,
+            "degraded": degraded,  # per side: the camera faults applied (failures.cameras)
         }
         write_json(tmp / "cameras.json", cameras_record(camera, station, info))
     return out_dir

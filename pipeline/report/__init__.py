@@ -103,6 +103,38 @@ def mission_wall_clock(benchmarks: list[dict]) -> float | None:
     return max(e for _, e in spans) - min(s for s, _ in spans)
 
 
+def casualties(m: dict) -> dict:
+    """Every casualty of the mission and what became of the stations it touched."""
+    robots = [r for r in m["plan"].get("robots", []) if r.get("failed_at") is not None]
+    calib = {s["id"]: s["methods"]["colony"] for s in m["calibrate"]["stations"]}
+    dense = {s["id"]: s for s in m["dense"]["stations"]}
+    cameras = []
+    for st in m["render"]["stations"]:
+        for side, fault in (st.get("degraded") or {}).items():
+            c = calib.get(st["id"], {})
+            cameras.append(
+                {
+                    "station": st["id"],
+                    "side": side,
+                    "robot": st[side]["robot"],
+                    "fault": fault,
+                    "calibration": c.get("status"),
+                    "reason": c.get("reason"),
+                    "dense": dense.get(st["id"], {}).get("status"),
+                }
+            )
+    failed = [
+        {"station": sid, "stage": "calibrate", "reason": c["reason"]}
+        for sid, c in calib.items()
+        if c["status"] != "ok"
+    ] + [
+        {"station": sid, "stage": "dense", "reason": d["reason"]}
+        for sid, d in dense.items()
+        if d["status"] != "ok" and calib.get(sid, {}).get("status") == "ok"
+    ]
+    return {"robots": robots, "cameras": cameras, "failed_stations": failed}
+
+
 def scorecard(m: dict) -> list[dict]:
     """One line per stage: its key error against GT, the issue's target, and whether it is met."""
 
@@ -778,6 +810,7 @@ def run(cfg: Config) -> Path:
         html = env.get_template("index.html.j2").render(
             station_pages=station_pages,
             scorecard=scorecard(metrics),
+            casualties=casualties(metrics),
             wall_clock_s=mission_wall_clock(benchmarks),
             run=cfg.run,
             config_text=Path(cfg.path).read_text(),
