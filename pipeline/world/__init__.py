@@ -25,6 +25,25 @@ from pipeline.world.textures import FLOOR_KINDS, WALL_KINDS, make_texture
 log = logging.getLogger(__name__)
 
 FURNITURE_MATERIALS = ("wood", "painted_metal", "bookshelf", "cardboard")  # material = kind
+#: textures generated at once (the world job runs alone at the start of a workflow)
+TEXTURE_THREADS = 2
+
+
+def _textures(wcfg: WorldConfig, kinds: dict[str, str], names: list[str]) -> dict:
+    """Every material's texture, generated two at a time.
+
+    The generators are numpy-bound and release the GIL, and each texture has its own
+    generator seeded from its name, so threads change nothing in the result.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(name: str) -> np.ndarray:
+        kind = kinds[name]
+        size = wcfg.texture_size // 2 if kind in ("poster", "picture") else wcfg.texture_size
+        return make_texture(kind, size, _texture_rng(wcfg.seed, name))
+
+    with ThreadPoolExecutor(max_workers=TEXTURE_THREADS) as pool:
+        return dict(zip(names, pool.map(one, names), strict=True))
 
 
 def _material_kinds(layout: Layout, rng: np.random.Generator) -> dict[str, str]:
@@ -60,11 +79,13 @@ def run(cfg: Config) -> dict[str, Path]:
     builder = build_parts(layout, wcfg.texture_extent, uv_rng)
     kinds = _material_kinds(layout, material_rng)
     out_dir = cfg.world_dir
+    parts = builder.arrays()
+    textures = _textures(wcfg, kinds, [n for n in parts if n != "light"])
     with staged_outputs(out_dir, replace_dir=True) as tmp:
         materials = {}
         all_v, all_f = [], []
         offset = 0
-        for name, (v, uv, f) in builder.arrays().items():
+        for name, (v, uv, f) in parts.items():
             all_v.append(v)
             all_f.append(f + offset)
             offset += len(v)
@@ -72,8 +93,8 @@ def run(cfg: Config) -> dict[str, Path]:
                 continue  # light panels are GT surface; the renderer makes them emitters
             write_ply(tmp / "parts" / f"{name}.ply", v, f, uv=uv)
             kind = kinds[name]
-            size = wcfg.texture_size // 2 if kind in ("poster", "picture") else wcfg.texture_size
-            texture = make_texture(kind, size, _texture_rng(wcfg.seed, name))
+            texture = textures[name]
+            size = texture.shape[0]
             write_image(tmp / "textures" / f"{name}.png", texture)
             materials[name] = {
                 "kind": kind,

@@ -11,7 +11,7 @@ rule world:
         f"{LOGS}/world.log",
     benchmark:
         f"{BENCH}/world.tsv"
-    threads: 1
+    threads: min(2, workflow.cores)  # textures two at a time (pipeline.world.TEXTURE_THREADS)
     resources:
         mem_mb=2000,
         runtime=10,
