@@ -498,8 +498,8 @@ properties:
         type: number
         minimum: -1
         maximum: 1
-        default: 0.8
-        description: A pixel passes the floor test when the floor-warped right image agrees with the left in an 11x11 window by at least this ZNCC.
+        default: 0.7
+        description: "A pixel passes the floor test when the floor-warped right image agrees with the left in an 11x11 window by at least this ZNCC. On seven default pairs: 0.8 gives completeness 0.864, 0.7 gives 0.883 with no floor pixel off by more than 5 %, 0.6 gives 0.890 with 0.1 % of them off."
       max_rectify_rotation_deg:
         type: number
         exclusiveMinimum: 0
