@@ -18,6 +18,8 @@ Every stage imports this module instead of re-deriving a camera matrix.
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 
@@ -262,6 +264,11 @@ def nearest_pixel(uv: np.ndarray, shape) -> tuple[np.ndarray, np.ndarray]:
     iu = np.clip(np.round(uv[:, 0]).astype(np.int64), 0, w - 1)
     iv = np.clip(np.round(uv[:, 1]).astype(np.int64), 0, h - 1)
     return iu, iv
+
+
+def rotation_angle_deg(R: np.ndarray) -> float:
+    """Angle of the rotation ``R`` (3x3), degrees."""
+    return math.degrees(math.acos(float(np.clip((np.trace(np.asarray(R)[:3, :3]) - 1) / 2, -1, 1))))
 
 
 def wrap_angle(a):

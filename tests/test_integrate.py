@@ -191,10 +191,10 @@ def test_icp_on_one_flat_wall_claims_nothing_along_it():
     tgt = _cloud(np.c_[rng.uniform(-2, 2, k), rng.uniform(-1, 1, k), np.full(k, 4.0)], normals)
     res = register(src, tgt, np.eye(4), 0.1, CFG.integrate)
     assert res["constrained_dof"] == 3  # depth and the two tilts
-    if res["ok"]:
-        sigma = np.sqrt(np.diag(res["cov"]))
-        assert sigma[3] > 1.0 and sigma[4] > 1.0  # along the wall: unconstrained
-        assert sigma[5] < 0.01  # across it: pinned
+    assert res["ok"], res["reason"]
+    sigma = np.sqrt(np.diag(res["cov"]))
+    assert sigma[3] > 1.0 and sigma[4] > 1.0  # along the wall: unconstrained
+    assert sigma[5] < 0.01  # across it: pinned
 
 
 def test_rigid_alignment_undoes_a_rigid_motion():

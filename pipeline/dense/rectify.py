@@ -10,7 +10,6 @@ or whose rectifying rotations are extreme.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import cv2
@@ -96,7 +95,7 @@ def rectify(K, width, height, T_left_right, max_epipole_margin, max_rotation_deg
             best = (score, alpha, cov, R1, R2, P1, P2)
     _, alpha, cov, R1, R2, P1, P2 = best
     for name, R in (("left", R1), ("right", R2)):
-        angle = math.degrees(math.acos(np.clip((np.trace(R) - 1) / 2, -1, 1)))
+        angle = cv.rotation_angle_deg(R)
         if angle > max_rotation_deg:
             return None, (
                 f"rectification turns the {name} camera by {angle:.0f} deg "

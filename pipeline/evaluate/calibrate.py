@@ -43,7 +43,7 @@ LABELS = {
 def pose_errors(T: np.ndarray, T_gt: np.ndarray) -> dict:
     """Rotation (deg), translation direction (deg) and scale (%) errors of ``T`` against GT."""
     R = T[:3, :3].T @ T_gt[:3, :3]
-    rot = math.degrees(math.acos(float(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))))
+    rot = cv.rotation_angle_deg(R)
     t, t_gt = T[:3, 3], T_gt[:3, 3]
     cosang = float(t @ t_gt / max(np.linalg.norm(t) * np.linalg.norm(t_gt), 1e-12))
     return {

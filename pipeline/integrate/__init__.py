@@ -276,28 +276,20 @@ def _add_map_to_map(graph: PoseGraph, keys, kind: str, a: str, b: str, res: dict
 def pose_change(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
     """(translation m, rotation deg) between two poses."""
     d = cv.invert_pose(T_a) @ T_b
-    angle = math.degrees(math.acos(np.clip((np.trace(d[:3, :3]) - 1) / 2, -1, 1)))
-    return float(np.linalg.norm(d[:3, 3])), angle
+    return float(np.linalg.norm(d[:3, 3])), cv.rotation_angle_deg(d)
 
 
 def visual_factors(cfg: Config, graph: PoseGraph, keys, poses, calibs, stations_ok) -> list[dict]:
     """PnP map-to-map factors between stations whose SIFT maps the other's left camera sees."""
-    import cv2
-
+    from pipeline.calibrate import load_pair
     from pipeline.integrate.visual import pnp_factor, sift, station_map, visible_share
-    from pipeline.io import read_image
 
     p = cfg.integrate
     maps, lefts, size = {}, {}, {}
     for sid in stations_ok:
-        sdir = cfg.renders_dir / sid
-        cams = read_json(sdir / "cameras.json")
-        K = np.array(cams["left"]["K"])
-        grey = [
-            cv2.cvtColor(read_image(sdir / f"{s}.png"), cv2.COLOR_RGB2GRAY)
-            for s in ("left", "right")
-        ]
-        views = [sift(g) for g in grey]
+        pair = load_pair(cfg, sid)
+        cams, K = pair["cameras"], pair["K"]
+        views = [sift(pair["grey"][s]) for s in ("left", "right")]
         lefts[sid] = views[0]
         size[sid] = (K, cams["left"]["width"], cams["left"]["height"])
         maps[sid] = station_map(*views, K, np.asarray(calibs[sid]["T_left_right"]), p.visual_ratio)

@@ -125,9 +125,7 @@ def register(source, target, T_init: np.ndarray, max_distance: float, params) ->
     src = np.asarray(source.points)
     shift = np.linalg.norm(src @ (delta[:3, :3] - np.eye(3)).T + delta[:3, 3], axis=1)
     out["moved_m"] = float(np.percentile(shift, 95)) if len(shift) else 0.0
-    out["turned_deg"] = float(
-        np.degrees(np.arccos(np.clip((np.trace(delta[:3, :3]) - 1) / 2, -1, 1)))
-    )
+    out["turned_deg"] = cv.rotation_angle_deg(delta)
     if res.fitness < params.icp_min_fitness:
         out.update(ok=False, reason=f"fitness {res.fitness:.2f} < {params.icp_min_fitness}")
         return out
