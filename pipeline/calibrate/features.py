@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 ANMS_ROBUST = 0.9  # a neighbour suppresses a point only if clearly stronger
+NEAREST = 16  # neighbours searched for a stronger one before the exhaustive pass
 
 
 def harris_points(
@@ -82,27 +83,38 @@ def _subpixel(r: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
 def anms(points: np.ndarray, response: np.ndarray, num: int, chunk: int = 1024) -> np.ndarray:
     """Indices of the ``num`` points with the largest suppression radius, strongest first.
 
+    A point's radius is its distance to the nearest clearly stronger point
+    (``ANMS_ROBUST``). Most points have one among their few nearest neighbours (a
+    k-d tree query); only the rest, the locally strongest, are compared with every
+    stronger point.
+
     Args:
         points: (N, 2) positions.
         response: (N,) strengths.
         num: how many to keep.
-        chunk: rows processed at once (memory bound).
+        chunk: rows processed at once in the exhaustive pass (memory bound).
     """
+    from scipy.spatial import cKDTree
+
     order = np.argsort(-response, kind="stable")
     p, r = points[order], response[order]
     # Sorted by strength, the points that suppress point i form a prefix: all j with
-    # ANMS_ROBUST * r_j > r_i. Squared distances come from one matrix product per chunk.
+    # ANMS_ROBUST * r_j > r_i.
     n_stronger = np.searchsorted(-ANMS_ROBUST * r, -r, side="left")
-    sq = (p**2).sum(1)
     radius = np.full(len(p), np.inf)
-    for start in range(1, len(p), chunk):
-        stop = min(start + chunk, len(p))
-        k = n_stronger[start:stop]
-        width = int(k.max()) if len(k) else 0
-        if width == 0:
-            continue
-        d2 = sq[start:stop, None] + sq[None, :width] - 2.0 * p[start:stop] @ p[:width].T
-        d2[np.arange(width)[None, :] >= k[:, None]] = np.inf
-        radius[start:stop] = d2.min(axis=1)
+    if len(p) > 1:
+        k = min(NEAREST, len(p))
+        dist, idx = cKDTree(p).query(p, k=k)
+        stronger = idx < n_stronger[:, None]  # neighbours come nearest first
+        found = stronger.any(axis=1)
+        radius[found] = dist[found, stronger[found].argmax(axis=1)] ** 2
+        rest = np.nonzero(~found & (n_stronger > 0))[0]
+        sq = (p**2).sum(1)
+        for start in range(0, len(rest), chunk):
+            rows = rest[start : start + chunk]
+            width = int(n_stronger[rows].max())
+            d2 = sq[rows, None] + sq[None, :width] - 2.0 * p[rows] @ p[:width].T
+            d2[np.arange(width)[None, :] >= n_stronger[rows][:, None]] = np.inf
+            radius[rows] = d2.min(axis=1)
     best = np.argsort(-radius, kind="stable")[:num]
     return order[np.sort(best)]  # keep strongest-first order among the survivors
