@@ -379,6 +379,15 @@ properties:
         maximum: 1
         default: 0.3
         description: "Metric scale comes from the floor-plane sweep when the floor lines up with at least this mean ZNCC; else from the prior baseline."
+      dense_refine:
+        type: boolean
+        default: true
+        description: "Refine heading and baseline direction by the vertical offsets of the dense matches (the dense section's matcher) before the floor sweep: the features alone pin the relative heading to about 0.03 deg."
+      dense_refine_iterations:
+        type: integer
+        minimum: 1
+        default: 2
+        description: Most rounds of rectify, match and refit in the dense refinement (it stops earlier once the pose moves less than 0.002 deg).
 
   sparse:
     type: object
@@ -433,13 +442,13 @@ properties:
         type: integer
         minimum: 0
         maximum: 100
-        default: 10
-        description: Margin (percent) by which the best cost must beat the second best.
+        default: 20
+        description: "Margin (percent) by which the best cost must beat the second best. Default mission, GT-pose rectification: 10 -> 20 takes the RMS/theory ratio at 0.25 px from 2.18 to 1.91 for 1 point of completeness."
       speckle_window:
         type: integer
         minimum: 0
-        default: 200
-        description: Largest connected blob of disparities (pixels) removed as a speckle; 0 turns speckle filtering off.
+        default: 600
+        description: "Largest connected blob of disparities (pixels) removed as a speckle; 0 turns speckle filtering off. Default mission: 200 -> 600 takes the RMS/theory ratio at 0.25 px from 2.77 to 2.18 at no cost in completeness (the wrong blobs on dark ceilings are a few hundred pixels)."
       speckle_range:
         type: integer
         minimum: 0

@@ -174,6 +174,8 @@ class CalibrateConfig:
     min_inliers: int  #: fewer inliers fail the pair
     bound_slack: float  #: an estimate beyond this times the bounds fails the pair
     min_floor_score: float  #: floor-sweep ZNCC needed to take the scale from the floor
+    dense_refine: bool  #: refine the pose by the dense matches' vertical offsets
+    dense_refine_iterations: int  #: most rounds of the dense refinement
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,6 @@
 """Dense stereo on synthetic pairs with known disparity and depth."""
 
+import dataclasses
 import math
 
 import cv2
@@ -56,6 +57,19 @@ def test_sgbm_recovers_a_known_disparity_ramp():
     assert ok[:, 80:].mean() > 0.9  # left of x = d the right image cannot see the scene
     err = np.abs(d - truth)[:, 80:][ok[:, 80:]]
     assert np.median(err) < 0.15 and np.percentile(err, 95) < 0.5
+
+
+def test_wls_filtering_runs_with_a_search_range_wider_than_half_the_image():
+    """WLS works on the padded maps (its valid area is as wide as the search range)."""
+    rng = np.random.default_rng(0)
+    tex = _texture(rng, 512)
+    left = tex[:H, 100 : 100 + W].astype(np.uint8)
+    right = tex[:H, 120 : 120 + W].astype(np.uint8)  # right pixel x sees left pixel x + 20
+    params = dataclasses.replace(PARAMS, wls=True)
+    d = disparity(left, right, -96, 256, params)
+    ok = np.isfinite(d[:, 40:])
+    assert ok.mean() > 0.8
+    assert np.median(np.abs(d[:, 40:][ok] - 20)) < 0.2
 
 
 def test_the_left_right_check_rejects_what_the_two_views_disagree_on():

@@ -71,6 +71,7 @@ def calibrate_loaded(
         mount,
         params,
         features,
+        stereo=cfg.dense,
     )
 
 
@@ -94,6 +95,8 @@ def calib_record(station_id: str, res: CalibResult, params: CalibrateConfig, pri
         "floor": res.extra.get("floor"),
         "dtheta_from_prior": res.extra.get("dtheta_from_prior"),
         "dT_from_prior": res.extra.get("dT_from_prior"),
+        "T_left_right_features": res.extra.get("T_features") if T is not None else None,
+        "dense_refinement": res.extra.get("dense_refinement"),
         "seconds": {k[8:]: v for k, v in res.extra.items() if k.startswith("seconds_")},
     }
 

@@ -7,9 +7,12 @@
 3. Mutual ratio-test matches.
 4. Essential matrix (MAGSAC++), then the planar refinement with the prior as a
    weak factor, at the prior baseline's scale.
-5. Metric scale from the known camera height: the floor plane is swept over
+5. Dense epipolar refinement (`refine`): the vertical offsets of the dense
+   matches refit heading and baseline direction, which the features pin only to
+   about 0.03°.
+6. Metric scale from the known camera height: the floor plane is swept over
    trial baselines until it lines up in both images; else the prior baseline's.
-6. Sanity: enough inliers, and an estimate inside the prior's bounds (the
+7. Sanity: enough inliers, and an estimate inside the prior's bounds (the
    metric estimate, so a wrong scale also fails the pair).
 """
 
@@ -22,7 +25,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from pipeline.calibrate import gating, invariants, pose
+from pipeline.calibrate import gating, invariants, pose, refine
 from pipeline.calibrate.features import harris_points
 from pipeline.calibrate.matching import match
 from pipeline.config import CalibrateConfig
@@ -67,6 +70,7 @@ def calibrate_pair(
     mount: tuple[float, float],
     params: CalibrateConfig,
     features: tuple | None = None,
+    stereo=None,
 ) -> CalibResult:
     """Calibrate one robot pair.
 
@@ -82,6 +86,8 @@ def calibrate_pair(
         features: ``((points, descriptors) left, (points, descriptors) right)`` computed
             before with the same ``params.descriptor`` (e.g. another gating setting on the
             same pair); None computes them.
+        stereo: the dense matcher's parameters (`pipeline.config.DenseConfig`) for the
+            dense refinement; None (or ``params.dense_refine`` false) skips it.
     """
     t0 = time.perf_counter()
     if features is None:
@@ -140,6 +146,23 @@ def calibrate_pair(
         ml[inl], mr[inl], K, height, pitch, prior, sigma, baseline, start
     )
     T = pose.planar_relative_pose(dx, dy, dyaw, height, pitch)
+    extra["T_features"] = T.copy()
+    if stereo is not None and params.dense_refine:
+        t1 = time.perf_counter()
+        T, extra["dense_refinement"] = refine.refine_dense(
+            grey_left,
+            grey_right,
+            K,
+            T,
+            ml[inl],
+            mr[inl],
+            mount,
+            prior,
+            sigma,
+            stereo,
+            params.dense_refine_iterations,
+        )
+        extra["seconds_dense_refinement"] = time.perf_counter() - t1
     # Scale: the planar refinement ran at the prior baseline; the floor gives the metric one.
     unit = T.copy()
     unit[:3, 3] /= np.linalg.norm(unit[:3, 3])
@@ -160,6 +183,8 @@ def calibrate_pair(
         extra["scale_source"] = "ground_plane"
     else:
         extra["scale_source"] = "prior"
+    # the feature estimate at the same scale, for comparison
+    extra["T_features"][:3, 3] *= np.linalg.norm(T[:3, 3]) / baseline
     extra["seconds_pose"] = time.perf_counter() - t0
     est_offset = pose.robot_offset(T, height, pitch)
     dtheta = abs(math.remainder(est_offset[2] - prior[2], 2 * math.pi))

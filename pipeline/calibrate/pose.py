@@ -212,6 +212,7 @@ def scale_from_floor_sweep(
     height: float,
     scale_range: tuple[float, float],
     steps: int = 81,
+    fine_steps: int = 21,
     win: int = 15,
     min_fraction: float = 0.02,
 ) -> dict:
@@ -223,7 +224,8 @@ def scale_from_floor_sweep(
     (ZNCC) over the left pixels that look at the floor. The floor is the one
     surface that lines up at the true ``s``; furniture and walls line up at no
     common ``s``, so the score over the region peaks at the metric baseline.
-    The peak is refined by a parabola through its neighbours.
+    The coarse peak is swept again finely between its neighbours (``fine_steps``),
+    and that peak refined by a parabola through its neighbours.
 
     Returns:
         ``{"scale": float | None, "score": peak mean ZNCC, "pixels": floor pixels scored,
@@ -235,16 +237,21 @@ def scale_from_floor_sweep(
     region = floor_region(K, (h, w), up_left, height)
     a = cv2.GaussianBlur(grey_left.astype(np.float64), (0, 0), 1.0)
     b = cv2.GaussianBlur(grey_right.astype(np.float64), (0, 0), 1.0)
+
+    def sweep(scales):
+        scores, counts = np.full(len(scales), np.nan), np.zeros(len(scales), int)
+        for i, sc in enumerate(scales):
+            T = T_unit.copy()
+            T[:3, 3] = T_unit[:3, 3] * sc
+            ncc = floor_zncc(a, b, K, T, up_left, height, region, win)
+            good = np.isfinite(ncc)
+            counts[i] = int(good.sum())
+            if counts[i] >= min_pixels:
+                scores[i] = float(np.mean(ncc[good]))
+        return scores, counts
+
     scales = np.linspace(*scale_range, steps)
-    scores, counts = np.full(steps, np.nan), np.zeros(steps, int)
-    for i, sc in enumerate(scales):
-        T = T_unit.copy()
-        T[:3, 3] = T_unit[:3, 3] * sc
-        ncc = floor_zncc(a, b, K, T, up_left, height, region, win)
-        good = np.isfinite(ncc)
-        counts[i] = int(good.sum())
-        if counts[i] >= min_pixels:
-            scores[i] = float(np.mean(ncc[good]))
+    scores, counts = sweep(scales)
     if not np.isfinite(scores).any():
         return {
             "scale": None,
@@ -253,17 +260,25 @@ def scale_from_floor_sweep(
             "reason": f"the floor is seen by both cameras in fewer than {min_pixels} pixels",
         }
     k = int(np.nanargmax(scores))
-    best = float(scales[k])
-    if 0 < k < steps - 1 and np.isfinite(scores[k - 1 : k + 2]).all():
-        y0, y1, y2 = scores[k - 1 : k + 2]
-        denom = y0 - 2 * y1 + y2
-        if denom < 0:
-            best += 0.5 * (y0 - y2) / denom * (scales[1] - scales[0])
-    elif k in (0, steps - 1):
+    if k in (0, steps - 1):
         return {
             "scale": None,
             "score": float(scores[k]),
             "pixels": int(counts[k]),
             "reason": "floor alignment peaks at the edge of the scale range",
         }
+    # a fine sweep over the coarse peak's neighbours (a coarse step is about 1 % of the
+    # baseline; the parabola through coarse samples is biased by the peak's asymmetry)
+    step = scales[1] - scales[0]
+    fine = np.linspace(scales[k] - step, scales[k] + step, fine_steps)
+    f_scores, f_counts = sweep(fine)
+    if np.isfinite(f_scores).any():
+        scales, scores, counts, step = fine, f_scores, f_counts, fine[1] - fine[0]
+        k = int(np.nanargmax(scores))
+    best = float(scales[k])
+    if 0 < k < len(scales) - 1 and np.isfinite(scores[k - 1 : k + 2]).all():
+        y0, y1, y2 = scores[k - 1 : k + 2]
+        denom = y0 - 2 * y1 + y2
+        if denom < 0:
+            best += 0.5 * (y0 - y2) / denom * step
     return {"scale": best, "score": float(scores[k]), "pixels": int(counts[k]), "reason": None}

@@ -133,11 +133,13 @@ def disparity(
         for im, v in ((left, 0), (right, 255))
     ]
     m_left = matcher(min_disparity, num_disparities, params, channels)
-    raw_l = m_left.compute(*padded)[:, pad : pad + left.shape[1]]  # int16, 16 x disparity
+    crop = slice(pad, pad + left.shape[1])
+    raw_l_padded = m_left.compute(*padded)  # int16, 16 x disparity
+    raw_l = raw_l_padded[:, crop]
     invalid_code = (min_disparity - 1) * 16
     m_right = cv2.ximgproc.createRightMatcher(m_left)
-    raw_r = m_right.compute(padded[1], padded[0])  # negative disparities of the right view
-    raw_r = raw_r[:, pad : pad + left.shape[1]]
+    raw_r_padded = m_right.compute(padded[1], padded[0])  # negative disparities, right view
+    raw_r = raw_r_padded[:, crop]
     disp = raw_l.astype(np.float32) / 16.0
     valid = raw_l > invalid_code
     # left-right check: the right view's disparity at x - d must agree
@@ -161,7 +163,9 @@ def disparity(
         wls = cv2.ximgproc.createDisparityWLSFilter(m_left)
         wls.setLambda(params.wls_lambda)
         wls.setSigmaColor(params.wls_sigma)
-        smooth = wls.filter(raw_l, left, disparity_map_right=raw_r).astype(np.float32) / 16.0
+        # on the padded maps: the filter's valid area is as wide as the search range
+        smooth = wls.filter(raw_l_padded, padded[0], disparity_map_right=raw_r_padded)
+        smooth = smooth[:, crop].astype(np.float32) / 16.0
         smooth[~np.isfinite(smooth)] = np.nan
         disp = np.where(consistent, smooth, disp)
     return np.where(consistent, disp, np.nan).astype(np.float32)

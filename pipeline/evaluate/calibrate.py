@@ -32,8 +32,11 @@ log = logging.getLogger(__name__)
 
 #: the configured method's key in the metrics
 OURS = "colony"
+#: the configured method's feature estimate, before the dense refinement
+FEATURES_ONLY = "features_only"
 LABELS = {
     OURS: "colony (configured)",
+    FEATURES_ONLY: "colony, features only (before the dense refinement)",
     "ungated": "colony without gating",
     "opencv_sift": "OpenCV SIFT + RANSAC",
     "pycolmap_sift": "pycolmap two-view (SIFT)",
@@ -144,6 +147,11 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
     depth_l = read_depth(cfg.renders_dir / station_id / "left_depth.npy")
     res, secs = _stored_result(cfg, station_id)
     methods = {OURS: method_metrics(res, T_gt, depth_l, K, T_l, T_r, secs)}
+    calib = read_json(cfg.pairs_dir / station_id / "calib.json")
+    if res.status == "ok" and calib.get("T_left_right_features") is not None:
+        before = dataclasses.replace(res, T_left_right=np.array(calib["T_left_right_features"]))
+        secs_before = secs - calib["seconds"].get("dense_refinement", 0.0)
+        methods[FEATURES_ONLY] = method_metrics(before, T_gt, depth_l, K, T_l, T_r, secs_before)
     # ungated differs from the stage only after the features: reuse them, and count their time
     stage_features, features_seconds = stored_features(cfg, station_id)
     sift, sift_seconds = None, 0.0

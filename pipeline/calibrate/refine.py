@@ -1,0 +1,202 @@
+"""Dense epipolar refinement of a pair's relative pose.
+
+Side by side, two cameras' relative heading hardly shows in the epipolar
+constraint. Turning the right camera by ``δ`` about the vertical moves its image
+sideways by ``f δ``, along the epipolar lines, which looks like a change of depth.
+Off the lines it moves points only by ``δ x y / f``: 0.07 px at the image corner
+for 0.03°. A few hundred feature matches, located to about 0.3 px, pin the
+heading to about 0.03°. That is 0.3 px of disparity at f = 550 px, more than
+the dense matcher's noise. The floor sweep then takes the error into the
+baseline as well (the floor lines up at a compensating scale).
+
+The refinement measures that vertical offset at every matched pixel, not only
+at the features:
+
+1. Rectify with the current pose and run the dense matcher (SGBM) over the range
+   the inlier features span.
+2. At each pixel whose window has valid, smooth disparities, one Lucas–Kanade
+   step measures the vertical offset ``v`` between the left window and the right
+   image warped by the disparity.
+3. The rectified correspondences ``(x, y) ↔ (x - d, y + v)`` go back to the
+   original pixels and refit the planar pose (heading and baseline direction;
+   `pose.refine_planar`, Huber on the Sampson error).
+
+Steps 1 to 3 are repeated until the pose stops moving. The scale is left to
+the floor sweep that follows.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from pipeline import conventions as cv
+from pipeline.calibrate import pose
+
+#: side of the window the vertical offset is measured over, px
+WINDOW = 11
+#: grid step of the pixels used for the fit, px (neighbouring windows overlap anyway)
+STEP = 3
+#: the least ZNCC of a window with its match for the window to count
+MIN_ZNCC = 0.8
+#: a window whose disparities span more than this is across a depth edge, px
+MAX_SPREAD_PX = 3.0
+#: fewer usable pixels leave the feature estimate as it is
+MIN_PIXELS = 500
+#: the iterations stop once neither angle moves by more than this, deg
+CONVERGED_DEG = 0.002
+
+
+def vertical_offsets(rect_left: np.ndarray, rect_right: np.ndarray, disp: np.ndarray):
+    """Vertical offset of each left window's match in the right image (rectified pair).
+
+    For left pixel ``(x, y)`` with disparity ``d`` the match is at ``(x - d, y + v)``;
+    ``v`` is one Gauss–Newton step on the window's mean-free intensities, from
+    ``v = 0``.
+
+    Returns:
+        ``(v, usable)``: (H, W) float32 offsets (px) and the pixels whose window
+        is fully matched, free of depth edges, textured across rows and alike
+        (ZNCC at least ``MIN_ZNCC``).
+    """
+    h, w = disp.shape
+    a = cv2.GaussianBlur(rect_left.astype(np.float32), (0, 0), 1.0)
+    b = cv2.GaussianBlur(rect_right.astype(np.float32), (0, 0), 1.0)
+    ok = np.isfinite(disp)
+    map_x = np.arange(w, dtype=np.float32)[None, :] - np.where(ok, disp, 0).astype(np.float32)
+    map_y = np.repeat(np.arange(h, dtype=np.float32)[:, None], w, axis=1)
+    grad_y = cv2.Sobel(b, cv2.CV_32F, 0, 1, ksize=3) / 8.0
+    warped = cv2.remap(b, map_x, map_y, cv2.INTER_LINEAR)
+    g = cv2.remap(grad_y, map_x, map_y, cv2.INTER_LINEAR)
+
+    def mean(x):
+        return cv2.boxFilter(x, cv2.CV_32F, (WINDOW, WINDOW))
+
+    a0, b0, g0 = a - mean(a), warped - mean(warped), g - mean(g)
+    gg, ge = mean(g0 * g0), mean(g0 * (a0 - b0))
+    v = ge / np.maximum(gg, 1e-6)
+    aa, bb, ab = mean(a0 * a0), mean(b0 * b0), mean(a0 * b0)
+    zncc = ab / np.sqrt(np.maximum(aa * bb, 1e-12))
+    kernel = np.ones((WINDOW, WINDOW), np.uint8)
+    spread = cv2.dilate(np.where(ok, disp, -1e9).astype(np.float32), kernel) - cv2.erode(
+        np.where(ok, disp, 1e9).astype(np.float32), kernel
+    )
+    full = mean(ok.astype(np.float32)) > 0.999
+    usable = full & (spread < MAX_SPREAD_PX) & (gg > 4.0) & (zncc >= MIN_ZNCC) & (np.abs(v) < 1.5)
+    return v, usable
+
+
+def rectified_to_pixels(K: np.ndarray, R: np.ndarray, P: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """Original (unrectified) pixels of rectified ones, (N, 2), for rectification ``R``, ``P``."""
+    rays = np.c_[uv, np.ones(len(uv))] @ np.linalg.inv(P[:3, :3]).T
+    p = (rays @ R) @ K.T  # R maps the camera frame to the rectified one
+    return p[:, :2] / p[:, 2:3]
+
+
+def _feature_range(K, rect, m_left, m_right, stereo):
+    """(min disparity, number) the inlier features span in the rectified pair.
+
+    Their 5th to 95th percentiles, widened as the dense stage widens its range: the
+    refinement needs many good matches, not every surface, and a few wrong inliers
+    would stretch the range (ambiguity) and cost time.
+    """
+    from pipeline.dense import search_range
+
+    def rectified(pts, R, P):
+        return cv2.undistortPoints(pts.reshape(-1, 1, 2).astype(np.float64), K, None, R=R, P=P)
+
+    ul = rectified(m_left, rect.R1, rect.P1).reshape(-1, 2)[:, 0]
+    ur = rectified(m_right, rect.R2, rect.P2).reshape(-1, 2)[:, 0]
+    return search_range(np.percentile(ul - ur, [5, 95]), np.zeros(0), stereo)
+
+
+def refine_dense(
+    grey_left: np.ndarray,
+    grey_right: np.ndarray,
+    K: np.ndarray,
+    T_left_right: np.ndarray,
+    m_left: np.ndarray,
+    m_right: np.ndarray,
+    mount: tuple[float, float],
+    prior: tuple[float, float, float],
+    prior_sigma: tuple[float, float],
+    stereo,
+    iterations: int,
+) -> tuple[np.ndarray, dict]:
+    """The pose refined by dense vertical offsets, and a record of what happened.
+
+    Args:
+        grey_left: (H, W) uint8 left image.
+        grey_right: (H, W) uint8 right image.
+        K: (3, 3) intrinsics.
+        T_left_right: (4, 4) pose to refine (planar, any scale; the scale is kept).
+        m_left: (N, 2) inlier feature pixels, left (they give the disparity range).
+        m_right: (N, 2) their matches, right.
+        mount: camera height (m) and pitch (rad).
+        prior: the robots' planar prior ``(dx, dy, dyaw)``, a weak factor.
+        prior_sigma: its ``(heading rad, position m)`` standard deviations.
+        stereo: the dense matcher's parameters (`pipeline.config.DenseConfig`).
+        iterations: most rounds of rectify, match and refit.
+
+    Returns:
+        ``(T, record)``: the refined pose (``T_left_right`` itself when the
+        refinement cannot run, with the reason in the record).
+    """
+    from pipeline.dense.rectify import rectify, rectify_images
+    from pipeline.dense.stereo import disparity
+
+    h, w = grey_left.shape
+    height, pitch = mount
+    start = pose.robot_offset(T_left_right, height, pitch)
+    baseline = math.hypot(start[0], start[1])
+    record: dict = {"applied": False, "reason": None, "iterations": 0, "pixels": 0}
+    T = T_left_right
+    current = start
+    for it in range(iterations):
+        rect, why = rectify(K, w, h, T, stereo.max_epipole_margin, stereo.max_rectify_rotation_deg)
+        if rect is None:
+            record["reason"] = f"not rectifiable: {why}"
+            break
+        lo, num = _feature_range(K, rect, m_left, m_right, stereo)
+        if num > stereo.max_num_disparities:
+            record["reason"] = f"disparity range {num} px exceeds dense.max_num_disparities"
+            break
+        rl, rr = rectify_images(rect, grey_left, grey_right)
+        disp = disparity(rl, rr, lo, num, stereo)
+        v, usable = vertical_offsets(rl, rr, disp)
+        ys, xs = np.nonzero(usable[::STEP, ::STEP])
+        ys, xs = ys * STEP, xs * STEP
+        if len(xs) < MIN_PIXELS:
+            record["reason"] = f"too few matched, textured pixels ({len(xs)} < {MIN_PIXELS})"
+            break
+        left = rectified_to_pixels(K, rect.R1, rect.P1, np.c_[xs, ys].astype(np.float64))
+        right = rectified_to_pixels(
+            K, rect.R2, rect.P2, np.c_[xs - disp[ys, xs], ys + v[ys, xs]].astype(np.float64)
+        )
+        (dx, dy, dyaw), _ = pose.refine_planar(
+            left, right, K, height, pitch, prior, prior_sigma, baseline, current
+        )
+        moved = max(
+            abs(math.degrees(cv.wrap_angle(dyaw - current[2]))),
+            abs(
+                math.degrees(cv.wrap_angle(math.atan2(dy, dx) - math.atan2(current[1], current[0])))
+            ),
+        )
+        current = (dx, dy, dyaw)
+        T = pose.planar_relative_pose(dx, dy, dyaw, height, pitch)
+        record.update(
+            applied=True,
+            iterations=it + 1,
+            pixels=int(len(xs)),
+            median_abs_vertical_offset_px=float(np.median(np.abs(v[ys, xs]))),
+        )
+        if moved < CONVERGED_DEG:
+            break
+    if record["applied"]:
+        record["heading_change_deg"] = math.degrees(cv.wrap_angle(current[2] - start[2]))
+        record["direction_change_deg"] = math.degrees(
+            cv.wrap_angle(math.atan2(current[1], current[0]) - math.atan2(start[1], start[0]))
+        )
+    return T, record
