@@ -254,6 +254,19 @@ def rectified_disparity(points_left: np.ndarray, R1: np.ndarray, P1: np.ndarray,
     ) / z
 
 
+def pixels_to_rectified(uv: np.ndarray, K: np.ndarray, R: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """(N, 2) pixels of one camera of a pair, in its rectified image (``R``, ``P``)."""
+    pts = np.asarray(uv, dtype=np.float64).reshape(-1, 1, 2)
+    return cv2.undistortPoints(pts, K, None, R=R, P=P).reshape(-1, 2)
+
+
+def rectified_to_pixels(uv: np.ndarray, K: np.ndarray, R: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """Inverse of `pixels_to_rectified`: (N, 2) rectified pixels in the original image."""
+    rays = np.c_[np.asarray(uv, dtype=np.float64).reshape(-1, 2), np.ones(len(uv))]
+    p = (rays @ np.linalg.inv(P[:3, :3]).T @ R) @ K.T  # R maps camera to rectified frame
+    return p[:, :2] / p[:, 2:3]
+
+
 def nearest_pixel(uv: np.ndarray, shape) -> tuple[np.ndarray, np.ndarray]:
     """Column and row indices ``(iu, iv)`` of the pixel centres nearest to (N, 2) ``uv``.
 

@@ -77,22 +77,15 @@ def vertical_offsets(rect_left: np.ndarray, rect_right: np.ndarray, disp: np.nda
     a0, b0, g0 = a - mean(a), warped - mean(warped), g - mean(g)
     gg, ge = mean(g0 * g0), mean(g0 * (a0 - b0))
     v = ge / np.maximum(gg, 1e-6)
-    aa, bb, ab = mean(a0 * a0), mean(b0 * b0), mean(a0 * b0)
-    zncc = ab / np.sqrt(np.maximum(aa * bb, 1e-12))
+    zncc = pose.zncc_map(a.astype(np.float64), warped.astype(np.float64), ok, WINDOW)
     kernel = np.ones((WINDOW, WINDOW), np.uint8)
     spread = cv2.dilate(np.where(ok, disp, -1e9).astype(np.float32), kernel) - cv2.erode(
         np.where(ok, disp, 1e9).astype(np.float32), kernel
     )
-    full = mean(ok.astype(np.float32)) > 0.999
-    usable = full & (spread < MAX_SPREAD_PX) & (gg > 4.0) & (zncc >= MIN_ZNCC) & (np.abs(v) < 1.5)
+    # zncc is NaN unless the window is fully matched
+    alike = np.nan_to_num(zncc, nan=-1.0) >= MIN_ZNCC
+    usable = alike & (spread < MAX_SPREAD_PX) & (gg > 4.0) & (np.abs(v) < 1.5)
     return v, usable
-
-
-def rectified_to_pixels(K: np.ndarray, R: np.ndarray, P: np.ndarray, uv: np.ndarray) -> np.ndarray:
-    """Original (unrectified) pixels of rectified ones, (N, 2), for rectification ``R``, ``P``."""
-    rays = np.c_[uv, np.ones(len(uv))] @ np.linalg.inv(P[:3, :3]).T
-    p = (rays @ R) @ K.T  # R maps the camera frame to the rectified one
-    return p[:, :2] / p[:, 2:3]
 
 
 def _feature_range(K, rect, m_left, m_right, stereo):
@@ -104,11 +97,8 @@ def _feature_range(K, rect, m_left, m_right, stereo):
     """
     from pipeline.dense import search_range
 
-    def rectified(pts, R, P):
-        return cv2.undistortPoints(pts.reshape(-1, 1, 2).astype(np.float64), K, None, R=R, P=P)
-
-    ul = rectified(m_left, rect.R1, rect.P1).reshape(-1, 2)[:, 0]
-    ur = rectified(m_right, rect.R2, rect.P2).reshape(-1, 2)[:, 0]
+    ul = cv.pixels_to_rectified(m_left, K, rect.R1, rect.P1)[:, 0]
+    ur = cv.pixels_to_rectified(m_right, K, rect.R2, rect.P2)[:, 0]
     return search_range(np.percentile(ul - ur, [5, 95]), np.zeros(0), stereo)
 
 
@@ -171,9 +161,9 @@ def refine_dense(
         if len(xs) < MIN_PIXELS:
             record["reason"] = f"too few matched, textured pixels ({len(xs)} < {MIN_PIXELS})"
             break
-        left = rectified_to_pixels(K, rect.R1, rect.P1, np.c_[xs, ys].astype(np.float64))
-        right = rectified_to_pixels(
-            K, rect.R2, rect.P2, np.c_[xs - disp[ys, xs], ys + v[ys, xs]].astype(np.float64)
+        left = cv.rectified_to_pixels(np.c_[xs, ys], K, rect.R1, rect.P1)
+        right = cv.rectified_to_pixels(
+            np.c_[xs - disp[ys, xs], ys + v[ys, xs]], K, rect.R2, rect.P2
         )
         (dx, dy, dyaw), _ = pose.refine_planar(
             left, right, K, height, pitch, prior, prior_sigma, baseline, current

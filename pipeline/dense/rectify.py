@@ -67,8 +67,7 @@ def epipole_check(K, width, height, T_left_right, margin: float) -> str | None:
 def _coverage(K, R1, P1, width, height) -> float:
     """Share of left pixels that land inside the rectified left image."""
     v, u = np.mgrid[0:height:4, 0:width:4]
-    pts = np.stack([u.ravel(), v.ravel()], 1).astype(np.float64).reshape(-1, 1, 2)
-    out = cv2.undistortPoints(pts, K, None, R=R1, P=P1).reshape(-1, 2)
+    out = cv.pixels_to_rectified(np.stack([u.ravel(), v.ravel()], 1), K, R1, P1)
     inside = (out[:, 0] >= 0) & (out[:, 0] < width) & (out[:, 1] >= 0) & (out[:, 1] < height)
     return float(inside.mean())
 

@@ -98,7 +98,11 @@ def _stored_result(cfg: Config, station_id: str) -> tuple[CalibResult, float]:
         data["matches"],
         data["inliers"].astype(bool),
         calib["num_candidates"],
-        {"scale_source": calib.get("scale_source")},
+        {
+            "scale_source": calib.get("scale_source"),
+            "T_features": calib.get("T_left_right_features"),
+            "seconds_dense_refinement": calib["seconds"].get("dense_refinement", 0.0),
+        },
     )
     return res, float(calib["seconds"].get("total", 0.0))
 
@@ -147,10 +151,9 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
     depth_l = read_depth(cfg.renders_dir / station_id / "left_depth.npy")
     res, secs = _stored_result(cfg, station_id)
     methods = {OURS: method_metrics(res, T_gt, depth_l, K, T_l, T_r, secs)}
-    calib = read_json(cfg.pairs_dir / station_id / "calib.json")
-    if res.status == "ok" and calib.get("T_left_right_features") is not None:
-        before = dataclasses.replace(res, T_left_right=np.array(calib["T_left_right_features"]))
-        secs_before = secs - calib["seconds"].get("dense_refinement", 0.0)
+    if res.status == "ok" and res.extra["T_features"] is not None:
+        before = dataclasses.replace(res, T_left_right=np.array(res.extra["T_features"]))
+        secs_before = secs - res.extra["seconds_dense_refinement"]
         methods[FEATURES_ONLY] = method_metrics(before, T_gt, depth_l, K, T_l, T_r, secs_before)
     # ungated differs from the stage only after the features: reuse them, and count their time
     stage_features, features_seconds = stored_features(cfg, station_id)
