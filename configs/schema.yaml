@@ -442,8 +442,8 @@ properties:
         type: integer
         minimum: 0
         maximum: 100
-        default: 20
-        description: "Margin (percent) by which the best cost must beat the second best. Default mission, GT-pose rectification: 10 -> 20 takes the RMS/theory ratio at 0.25 px from 2.18 to 1.91 for 1 point of completeness."
+        default: 15
+        description: "Margin (percent) by which the best cost must beat the second best. Default mission: without hole rims, 10 -> 20 took the RMS/theory ratio at 0.25 px from 2.18 to 1.91 for 1 point of completeness (GT-pose rectification); with the hole rims dropped, 20 -> 15 gains 2 points of completeness for about 0.13 of the ratio."
       speckle_window:
         type: integer
         minimum: 0
@@ -470,6 +470,18 @@ properties:
         maximum: 1
         default: -1
         description: A match is kept when the right image, warped onto the left by the window's mean disparity, agrees with the left in a 9x9 window by at least this ZNCC. It drops matches in render noise and flat areas, and also some correct low-contrast ones (default mission, 0.3 -> RMS/theory 2.65 -> 2.37, completeness -1.3 points). -1 turns the check off.
+      hole_rim_px:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [2, 1]
+        description: "Matches within this many pixels [along, across the rectified rows] of a hole in the disparity map (hole_min_area or larger) are dropped: their blocks straddle the matched surface and what made the hole (an occlusion, a doorway whose far side lies outside the search range), and they hold most of the gross errors. Default mission, with uniqueness_ratio 15 and floor_min_zncc 0.6: [0, 0] -> [1, 1] -> [2, 1] takes the RMS/theory ratio at 0.25 px from 2.2 to 1.5 to 1.36 for 2 to 3.6 points of completeness. [0, 0] keeps them."
+      hole_min_area:
+        type: integer
+        minimum: 1
+        default: 100
+        description: "Holes smaller than this (pixels; isolated rejections inside a surface) keep their rim. Default mission: 20 -> 100 gains 1 point of completeness at no cost in the RMS/theory ratio."
       wls:
         type: boolean
         default: false
@@ -507,7 +519,7 @@ properties:
         type: number
         minimum: -1
         maximum: 1
-        default: 0.7
+        default: 0.6
         description: "A pixel passes the floor test when the floor-warped right image agrees with the left in an 11x11 window by at least this ZNCC. On seven default pairs: 0.8 gives completeness 0.864, 0.7 gives 0.883 with no floor pixel off by more than 5 %, 0.6 gives 0.890 with 0.1 % of them off."
       max_rectify_rotation_deg:
         type: number

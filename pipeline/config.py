@@ -201,6 +201,8 @@ class DenseConfig:
     lr_max_diff: float  #: left-right check tolerance, px
     edge_jump_px: float  #: disparity step that marks a depth edge, px (0 = keep edges)
     min_zncc: float  #: least ZNCC of a match's windows (-1 = off)
+    hole_rim_px: tuple[int, int]  #: rim dropped around holes, (along, across) the rows, px
+    hole_min_area: int  #: smaller holes keep their rim, px
     wls: bool  #: WLS filtering
     wls_lambda: float  #: WLS smoothness
     wls_sigma: float  #: WLS colour sensitivity

@@ -224,3 +224,42 @@ def test_dense_stage_writes_its_files_and_fails_after_a_failed_calibration(
     failed = read_json(pdir / "s01" / "dense.json")
     assert failed["status"] == "failed" and failed["reason"].startswith("calibration failed")
     assert not np.load(pdir / "s01" / "depth.npy").any()
+
+
+def test_hole_rims_drop_the_rim_of_large_holes_only():
+    from pipeline.dense.stereo import hole_rims
+
+    valid = np.ones((40, 60), bool)
+    valid[10:20, 20:30] = False  # a 100-pixel hole
+    valid[30, 5] = False  # an isolated rejection
+    rim = hole_rims(valid, 50, (2, 1))
+    ys, xs = np.nonzero(rim)
+    # two columns either side along the rows, one row above and below across them
+    assert xs.min() == 18 and xs.max() == 31 and ys.min() == 9 and ys.max() == 20
+    assert rim.sum() == 14 * 12 - 100
+    assert not rim[29:32, 3:8].any()  # a small hole keeps its rim
+    assert not hole_rims(valid, 50, (0, 0)).any()
+
+
+def test_hole_rims_remove_the_foreground_smeared_past_a_depth_edge():
+    """A near plane's right edge against a far one beyond the search range (a doorway)."""
+    rng = np.random.default_rng(3)
+    tex = _texture(rng, 512).astype(np.uint8)
+    far = _texture(np.random.default_rng(4), 512).astype(np.uint8)
+    d_near, d_far, edge = 40, 4, 160
+    left = far[:H, 100 : 100 + W].copy()
+    right = far[:H, 100 + d_far : 100 + d_far + W].copy()
+    left[:, :edge] = tex[:H, 100 : 100 + edge]
+    right[:, : edge - d_near] = tex[:H, 100 + d_near : 100 + edge]
+    # the search range holds only the near plane: the far side is a hole, as at a doorway
+    kept = disparity(left, right, 24, 32, PARAMS)
+    no_rim = disparity(left, right, 24, 32, dataclasses.replace(PARAMS, hole_rim_px=(0, 0)))
+    truth = np.where(np.arange(W) < edge, d_near, d_far)[None, :].repeat(H, 0)
+
+    def gross(d):
+        ok = np.isfinite(d)
+        return int((ok & (np.abs(d - truth) > 3)).sum())
+
+    assert gross(no_rim) > 0  # SGBM smears the near disparity past the edge
+    assert gross(kept) < 0.35 * gross(no_rim)  # measured: 569 -> 137
+    assert np.isfinite(kept[:, 60 : edge - 10]).mean() > 0.9  # the near plane stays

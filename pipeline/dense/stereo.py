@@ -5,9 +5,11 @@ left (ximgproc's ``createRightMatcher``) gives the left-right consistency check;
 speckles are removed by SGBM's own filter. A match must also look alike: the
 right image warped onto the left by the disparity map must agree with it
 (windowed ZNCC at least ``dense.min_zncc``), which drops what SGBM's smoothness
-"matched" in render noise, dark corners and flat poster fields. WLS smoothing
-(ximgproc) is optional and runs after the checks, so it never fills rejected
-pixels.
+"matched" in render noise, dark corners and flat poster fields. Last, the rim
+of every hole in what matched is dropped (`hole_rims`): there a block straddles
+the matched surface and whatever made the hole, and most gross errors sit
+there. WLS smoothing (ximgproc) is optional and runs after the checks, so it
+never fills rejected pixels.
 """
 
 from __future__ import annotations
@@ -70,6 +72,37 @@ def near_jumps(disp: np.ndarray, params: DenseConfig) -> np.ndarray:
         return jump
     kernel = np.ones((2 * r + 1, 2 * r + 1), np.uint8)
     return cv2.dilate(jump.astype(np.uint8), kernel) > 0
+
+
+def hole_rims(valid: np.ndarray, min_area: int, rim_px) -> np.ndarray:
+    """(H, W) bool: valid pixels within ``rim_px`` of a hole of at least ``min_area`` pixels.
+
+    A hole is a 4-connected patch of invalid pixels (the image outside the
+    rectified view counts too). Its rim straddles the matched surface and the
+    cause of the hole: an occlusion, a depth edge whose far side lies outside the
+    search range (a doorway), a dark or flat patch. Blocks there are partly the
+    other surface, and the match takes the wrong one's disparity, tens of pixels
+    off at a doorway's jamb. On the default mission the pixels more than 3 px off
+    are 0.1-0.9 % of the matches yet 80-98 % of the squared depth error, and most
+    of them lie on these rims.
+
+    Args:
+        valid: (H, W) bool, the matched pixels.
+        min_area: holes smaller than this (isolated rejections inside a surface) keep their rim.
+        rim_px: (along, across) the epipolar lines, px: the rim is wider along the
+            rows, the direction matching errors spread in.
+    """
+    along, across = (int(r) for r in rim_px)
+    if along <= 0 and across <= 0:
+        return np.zeros(valid.shape, bool)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(
+        (~valid).astype(np.uint8), connectivity=4
+    )
+    big = stats[:, cv2.CC_STAT_AREA] >= min_area
+    big[0] = False  # label 0 is the valid pixels
+    holes = big[labels].astype(np.uint8)
+    kernel = np.ones((2 * across + 1, 2 * along + 1), np.uint8)
+    return valid & (cv2.dilate(holes, kernel) > 0)
 
 
 def match_zncc(left: np.ndarray, right: np.ndarray, disp: np.ndarray) -> np.ndarray:
@@ -159,6 +192,7 @@ def disparity(
     if params.min_zncc > -1:
         score = match_zncc(left, right, np.where(consistent, disp, np.nan))
         consistent &= np.nan_to_num(score, nan=-1.0) >= params.min_zncc
+    consistent &= ~hole_rims(consistent, params.hole_min_area, params.hole_rim_px)
     if params.wls:
         wls = cv2.ximgproc.createDisparityWLSFilter(m_left)
         wls.setLambda(params.wls_lambda)

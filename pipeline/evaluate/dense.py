@@ -93,6 +93,7 @@ def depth_metrics(depth, depth_gt, visible, focal, baseline, stereo=None) -> dic
         "floor_plane_median_rel_error_pct": float(100 * np.median(rel[floor]))
         if floor.any()
         else None,
+        "floor_plane_within_5pct": float(good[floor].mean()) if floor.any() else None,
         "median_rel_error_pct": float(100 * np.median(rel[has])) if has.any() else None,
         "sigma_d_px": sigma_d,
         "bins": bins,
@@ -188,7 +189,14 @@ def dense_metrics(cfg: Config) -> dict:
 
         summary[key] = {
             n: med(n)
-            for n in ("completeness", "density", "median_rel_error_pct", "sigma_d_px", "seconds")
+            for n in (
+                "completeness",
+                "density",
+                "median_rel_error_pct",
+                "sigma_d_px",
+                "seconds",
+                "floor_plane_within_5pct",
+            )
         }
     # the stereo RMS per 1-m bin over the theory curve, at each pair's achieved sigma_d and at
     # the reference sigma_d = 0.25 px (bins up to MAX_Z_CHECK)
