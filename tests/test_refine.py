@@ -77,11 +77,12 @@ def _errors_deg(T, T_gt):
     return heading, direction
 
 
-def test_dense_refinement_recovers_the_heading_the_features_miss():
-    rng = np.random.default_rng(3)
+def _refined(yaw_right_deg, heading_error_deg, direction_error_deg, seed=3):
+    """Render a pair, spoil its pose, refine it: (refined T, record, GT T, spoiled T)."""
+    rng = np.random.default_rng(seed)
     textures = _textures(rng)
     T_l = cv.robot_to_camera_pose(0.0, 0.0, 0.0, HEIGHT, PITCH)
-    T_r = cv.robot_to_camera_pose(0.05, -1.0, math.radians(-4.0), HEIGHT, PITCH)
+    T_r = cv.robot_to_camera_pose(0.05, -1.0, math.radians(yaw_right_deg), HEIGHT, PITCH)
     left, depth = _render(textures, T_l)
     right, _ = _render(textures, T_r)
     T_gt = cv.relative_pose(T_l, T_r)
@@ -90,13 +91,16 @@ def test_dense_refinement_recovers_the_heading_the_features_miss():
     z = depth[pix[:, 1], pix[:, 0]]
     X = (np.c_[pix, np.ones(200)] @ np.linalg.inv(K).T) * z[:, None]
     m_right, _ = cv.project_points(X, K, T_gt)
-    # the feature estimate: heading 0.05 deg and baseline direction 0.1 deg off
+    # the feature estimate, off in heading and baseline direction
     dx, dy, dyaw = pose.robot_offset(T_gt, HEIGHT, PITCH)
-    B, phi = math.hypot(dx, dy), math.atan2(dy, dx) + math.radians(0.1)
+    B, phi = math.hypot(dx, dy), math.atan2(dy, dx) + math.radians(direction_error_deg)
     T0 = pose.planar_relative_pose(
-        B * math.cos(phi), B * math.sin(phi), dyaw + math.radians(0.05), HEIGHT, PITCH
+        B * math.cos(phi),
+        B * math.sin(phi),
+        dyaw + math.radians(heading_error_deg),
+        HEIGHT,
+        PITCH,
     )
-    assert abs(_errors_deg(T0, T_gt)[0]) > 0.045
     start = pose.robot_offset(T0, HEIGHT, PITCH)
     T, rec = refine_dense(
         left,
@@ -111,11 +115,25 @@ def test_dense_refinement_recovers_the_heading_the_features_miss():
         STEREO,
         3,
     )
+    return T, rec, T_gt, T0
+
+
+def test_dense_refinement_recovers_the_heading_the_features_miss():
+    T, rec, T_gt, T0 = _refined(-4.0, 0.05, 0.1)
+    assert abs(_errors_deg(T0, T_gt)[0]) > 0.045
     assert rec["applied"] and rec["reason"] is None and rec["pixels"] > 1000
     heading, direction = _errors_deg(T, T_gt)
     assert abs(heading) < 0.01 and abs(direction) < 0.02, (heading, direction)
     # the scale is the floor sweep's business
     assert math.isclose(np.linalg.norm(T[:3, 3]), np.linalg.norm(T0[:3, 3]), rel_tol=1e-9)
+
+
+def test_dense_refinement_works_on_a_strongly_verged_pair():
+    """Toed in by 20 degrees the walls' disparities change by pixels across a window."""
+    T, rec, T_gt, _ = _refined(20.0, 0.5, 0.2)
+    assert rec["applied"] and rec["reason"] is None, rec
+    heading, direction = _errors_deg(T, T_gt)
+    assert abs(heading) < 0.05 and abs(direction) < 0.1, (heading, direction)
 
 
 def test_dense_refinement_of_a_textureless_pair_leaves_the_pose_and_says_why():
@@ -137,3 +155,15 @@ def test_dense_refinement_of_a_textureless_pair_leaves_the_pose_and_says_why():
     )
     assert not rec["applied"] and "too few" in rec["reason"]
     np.testing.assert_array_equal(T, T0)
+
+
+def test_plane_residual_tells_a_slanted_surface_from_a_depth_edge():
+    from pipeline.calibrate.refine import WINDOW, _plane_residual
+
+    y, x = np.mgrid[0:60, 0:80].astype(np.float64)
+    slanted = 40.0 + 0.4 * x - 0.3 * y  # 7 px across a window, no edge
+    stepped = np.where(x < 40, 40.0, 37.0)
+    inner = np.s_[WINDOW:-WINDOW, WINDOW:-WINDOW]
+    assert _plane_residual(slanted)[inner].max() < 1e-3
+    edge_windows = _plane_residual(stepped)[inner][:, 40 - WINDOW - 3 : 40 - WINDOW + 3]
+    assert edge_windows.min() > 0.5  # windows straddling the 3 px step

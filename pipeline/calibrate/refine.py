@@ -41,10 +41,14 @@ WINDOW = 11
 STEP = 3
 #: the least ZNCC of a window with its match for the window to count
 MIN_ZNCC = 0.8
-#: a window whose disparities span more than this is across a depth edge, px
-MAX_SPREAD_PX = 3.0
-#: fewer usable pixels leave the feature estimate as it is
-MIN_PIXELS = 500
+#: a window whose disparities depart from their best-fitting plane by more than this
+#: (RMS) is across a depth edge, px. Not their spread: across a slanted wall seen by
+#: a verged pair they change by 3-5 px over a window with no edge in it.
+MAX_PLANE_RESIDUAL_PX = 0.5
+#: fewer usable pixels leave the feature estimate as it is (a few hundred windows,
+#: each locating its vertical offset to a few hundredths of a pixel, still outweigh
+#: the features)
+MIN_PIXELS = 300
 #: the iterations stop once neither angle moves by more than this, deg
 CONVERGED_DEG = 0.002
 
@@ -78,14 +82,33 @@ def vertical_offsets(rect_left: np.ndarray, rect_right: np.ndarray, disp: np.nda
     gg, ge = mean(g0 * g0), mean(g0 * (a0 - b0))
     v = ge / np.maximum(gg, 1e-6)
     zncc = pose.zncc_map(a.astype(np.float64), warped.astype(np.float64), ok, WINDOW)
-    kernel = np.ones((WINDOW, WINDOW), np.uint8)
-    spread = cv2.dilate(np.where(ok, disp, -1e9).astype(np.float32), kernel) - cv2.erode(
-        np.where(ok, disp, 1e9).astype(np.float32), kernel
-    )
     # zncc is NaN unless the window is fully matched
     alike = np.nan_to_num(zncc, nan=-1.0) >= MIN_ZNCC
-    usable = alike & (spread < MAX_SPREAD_PX) & (gg > 4.0) & (np.abs(v) < 1.5)
+    planar = _plane_residual(np.where(ok, disp, 0.0)) <= MAX_PLANE_RESIDUAL_PX
+    usable = alike & planar & (gg > 4.0) & (np.abs(v) < 1.5)
     return v, usable
+
+
+def _plane_residual(disp: np.ndarray) -> np.ndarray:
+    """(H, W) RMS residual of each ``WINDOW``-square window's disparities about their plane.
+
+    Least squares ``d = a + b u + c v`` in window-centred coordinates, from box
+    filters of ``d``, ``x d``, ``y d`` and ``d²`` (meaningful where the window is fully valid).
+    """
+    h, w = disp.shape
+    d = disp.astype(np.float64)
+    x = np.arange(w, dtype=np.float64)[None, :]
+    y = np.arange(h, dtype=np.float64)[:, None]
+
+    def mean(im):
+        return cv2.boxFilter(im, cv2.CV_64F, (WINDOW, WINDOW), borderType=cv2.BORDER_REPLICATE)
+
+    md = mean(d)
+    mu = mean(x * d) - x * md  # mean of (x - x0) d
+    mv = mean(y * d) - y * md
+    var_uv = (WINDOW**2 - 1) / 12.0  # mean of (x - x0)^2 over a window
+    resid = mean(d * d) - md**2 - (mu**2 + mv**2) / var_uv
+    return np.sqrt(np.maximum(resid, 0.0))
 
 
 def _feature_range(K, rect, m_left, m_right, stereo):
