@@ -2,8 +2,10 @@
 
 On every station the configured calibration (read from ``calib.json`` and
 ``matches.npz``) is scored beside the methods of ``evaluate.calibration_methods``,
-run here on the same images: ours without gating, OpenCV SIFT + ratio test +
-RANSAC, and pycolmap's two-view geometry on the same SIFT matches.
+run here on the same images: ours without gating (and without the dense
+refinement, so that it compares with the configured method's features-only
+estimate), OpenCV SIFT + ratio test + RANSAC, and pycolmap's two-view geometry
+on the same SIFT matches.
 
 Errors of a pose ``T`` against GT ``T*`` (both ``T_left_right``):
 rotation ``angle(R^T R*)``, translation direction ``angle(t, t*)``, scale
@@ -37,7 +39,7 @@ FEATURES_ONLY = "features_only"
 LABELS = {
     OURS: "colony (configured)",
     FEATURES_ONLY: "colony, features only (before the dense refinement)",
-    "ungated": "colony without gating",
+    "ungated": "colony without gating, features only",
     "opencv_sift": "OpenCV SIFT + RANSAC",
     "pycolmap_sift": "pycolmap two-view (SIFT)",
 }
@@ -126,7 +128,9 @@ def run_method(name: str, cfg: Config, pair: dict, sift=None, features=None) -> 
     params = cfg.calibrate
     prior, _ = prior_of(pair["cameras"])
     if name == "ungated":
-        return calibrate_loaded(cfg, pair, dataclasses.replace(params, gated=False), features)
+        # beside the features-only row: the dense refinement would hide what gating does
+        ungated = dataclasses.replace(params, gated=False, dense_refine=False)
+        return calibrate_loaded(cfg, pair, ungated, features)
     fn = {"opencv_sift": baselines.opencv_sift, "pycolmap_sift": baselines.pycolmap_sift}[name]
     return fn(
         pair["grey"]["left"],
