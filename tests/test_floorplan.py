@@ -132,3 +132,37 @@ def test_the_stage_reports_a_failed_integration_and_writes_its_files(in_tmp):
     assert plan["status"] == "failed" and "no station" in plan["reason"]
     assert plan["walls"] == [] and plan["rooms"] == []
     assert (in_tmp / "results/t/floorplan/floorplan.svg").is_file()
+
+
+def test_a_corridor_between_rooms_whose_shared_wall_is_open_at_its_ends():
+    """Two rooms side by side, 0.2 m of wall between their faces, a corridor along them.
+
+    The faces of the shared wall stop where the map saw them, short of the
+    corridor's face and of the outer wall: the inside of the wall then joins the
+    corridor to the outside unless gaps that narrow count as wall.
+    """
+    from pipeline.floorplan.walls import rooms_from_walls
+
+    t = 0.2
+    segments = [
+        [0.0, 0.0, 4.0, 0.0],  # room A: x 0..4, y -4..0
+        [0.0, -4.0, 4.0, -4.0],
+        [0.0, -4.0, 0.0, 0.0],
+        [4.0, -3.85, 4.0, -0.15],  # its east face, short at both ends
+        [4.0 + t, -3.85, 4.0 + t, -0.15],  # room B's west face
+        [4.0 + t, 0.0, 8.0, 0.0],  # room B: x 4.2..8
+        [4.0 + t, -4.0, 8.0, -4.0],
+        [8.0, -4.0, 8.0, 0.0],
+        [0.0, 0.0, 0.0, 2.0],  # the corridor: y 0..2, its north face
+        [8.0, 0.0, 8.0, 2.0],
+        [0.0, 2.0, 8.0, 2.0],
+    ]
+    polygons, _ = rooms_from_walls(segments, 0.05, 2.0)
+    areas = sorted(round(abs(_shoelace(p)), 1) for p in polygons)
+    assert len(polygons) == 3, areas
+    assert areas[-1] == pytest.approx(16.0, rel=0.1)  # the corridor, 8 x 2 m
+
+
+def _shoelace(p):
+    x, y = np.asarray(p).T
+    return 0.5 * (x @ np.roll(y, -1) - y @ np.roll(x, -1))

@@ -396,3 +396,50 @@ def test_pnp_factor_locates_a_camera_and_its_information_is_the_reprojection_one
         J[:, k] = (project(e) - project(-e)) / 2e-6
     JtJ = J.T @ J
     assert np.allclose(pnp_information(Y, K_TEST, 1.0), JtJ, rtol=1e-4, atol=1e-7 * abs(JtJ).max())
+
+
+def test_ratio_matches_are_one_to_one():
+    from pipeline.integrate.visual import ratio_matches
+
+    rng = np.random.default_rng(9)
+    d2 = rng.uniform(0, 1, (50, 128)).astype(np.float32)
+    d1 = np.r_[d2[:10], d2[[3, 3, 3]] + 0.01 * np.arange(1, 4)[:, None]].astype(np.float32)
+    m = ratio_matches(d1, d2, 0.8)
+    assert len(np.unique(m[:, 1])) == len(m) == 10
+    assert (m[:, 0] == m[:, 1]).all()  # the exact copies keep their matches
+
+
+#: a default-mission PnP attempt (fresh-clone draw) on which SQPnP raised: map points
+#: (station frame) and the view's keypoints they matched, five of them to one keypoint
+PNP_RAISED_OBJ = [
+    [-1.638, -0.294, 3.989], [-0.925, -0.473, 5.38], [-0.71, -1.096, 5.537],
+    [-0.47, -0.673, 5.305], [-0.441, -0.272, 5.303], [-0.372, 0.678, 5.308],
+    [-0.341, -0.503, 5.433], [-0.306, 0.708, 5.382], [-0.282, -0.328, 5.494],
+    [-0.101, 0.483, 5.632], [-0.098, 0.577, 5.618], [0.0, -0.46, 5.835],
+    [0.0, -0.46, 5.835], [1.468, -0.655, 5.828], [1.469, -0.482, 5.814],
+    [1.865, -0.692, 5.493], [2.01, 0.184, 5.292], [2.052, -0.884, 5.342],
+    [2.138, -0.902, 5.27], [2.133, -0.014, 5.192], [2.14, 0.53, 5.135],
+    [2.278, 0.249, 5.082], [2.512, -1.018, 5.435], [2.568, 0.417, 5.261],
+]  # fmt: skip
+PNP_RAISED_IMG = [
+    [549.6, 192.1], [393.6, 208.6], [414.8, 169.9], [464.0, 141.1], [427.5, 210.9],
+    [178.0, 338.5], [234.0, 341.9], [178.0, 338.5], [316.5, 451.3], [178.0, 338.5],
+    [178.0, 338.5], [472.7, 188.9], [472.7, 188.9], [177.3, 328.9], [472.7, 188.9],
+    [230.7, 313.8], [171.2, 344.7], [177.3, 328.9], [223.2, 335.2], [178.0, 338.5],
+    [421.4, 337.3], [538.2, 194.6], [414.8, 169.9], [618.9, 125.3],
+]  # fmt: skip
+
+
+def test_pnp_factor_where_sqpnp_raises_fails_with_the_reason(monkeypatch):
+    """Fed many-to-one matches, SQPnP asserts on a sample; the factor says so instead."""
+    from pipeline.integrate import visual
+
+    obj, img = np.array(PNP_RAISED_OBJ), np.array(PNP_RAISED_IMG)
+    n = len(obj)
+    monkeypatch.setattr(visual, "ratio_matches", lambda a, b, r: np.c_[np.arange(n), np.arange(n)])
+    desc = np.zeros((n, 128), np.float32)
+    K = cv.intrinsics_from_fov(640, 480, math.radians(60))
+    res = visual.pnp_factor(
+        visual.StationMap(obj, desc), visual.ViewFeatures(img, desc), K, 0.8, 2.0, 20
+    )
+    assert not res["ok"] and "PnP refused" in res["reason"]

@@ -74,7 +74,7 @@ def near_jumps(disp: np.ndarray, params: DenseConfig) -> np.ndarray:
     return cv2.dilate(jump.astype(np.uint8), kernel) > 0
 
 
-def hole_rims(valid: np.ndarray, min_area: int, rim_px) -> np.ndarray:
+def hole_rims(valid: np.ndarray, min_area: int, rim_px: tuple[int, int]) -> np.ndarray:
     """(H, W) bool: valid pixels within ``rim_px`` of a hole of at least ``min_area`` pixels.
 
     A hole is a 4-connected patch of invalid pixels (the image outside the
@@ -95,7 +95,7 @@ def hole_rims(valid: np.ndarray, min_area: int, rim_px) -> np.ndarray:
     along, across = (int(r) for r in rim_px)
     if along <= 0 and across <= 0:
         return np.zeros(valid.shape, bool)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(
         (~valid).astype(np.uint8), connectivity=4
     )
     big = stats[:, cv2.CC_STAT_AREA] >= min_area

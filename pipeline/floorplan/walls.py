@@ -41,6 +41,9 @@ DOOR_WIDTH = (0.5, 1.6)
 STEP = 0.05
 #: a room is at least twice this wide everywhere it is widest, m
 MIN_ROOM_HALF_WIDTH = 0.4
+#: gaps between wall faces narrower than this are wall, m: the inside of a wall between
+#: its two faces, a corner where one face stops short of the next
+WALL_GAP = 0.3
 #: furniture stands at most this far in front of the wall behind it, m
 FURNITURE_DEPTH = 1.2
 
@@ -292,6 +295,8 @@ def rooms_from_walls(
         a = np.round((np.array([x1, y1]) - origin) / resolution).astype(int)
         b = np.round((np.array([x2, y2]) - origin) / resolution).astype(int)
         cv2.line(walls, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), 1, thickness=2)
+    k = 2 * int(np.ceil(WALL_GAP / resolution / 2)) + 1
+    walls = cv2.morphologyEx(walls, cv2.MORPH_CLOSE, np.ones((k, k), np.uint8))
     free = (walls == 0).astype(np.uint8)
     n, labels, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4)
     polygons = []

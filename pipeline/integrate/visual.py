@@ -57,16 +57,27 @@ def sift(grey: np.ndarray) -> ViewFeatures:
 
 
 def ratio_matches(d1: np.ndarray, d2: np.ndarray, ratio: float) -> np.ndarray:
-    """(M, 2) index pairs passing Lowe's ratio test from ``d1`` to ``d2``."""
+    """(M, 2) index pairs passing Lowe's ratio test from ``d1`` to ``d2``, one to one.
+
+    Where several of ``d1`` pick the same ``d2`` (a bland descriptor), only the
+    closest keeps it: the others are wrong, and repeated image points make a
+    degenerate PnP sample.
+    """
     if len(d1) == 0 or len(d2) < 2:
         return np.zeros((0, 2), np.int64)
     knn = cv2.BFMatcher(cv2.NORM_L2).knnMatch(d1, d2, k=2)
-    good = [
-        (m.queryIdx, m.trainIdx)
+    good = sorted(
+        (m.distance, m.queryIdx, m.trainIdx)
         for m, n in (p for p in knn if len(p) == 2)
         if m.distance < ratio * n.distance
-    ]
-    return np.array(good, np.int64).reshape(-1, 2)
+    )
+    taken: set[int] = set()
+    pairs = []
+    for _, q, t in good:
+        if t not in taken:
+            taken.add(t)
+            pairs.append((q, t))
+    return np.array(sorted(pairs), np.int64).reshape(-1, 2)
 
 
 def station_map(
@@ -126,16 +137,20 @@ def pnp_factor(map_i: StationMap, view_j: ViewFeatures, K, ratio, threshold_px, 
     obj = map_i.points[m[:, 0]].astype(np.float64)
     img = view_j.keypoints[m[:, 1]].astype(np.float64)
     cv2.setRNGSeed(0)
-    found, rvec, tvec, inl = cv2.solvePnPRansac(
-        obj,
-        img,
-        K,
-        None,
-        iterationsCount=2000,
-        reprojectionError=threshold_px,
-        confidence=0.999,
-        flags=cv2.SOLVEPNP_SQPNP,
-    )
+    try:
+        found, rvec, tvec, inl = cv2.solvePnPRansac(
+            obj,
+            img,
+            K,
+            None,
+            iterationsCount=2000,
+            reprojectionError=threshold_px,
+            confidence=0.999,
+            flags=cv2.SOLVEPNP_SQPNP,
+        )
+    except cv2.error as exc:  # SQPnP refuses a sample of points that (nearly) coincide
+        why = str(exc).strip().splitlines()[-1]
+        return {**out, "ok": False, "reason": f"PnP refused the matched points: {why}"}
     if not found or inl is None or len(inl) < min_inliers:
         n = 0 if inl is None else len(inl)
         return {**out, "ok": False, "reason": f"PnP found {n} inliers < {min_inliers}"}
