@@ -520,7 +520,7 @@ properties:
         minimum: -1
         maximum: 1
         default: 0.6
-        description: "A pixel passes the floor test when the floor-warped right image agrees with the left in an 11x11 window by at least this ZNCC. On seven default pairs: 0.8 gives completeness 0.864, 0.7 gives 0.883 with no floor pixel off by more than 5 %, 0.6 gives 0.890 with 0.1 % of them off."
+        description: "A pixel passes the floor test when the floor-warped right image agrees with the left in an 11x11 window by at least this ZNCC. On seven default pairs: 0.8 gives completeness 0.864, 0.7 gives 0.883 with no floor pixel off by more than 5 %, 0.6 gives 0.890 with 0.1 % of them off. On all 20 default pairs, with the hole rims: 0.7 -> 0.6 gains 1.4 points of completeness, and 99.85 % of the floor pixels (median over pairs) stay within 5 %."
       max_rectify_rotation_deg:
         type: number
         exclusiveMinimum: 0

@@ -62,7 +62,8 @@ def vertical_offsets(rect_left: np.ndarray, rect_right: np.ndarray, disp: np.nda
 
     Returns:
         ``(v, usable)``: (H, W) float32 offsets (px) and the pixels whose window
-        is fully matched, free of depth edges, textured across rows and alike
+        is fully matched, free of depth edges (its disparities within
+        ``MAX_PLANE_RESIDUAL_PX`` of a plane), textured across rows and alike
         (ZNCC at least ``MIN_ZNCC``).
     """
     h, w = disp.shape
