@@ -36,7 +36,11 @@ def test_the_scorecard_marks_each_target_met_or_missed():
             "scale_error_pct_median": None,  # nothing calibrated: no verdict
         },
         "sparse": {"within_5pct": 0.9},
-        "dense": {"completeness_median": 0.86, "rms_over_theory_at_reference_median": 2.0},
+        "dense": {
+            "completeness_median": 0.86,
+            "rms_over_theory_at_reference_median": 2.0,
+            "rms_over_theory_at_reference_share_within_1p5": 0.3,
+        },
         "integrate": {"ate_ratio": 0.15, "map_f1_10cm": 0.7},
         "floorplan": {"wall_f1_10cm": 0.9},
     }
@@ -50,6 +54,7 @@ def test_the_scorecard_marks_each_target_met_or_missed():
         ("sparse", None),  # no target
         ("dense", True),  # completeness
         ("dense", False),  # RMS against theory
+        ("dense", None),  # share of bins within 1.5x: no target
         ("integrate", True),  # ATE ratio
         ("integrate", False),  # map F1
         ("floorplan", True),

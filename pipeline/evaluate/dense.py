@@ -210,6 +210,14 @@ def dense_metrics(cfg: Config) -> dict:
     return {
         "rms_over_theory_median": float(np.median(at_own)) if at_own else None,
         "rms_over_theory_at_reference_median": float(np.median(at_ref)) if at_ref else None,
+        "rms_over_theory_at_reference_quartiles": [
+            float(q) for q in np.percentile(at_ref, [25, 75])
+        ]
+        if at_ref
+        else None,
+        "rms_over_theory_at_reference_share_within_1p5": float(np.mean(np.array(at_ref) <= 1.5))
+        if at_ref
+        else None,
         "reference_sigma_d_px": REFERENCE_SIGMA_D,
         "num_depth_bins": len(at_ref),
         "num_stations": len(stations),

@@ -212,6 +212,14 @@ def scorecard(m: dict) -> list[dict]:
             ".2f",
         ),
         row(
+            "dense",
+            "share of those bins within 1.5× (one pair's few gross errors decide a bin's RMS)",
+            d.get("rms_over_theory_at_reference_share_within_1p5"),
+            "–",
+            None,
+            ".2f",
+        ),
+        row(
             "integrate",
             "ATE optimised / ATE odometry (rigidly aligned)",
             i["ate_ratio"],
