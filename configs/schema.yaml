@@ -476,7 +476,7 @@ properties:
         minItems: 2
         maxItems: 2
         default: [2, 1]
-        description: "Matches within this many pixels [along, across the rectified rows] of a hole in the disparity map (hole_min_area or larger) are dropped: their blocks straddle the matched surface and what made the hole (an occlusion, a doorway whose far side lies outside the search range), and they hold most of the gross errors. Default mission, with uniqueness_ratio 15 and floor_min_zncc 0.6: [0, 0] -> [1, 1] -> [2, 1] takes the RMS/theory ratio at 0.25 px from 2.2 to 1.5 to 1.36 for 2 to 3.6 points of completeness. [0, 0] keeps them."
+        description: "Matches within this many pixels [along, across the rectified rows] of a hole in the disparity map (hole_min_area or larger) are dropped: their blocks straddle the matched surface and what made the hole (an occlusion, a doorway whose far side lies outside the search range), and they hold most of the gross errors. Default mission, calibrated poses: [0, 0] -> [1, 1] takes the RMS/theory ratio at 0.25 px from 2.20 to 1.48 for 2.1 points of completeness; [2, 1] with uniqueness_ratio 15 and floor_min_zncc 0.6 gives 1.36 at completeness 0.852 (0.861 with hole_min_area 100); [2, 2] gives 1.10 at 0.833. [0, 0] keeps them."
       hole_min_area:
         type: integer
         minimum: 1

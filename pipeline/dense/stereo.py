@@ -83,8 +83,8 @@ def hole_rims(valid: np.ndarray, min_area: int, rim_px: tuple[int, int]) -> np.n
     search range (a doorway), a dark or flat patch. Blocks there are partly the
     other surface, and the match takes the wrong one's disparity, tens of pixels
     off at a doorway's jamb. On the default mission the pixels more than 3 px off
-    are 0.1-0.9 % of the matches yet 80-98 % of the squared depth error, and most
-    of them lie on these rims.
+    are 0.1-0.9 % of the matches yet 90-99 % of the squared depth error (four
+    pairs checked), and most of them lie on these rims.
 
     Args:
         valid: (H, W) bool, the matched pixels.
