@@ -34,7 +34,9 @@ def _plan(args, cfg):
 def _render(args, cfg):
     from pipeline import render
 
-    render.run(cfg, args.station)
+    if args.threads is not None and args.threads < 1:
+        raise InputError(f"--threads: expected a positive number, got {args.threads}")
+    render.run(cfg, args.station, args.threads)
 
 
 def _calibrate(args, cfg):
@@ -165,6 +167,13 @@ def build_parser() -> argparse.ArgumentParser:
         if name in ("render", "calibrate", "sparse"):
             p.add_argument(
                 "--station", required=True, metavar="ID", help="station id from stations.json"
+            )
+        if name == "render":
+            p.add_argument(
+                "--threads",
+                type=int,
+                metavar="N",
+                help="renderer threads (default: one per core); the pixels do not depend on it",
             )
         if name == "evaluate":
             from pipeline.evaluate import STAGES as EVAL_STAGES

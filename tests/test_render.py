@@ -1,6 +1,11 @@
 """The render stage against the GT mesh: depth, projection, left/right consistency, files."""
 
 import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,6 +13,9 @@ import pytest
 from pipeline import conventions as cv
 from pipeline.evaluate.render import MeshDistance, round_trip_errors
 from pipeline.io import read_image, read_json, read_ply_mesh
+from pipeline.render.mitsuba_backend import image_seed
+
+from .conftest import TINY
 
 
 @pytest.fixture(scope="module")
@@ -97,3 +105,68 @@ def test_cameras_json_follows_the_contract(tiny_run, tiny_cfg):
     assert raw["left"]["robot"] != raw["right"]["robot"]
     assert set(raw["prior_bounds"]) == {"dtheta_max", "dT_max"}
     assert raw["prior_bounds"]["dT_max"] > 0
+
+
+def _same_files(a, b, station):
+    for name in ("left.png", "right.png"):
+        x, y = read_image(a / station / name), read_image(b / station / name)
+        diff = np.abs(x.astype(int) - y.astype(int))
+        assert diff.max() == 0, f"{station}/{name}: {(diff > 0).mean():.1%} of pixels differ"
+    for name in ("left_depth.npy", "right_depth.npy"):
+        assert np.array_equal(np.load(a / station / name), np.load(b / station / name)), name
+
+
+def _plan_only(tiny_run, tiny_cfg, dst):
+    shutil.copytree(tiny_run / tiny_cfg.world_dir, dst / tiny_cfg.world_dir)
+    shutil.copytree(tiny_run / tiny_cfg.plan_dir, dst / tiny_cfg.plan_dir)
+
+
+def test_a_render_does_not_depend_on_threads_order_or_what_the_process_did(
+    tiny_run, tiny_cfg, in_tmp
+):
+    """One thread, the stations the other way round, in a process that rendered before."""
+    from pipeline import render
+
+    _plan_only(tiny_run, tiny_cfg, in_tmp)
+    try:
+        for st in reversed(tiny_cfg.plan.stations):
+            render.run(tiny_cfg, st.id, threads=1)
+    finally:
+        import drjit as dr
+
+        dr.set_thread_count(os.cpu_count())
+    for st in tiny_cfg.plan.stations:
+        _same_files(tiny_run / tiny_cfg.renders_dir, in_tmp / tiny_cfg.renders_dir, st.id)
+
+
+def test_the_cli_renders_the_same_pixels_as_the_library_under_other_thread_settings(
+    tiny_run, tiny_cfg, in_tmp
+):
+    _plan_only(tiny_run, tiny_cfg, in_tmp)
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    colony = Path(sys.executable).parent / "colony"
+    for threads in ("3", "1"):
+        proc = subprocess.run(
+            [
+                str(colony),
+                "render",
+                "--config",
+                str(TINY),
+                "--station",
+                "s01",
+                "--threads",
+                threads,
+            ],
+            capture_output=True,
+            text=True,
+            env=env,
+        )
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        _same_files(tiny_run / tiny_cfg.renders_dir, in_tmp / tiny_cfg.renders_dir, "s01")
+
+
+def test_every_image_has_its_own_fixed_seed():
+    seeds = {image_seed(0, s, side) for s in ("s01", "s10", "s02") for side in ("left", "right")}
+    assert len(seeds) == 6  # anagram station ids and the two sides all differ
+    assert image_seed(0, "s01", "left") == 2333720756  # a fixed hash, not Python's hash()
+    assert image_seed(1, "s01", "left") != image_seed(0, "s01", "left")

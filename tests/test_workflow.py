@@ -6,12 +6,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from pipeline.io import read_json
 
 from .conftest import REPO, TINY
 
 
-def _snakemake(workdir, configfile):
+def _snakemake(workdir, configfile, cores=2):
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
     return subprocess.run(
         [
@@ -25,7 +27,7 @@ def _snakemake(workdir, configfile):
             "--configfile",
             str(configfile),
             "--cores",
-            "2",
+            str(cores),
         ],
         capture_output=True,
         text=True,
@@ -34,9 +36,41 @@ def _snakemake(workdir, configfile):
     )
 
 
-def test_tiny_mission_through_snakemake(tmp_path):
-    proc = _snakemake(tmp_path, TINY)
+@pytest.fixture(scope="module")
+def tiny_workflow(tmp_path_factory):
+    """The tiny mission run through Snakemake once, in a scratch directory."""
+    work = tmp_path_factory.mktemp("tiny_workflow")
+    proc = _snakemake(work, TINY)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    return work
+
+
+def _without_timings(value):
+    """A metrics record without its wall-clock times, the one thing a rerun may change."""
+    if isinstance(value, dict):
+        return {k: _without_timings(v) for k, v in value.items() if "seconds" not in k}
+    if isinstance(value, list):
+        return [_without_timings(v) for v in value]
+    return value
+
+
+def test_a_rerun_from_scratch_reproduces_every_metric(tiny_workflow, tmp_path):
+    """One core instead of two, so other jobs run beside each other and in another order."""
+    proc = _snakemake(tmp_path, TINY, cores=1)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    first = sorted((tiny_workflow / "results" / "tiny" / "metrics").glob("*.json"))
+    assert len(first) >= 8
+    for path in first:
+        again = tmp_path / "results" / "tiny" / "metrics" / path.name
+        assert _without_timings(read_json(again)) == _without_timings(read_json(path)), path.name
+    for sid in ("s00", "s01"):
+        for side in ("left", "right"):
+            a = (tiny_workflow / "renders" / "tiny" / sid / f"{side}.png").read_bytes()
+            assert a == (tmp_path / "renders" / "tiny" / sid / f"{side}.png").read_bytes()
+
+
+def test_tiny_mission_through_snakemake(tiny_workflow):
+    tmp_path = tiny_workflow
     html = (tmp_path / "reports" / "tiny" / "index.html").read_text()
     # every image the page refers to exists beside it
     sources = re.findall(r'src="([^"]+)"', html)

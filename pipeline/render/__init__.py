@@ -17,7 +17,13 @@ from pipeline import conventions as cv
 from pipeline.config import Config
 from pipeline.io import InputError, read_json, staged_outputs, write_image, write_json
 from pipeline.render import sensor
-from pipeline.render.mitsuba_backend import Renderer, linear_to_srgb8, rooms_at, scene_dict
+from pipeline.render.mitsuba_backend import (
+    Renderer,
+    image_seed,
+    linear_to_srgb8,
+    rooms_at,
+    scene_dict,
+)
 
 log = logging.getLogger(__name__)
 
@@ -58,15 +64,21 @@ def cameras_record(camera: dict, station: dict, render_info: dict) -> dict:
     return rec
 
 
-def run(cfg: Config, station_id: str) -> Path:
-    """Render one station; returns its output directory."""
+def run(cfg: Config, station_id: str, threads: int | None = None) -> Path:
+    """Render one station; returns its output directory.
+
+    Args:
+        cfg: the run config.
+        station_id: a station of ``stations.json``.
+        threads: Dr.Jit worker threads (None: one per core). The pixels do not depend on it.
+    """
     camera, station = load_station(cfg, station_id)
     world = read_json(cfg.world_dir / "world.json")
     rcfg = cfg.render
     t0 = time.perf_counter()
     rooms = rooms_at(world, [station[s]["pose"][:2] for s in SIDES])
     scene = scene_dict(world, cfg.world_dir, focus_rooms=rooms)
-    renderer = Renderer(scene, rcfg.variant, rcfg.max_depth, rcfg.sampler)
+    renderer = Renderer(scene, rcfg.variant, rcfg.max_depth, rcfg.sampler, threads)
     load_s = time.perf_counter() - t0
     K = np.array(camera["K"])
     w, h = camera["width"], camera["height"]
@@ -79,8 +91,7 @@ def run(cfg: Config, station_id: str) -> Path:
         for i, side in enumerate(SIDES):
             T = np.array(station[side]["T_world_cam"])
             t1 = time.perf_counter()
-            # Per-image seeds differ so the two views' noise is independent.
-            seed = rcfg.seed * 1000 + 2 * sum(map(ord, station_id)) + i
+            seed = image_seed(rcfg.seed, station_id, side)  # independent noise per image
             rgb = renderer.rgb(T, hfov_deg, w, h, rcfg.spp, rcfg.near_clip, seed=seed)
             depth = renderer.z_depth(T, K, hfov_deg, w, h, rcfg.near_clip)
             fault = faults.get(station[side]["robot"])

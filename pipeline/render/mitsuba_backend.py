@@ -10,6 +10,7 @@ import glob
 import logging
 import os
 import re
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -227,16 +228,44 @@ def _with_transforms(mi, desc):
     return desc
 
 
+def image_seed(render_seed: int, station: str, side: str) -> int:
+    """The sampler seed of one image: a fixed hash of the render seed, station and side.
+
+    Every image gets its own noise, and the same image always the same: the hash does
+    not depend on the process (Python's ``hash`` of a string does) nor on what else is
+    rendered. A sum of character codes would give ``s01`` and ``s10`` one seed.
+    """
+    return zlib.crc32(f"{render_seed}/{station}/{side}".encode())
+
+
 class Renderer:
-    """A loaded scene that renders RGB and GT z-depth from OpenCV camera poses."""
+    """A loaded scene that renders RGB and GT z-depth from OpenCV camera poses.
+
+    A render is a pure function of the scene, the viewpoint, the sample count and the
+    seed, whatever the thread count and whatever the process rendered before: Dr.Jit
+    splits the wavefront into fixed blocks, so the threads change nothing. The one
+    thing that did change the noise is Mitsuba's scene optimisation (``load_dict``'s
+    ``optimize``), which lists the shapes, and with them the area lights, in a
+    different order at every load; light sampling then maps the same random number to
+    another light. The scene has no duplicate objects for it to merge, so it is off.
+    """
 
     def __init__(
-        self, scene: dict, variant: str = "auto", max_depth: int = 4, sampler: str = "ldsampler"
+        self,
+        scene: dict,
+        variant: str = "auto",
+        max_depth: int = 4,
+        sampler: str = "ldsampler",
+        threads: int | None = None,
     ):
         self.mi = select_variant(variant)
         self.variant = self.mi.variant()
         self.sampler = sampler
-        self.scene = self.mi.load_dict(_with_transforms(self.mi, scene))
+        if threads is not None:
+            import drjit as dr
+
+            dr.set_thread_count(int(threads))
+        self.scene = self.mi.load_dict(_with_transforms(self.mi, scene), optimize=False)
         self.path = self.mi.load_dict({"type": "path", "max_depth": int(max_depth)})
         self.depth = self.mi.load_dict({"type": "aov", "aovs": "dd:depth"})
 

@@ -13,13 +13,15 @@ rule render:
         f"{LOGS}/render/{{station}}.log",
     benchmark:
         f"{BENCH}/render/{{station}}.tsv"
-    # Dr.Jit's LLVM backend uses every core it is given.
+    # Dr.Jit's LLVM backend uses every core it is given (--threads); the pixels do not
+    # depend on how many.
     threads: workflow.cores
     resources:
         mem_mb=4000,
         runtime=60,
     shell:
-        "colony render --config {input.config} --station {wildcards.station} > {log} 2>&1"
+        "colony render --config {input.config} --station {wildcards.station} --threads {threads} "
+        "> {log} 2>&1"
 
 
 rendered_cameras = station_files(f"{RENDERS}/{{station}}/cameras.json")
