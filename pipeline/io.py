@@ -248,6 +248,27 @@ def read_image(path: str | Path) -> np.ndarray:
     return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
 
 
+def read_view_image(sdir: str | Path, side: str, cameras: dict) -> np.ndarray:
+    """A station's ``left.png`` or ``right.png`` as (H, W, 3) uint8 RGB, checked against its K.
+
+    The intrinsics in ``cameras.json`` hold for one image size only: an image of
+    another size would be matched with the wrong focal length and principal point
+    and fail later as "too few inliers", or not fail at all.
+
+    Raises:
+        InputError: the image is missing, corrupt, or not the size ``cameras.json`` gives.
+    """
+    path = Path(sdir) / f"{side}.png"
+    img = read_image(path)
+    w, h = int(cameras[side]["width"]), int(cameras[side]["height"])
+    if img.shape[:2] != (h, w):
+        raise InputError(
+            f"{path}: image is {img.shape[1]}x{img.shape[0]} px, but the intrinsics in "
+            f"{Path(sdir) / 'cameras.json'} are for {w}x{h} px"
+        )
+    return img
+
+
 def write_image(path: str | Path, rgb: np.ndarray) -> None:
     """Write an (H, W, 3) uint8 RGB or (H, W) grey image (PNG by extension)."""
     rgb = np.asarray(rgb)

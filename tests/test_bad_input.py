@@ -5,7 +5,7 @@ import numpy as np
 import yaml
 
 from pipeline import cli
-from pipeline.io import read_json, write_image
+from pipeline.io import read_image, read_json, write_image
 
 from .conftest import TINY, copy_run
 
@@ -29,6 +29,31 @@ def test_a_corrupt_image_is_named_and_leaves_nothing(tiny_run, tmp_path, monkeyp
     err = capsys.readouterr().err
     assert "left.png" in err and "decode" in err
     assert not (tmp_path / "results" / "tiny" / "pairs" / "s00").exists()
+
+
+def test_an_image_of_another_size_than_its_intrinsics_is_named(
+    tiny_run, tmp_path, monkeypatch, capsys
+):
+    copy_run(tiny_run, tmp_path)
+    monkeypatch.chdir(tmp_path)
+    sdir, pdir = tmp_path / "renders/tiny/s00", tmp_path / "results/tiny/pairs/s00"
+    good = read_image(sdir / "right.png")
+    big = np.repeat(np.repeat(good, 2, axis=0), 2, axis=1)  # 320x240 against K for 160x120
+
+    def fails(stage):
+        assert cli.main([stage, "--config", str(TINY), "--station", "s00"]) == cli.EXIT_BAD_INPUT
+        err = capsys.readouterr().err
+        assert "right.png" in err and "320x240" in err and "160x120" in err, err
+
+    write_image(sdir / "right.png", big)
+    fails("calibrate")
+    assert not pdir.exists()
+    write_image(sdir / "right.png", good)  # calibrated on the right image, then swapped
+    for stage in ("calibrate", "sparse"):
+        assert cli.main([stage, "--config", str(TINY), "--station", "s00"]) == 0
+    write_image(sdir / "right.png", big)
+    fails("dense")
+    assert not (pdir / "depth.npy").exists()
 
 
 def test_the_mission_goes_on_past_a_pair_that_cannot_be_calibrated(tiny_run, tmp_path, monkeypatch):

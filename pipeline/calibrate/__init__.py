@@ -29,7 +29,7 @@ from pipeline.calibrate import figures
 from pipeline.calibrate.core import CalibResult, calibrate_pair
 from pipeline.calibrate.gating import up_in_camera
 from pipeline.config import CalibrateConfig, Config
-from pipeline.io import read_image, read_json, staged_outputs, write_image, write_json
+from pipeline.io import read_json, read_view_image, staged_outputs, write_image, write_json
 
 log = logging.getLogger(__name__)
 
@@ -42,7 +42,7 @@ def load_pair(cfg: Config, station_id: str) -> dict:
     """
     sdir = cfg.renders_dir / station_id
     cams = read_json(sdir / "cameras.json")
-    rgb = {s: read_image(sdir / f"{s}.png") for s in ("left", "right")}
+    rgb = {s: read_view_image(sdir, s, cams) for s in ("left", "right")}
     grey = {s: cv2.cvtColor(rgb[s], cv2.COLOR_RGB2GRAY) for s in rgb}
     return {"cameras": cams, "rgb": rgb, "grey": grey, "K": np.array(cams["left"]["K"])}
 

@@ -42,6 +42,7 @@ from pipeline.io import (
     InputError,
     read_image,
     read_json,
+    read_view_image,
     staged_outputs,
     write_image,
     write_json,
@@ -137,7 +138,7 @@ def run(cfg: Config, station_id: str) -> Path:
     calib = read_json(pdir / "calib.json")
     sparse = read_json(pdir / "sparse.json")
     cams = read_json(sdir / "cameras.json")
-    rgb = {s: read_image(sdir / f"{s}.png") for s in ("left", "right")}
+    rgb = {s: read_view_image(sdir, s, cams) for s in ("left", "right")}
     K = np.array(cams["left"]["K"])
     w, h = cams["left"]["width"], cams["left"]["height"]
     params = cfg.dense

@@ -29,8 +29,8 @@ from pipeline.calibrate.figures import colour_range, depth_points_figure
 from pipeline.config import Config, SparseConfig
 from pipeline.io import (
     InputError,
-    read_image,
     read_json,
+    read_view_image,
     staged_outputs,
     write_image,
     write_json,
@@ -114,7 +114,7 @@ def run(cfg: Config, station_id: str) -> Path:
     calib = read_json(pdir / "calib.json")
     data = read_matches(pdir / "matches.npz")
     cams = read_json(cfg.renders_dir / station_id / "cameras.json")
-    rgb = read_image(cfg.renders_dir / station_id / "left.png")
+    rgb = read_view_image(cfg.renders_dir / station_id, "left", cams)
     K = np.array(cams["left"]["K"])
     params = cfg.sparse
     rec = {"station": station_id, "status": "ok", "reason": None}
