@@ -1,5 +1,6 @@
-# The tiny building with auctioned stations, three robots and a failure: the test suite's
-# end-to-end run of plan.mode: auction (160x120 images, 4 spp).
+# The tiny building with auctioned stations, two observation points, three robots and a
+# failure: the test suite's end-to-end run of plan.mode: auction (160x120 images, 4 spp).
+# The cities sit in the robots' odometry chains between stations.
 run: tiny_auction
 world:
   seed: 7
@@ -19,6 +20,7 @@ render:
 plan:
   mode: auction
   coverage: 0.8
+  cities: 2
   robots:
     - {id: r0, x: 0.5, y: 1.0}
     - {id: r1, x: 3.0, y: 1.0}

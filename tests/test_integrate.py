@@ -18,6 +18,8 @@ from pipeline.integrate.registration import register, to_right_perturbation
 from pipeline.io import InputError
 from pipeline.plan.odometry import OdometryNoise, dead_reckon
 
+from .conftest import REPO
+
 CFG = config_mod.from_dict({"run": "t"})
 M = mount(CFG)
 ODO = CFG.plan.odometry
@@ -34,13 +36,14 @@ def test_odometry_covariance_matches_the_dead_reckoning_it_models(length, turn):
         ODO.trans_std, math.radians(ODO.yaw_std_per_m_deg), math.radians(ODO.yaw_std_per_rad_deg)
     )
     end_xy = np.array([length * math.cos(turn), length * math.sin(turn)])
-    (end,) = dead_reckon(
+    (leg,) = dead_reckon(
         (0.0, 0.0, 0.0),
         [(np.array([[0.0, 0.0], end_xy]), turn)],
         noise,
         np.random.default_rng(0),
         20000,
     )
+    end = leg.ends
     cov = odometry_covariance(length, turn, ODO, M, direction=turn)
     Ad = gtsam.Pose3(M).AdjointMap()  # back to the base frame
     base = Ad @ cov @ Ad.T
@@ -443,3 +446,56 @@ def test_pnp_factor_where_sqpnp_raises_fails_with_the_reason(monkeypatch):
         visual.StationMap(obj, desc), visual.ViewFeatures(img, desc), K, 0.8, 2.0, 20
     )
     assert not res["ok"] and "PnP refused" in res["reason"]
+
+
+def test_odometry_factors_carry_the_legs_driven_between_their_viewpoints(in_tmp):
+    """A failure stops every robot mid-leg; each factor still gets its own viewpoints' legs."""
+    from pipeline import plan as plan_stage
+    from pipeline import world
+    from pipeline.integrate import build_graph
+    from pipeline.io import read_json, write_json
+
+    cfg = config_mod.load(REPO / "configs" / "tiny_auction.yaml")
+    world.run(cfg)
+    plan_stage.run(cfg)
+    rec = read_json(cfg.plan_dir / "plan.json")
+    stations = {s["id"]: s for s in read_json(cfg.plan_dir / "stations.json")["stations"]}
+    cut = [leg for legs in rec["odometry"].values() for leg in legs if leg["task"] is None]
+    assert cut, "the failure must stop a robot between two viewpoints"
+    ok = sorted(stations)[1:]  # one station failed calibration: the chain runs through it
+    for sid, st in stations.items():
+        rel = cv.relative_pose(
+            np.array(st["left"]["T_world_cam_prior"]), np.array(st["right"]["T_world_cam_prior"])
+        )
+        write_json(
+            cfg.pairs_dir / sid / "calib.json",
+            {
+                "status": "ok" if sid in ok else "failed",
+                "reason": None,
+                "T_left_right": rel,
+                "num_inliers": 200,
+            },
+        )
+    graph, keys, _ = build_graph(cfg)
+    names = {k: name for name, k in keys.items()}
+    factors = {names[f.j]: f for f in graph.factors if f.kind == "odometry"}
+    # the true drive between consecutive calibrated viewpoints, from the GT paths
+    expected = {}
+    for robot, legs in rec["odometry"].items():
+        length = 0.0
+        for leg, path in zip(legs, rec["paths"][robot], strict=True):
+            length += float(np.linalg.norm(np.diff(np.asarray(path), axis=0), axis=1).sum())
+            if leg["side"] is not None and leg["task"] in ok:
+                expected[f"{leg['task']}/{leg['side']}"] = (robot, length)
+                length = 0.0
+    assert sorted(factors) == sorted(expected)
+    trans_std = cfg.plan.odometry.trans_std
+    for view, (robot, true_length) in expected.items():
+        f = factors[view]
+        assert f.info["robot"] == robot
+        # the odometer's count of those legs, within 4 sigma of its noise
+        assert (
+            abs(f.info["distance_m"] - true_length) < 4 * trans_std * math.sqrt(true_length) + 1e-9
+        )
+        sigma_along = math.sqrt(np.linalg.eigvalsh(f.cov[3:, 3:]).max())
+        assert sigma_along >= 0.5 * trans_std * math.sqrt(true_length)  # no trusted long drive

@@ -110,14 +110,18 @@ def test_odometry_without_noise_is_exact_and_noise_grows_with_distance():
     ]
     zero = OdometryNoise(0.0, 0.0, 0.0)
     out = dead_reckon((0.0, 0.0, 0.0), legs, zero, np.random.default_rng(0), draws=4)
-    np.testing.assert_allclose(out[0][0], [5, 5, math.pi / 2], atol=1e-12)
-    np.testing.assert_allclose(out[1][0][:2], [0, 5], atol=1e-12)
-    assert abs(math.remainder(out[1][0][2] - math.pi, 2 * math.pi)) < 1e-12
+    np.testing.assert_allclose(out[0].ends[0], [5, 5, math.pi / 2], atol=1e-12)
+    np.testing.assert_allclose(out[1].ends[0][:2], [0, 5], atol=1e-12)
+    assert abs(math.remainder(out[1].ends[0][2] - math.pi, 2 * math.pi)) < 1e-12
+    # the odometer of a noiseless robot counts the true legs: 10 m and a quarter turn, then
+    # 5 m after turning to face west (a quarter turn) and no turn at the end
+    assert [leg.distance for leg in out] == pytest.approx([10.0, 5.0])
+    assert [leg.turned for leg in out] == pytest.approx([math.pi / 2, math.pi / 2])
     noisy = dead_reckon(
         (0.0, 0.0, 0.0), legs, OdometryNoise(0.02, 0.01, 0.02), np.random.default_rng(0), 500
     )
     err = [
-        np.linalg.norm(b[:, :2] - t, axis=1).mean()
+        np.linalg.norm(b.ends[:, :2] - t, axis=1).mean()
         for b, t in zip(noisy, ([5, 5], [0, 5]), strict=True)
     ]
     assert 0 < err[0] < err[1]  # drift accumulates along the path

@@ -73,6 +73,12 @@ def test_hidden_room_points_appear_when_its_door_is_reached(tiny_world, tiny_cfg
     assert len(hidden) == 3 and all(t["done"] for t in hidden)
     assert [e["kind"] for e in rec["events"]] == ["discovery"]
     assert read_json(cfg.plan_dir / "stations.json")["stations"] == []
+    # after the mission the books hold what each robot drove, not its empty remaining tour
+    for r, books in rec["accounts"].items():
+        assert books["cost"] == pytest.approx(rec["travelled"][r])
+        assert books["profit"] == pytest.approx(books["revenue"] - books["cost"])
+    assert sum(b["cost"] for b in rec["accounts"].values()) == pytest.approx(rec["team_cost"])
+    assert max(b["cost"] for b in rec["accounts"].values()) > 0
 
 
 def test_same_config_same_plan(tiny_world, tiny_cfg):

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
 from pipeline.io import read_json
 
@@ -186,3 +187,31 @@ def test_auctioned_stations_fan_out_to_renders(tmp_path):
         "assets/tours.png" in html
         and (tmp_path / "reports" / "tiny_auction" / "assets" / "tours.png").is_file()
     )
+
+
+def test_a_planning_only_mission_runs_to_its_report(tmp_path):
+    """The paper's kind of run on the tiny world: cities only, a hidden room, no stations."""
+    cfg = yaml.safe_load((REPO / "configs" / "tiny_auction.yaml").read_text())
+    cfg["run"] = "tiny_market"
+    cfg["plan"].update(generate_stations=False, cities=4, hidden_rooms=["room1"], hidden_cities=3)
+    cfg["failures"] = {"robots": []}
+    config = tmp_path / "tiny_market.yaml"
+    config.write_text(yaml.safe_dump(cfg))
+    proc = _snakemake(tmp_path, config)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    run = tmp_path / "results" / "tiny_market"
+    for stage in ("integrate", "floorplan"):
+        m = read_json(run / "metrics" / f"{stage}.json")
+        assert m["status"] == "skipped" and "planning-only" in m["reason"]
+    plan = read_json(run / "plan" / "plan.json")
+    assert all(t["done"] for t in plan["tasks"])
+    for r, books in plan["accounts"].items():  # the books hold what each robot drove
+        assert books["cost"] == pytest.approx(plan["travelled"][r])
+    report = tmp_path / "reports" / "tiny_market"
+    html = (report / "index.html").read_text()
+    assert "Skipped: the plan has no stereo stations" in html
+    assert 'id="dense"' not in html and 'id="calibrate"' not in html
+    # the tours before and after the renegotiation at the hidden room's door
+    assert "Renegotiation 1" in html
+    for src in re.findall(r'src="([^"]+)"', html):
+        assert (report / src).is_file(), src

@@ -138,6 +138,8 @@ def door_metrics(estimated, gt) -> dict:
 def floorplan_metrics(cfg: Config) -> dict:
     """Wall and room metrics of the floorplan stage."""
     est = read_json(cfg.floorplan_dir / "floorplan.json")
+    if est["status"] == "skipped":  # a planning-only mission: no map, nothing to score
+        return {"status": "skipped", "reason": est["reason"]}
     gt = read_json(cfg.world_dir / "floorplan_gt.json")
     walls = wall_metrics(est["walls"], gt["walls"])
     f1 = next(r["f1"] for r in walls["tolerances"] if r["tolerance_m"] == 0.10)

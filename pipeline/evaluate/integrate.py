@@ -119,6 +119,8 @@ def map_metrics(map_pts: np.ndarray, mesh_distance, reference: np.ndarray) -> di
 def integrate_metrics(cfg: Config) -> dict:
     """Trajectory and map metrics of the integrate stage."""
     info = read_json(cfg.map_dir / "integrate.json")
+    if info["status"] == "skipped":  # a planning-only mission: no map, nothing to score
+        return {"status": "skipped", "reason": info["reason"]}
     poses = read_json(cfg.map_dir / "poses.json")["views"]
     stations = {s["id"]: s for s in read_json(cfg.plan_dir / "stations.json")["stations"]}
     names = sorted(poses)

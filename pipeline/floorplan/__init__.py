@@ -156,7 +156,10 @@ def run(cfg: Config) -> Path:
     cloud = o3d.io.read_point_cloud(str(cfg.map_dir / "global.ply"))
     points = np.asarray(cloud.points)
     normals = np.asarray(cloud.normals) if cloud.has_normals() else np.zeros_like(points)
-    if integrate["status"] != "ok":
+    if integrate["status"] == "skipped":
+        plan = {"walls": [], "doors": [], "rooms": [], "status": "skipped"}
+        plan["reason"] = integrate["reason"]
+    elif integrate["status"] != "ok":
         plan = {"walls": [], "doors": [], "rooms": [], "status": "failed"}
         plan["reason"] = f"integration failed: {integrate['reason']}"
     else:
@@ -190,5 +193,5 @@ def run(cfg: Config) -> Path:
             plan["dominant_angle_deg"],
         )
     else:
-        log.warning("floorplan: failed: %s", plan["reason"])
+        log.warning("floorplan: %s: %s", plan["status"], plan["reason"])
     return cfg.floorplan_dir

@@ -19,7 +19,8 @@ and (auction missions) each robot's start. Factors:
 - a tight prior on each robot's start, where its dead reckoning begins;
 - odometry between a robot's consecutive viewpoints (skipping failed stations'),
   the relative motion its dead reckoning believes, with the plan's noise model
-  (``plan.odometry``) grown with the distance driven and the angle turned;
+  (``plan.odometry``) grown with the distance and the angle its odometer counted
+  over every leg between them (``plan.json``'s ``odometry`` log);
   missions with hand-placed stations have no odometry chain, and each viewpoint
   gets an absolute prior with ``plan.prior_xy_std`` and ``plan.prior_yaw_std_deg``
   instead, which is how their priors were drawn;
@@ -59,6 +60,8 @@ PAIR_REFERENCE_INLIERS = 200
 FLOOR_CLEARANCE = 0.05
 #: stations farther apart than this are not tested for overlap, m
 MAX_OVERLAP_DISTANCE = 15.0
+#: why a mission without stereo stations has no map
+PLANNING_ONLY = "the plan has no stereo stations (a planning-only mission): no map to build"
 
 
 def mount(cfg: Config) -> np.ndarray:
@@ -102,17 +105,6 @@ def odometry_covariance(
     along = odometry.trans_std**2 * ds
     across = (var_turn + var_drift / 4.0) * ds**2
     return planar_covariance(var_turn + var_drift, (along, across), T_base_cam, direction)
-
-
-def _leg_motion(path, yaw_before: float, yaw_after: float) -> tuple[float, float, float]:
-    """(length, angle turned, heading at the end) of one driven polyline."""
-    pts = np.asarray(path, float).reshape(-1, 2)
-    seg = np.diff(pts, axis=0)
-    lengths = np.linalg.norm(seg, axis=1)
-    seg = seg[lengths > 1e-9]
-    headings = np.arctan2(seg[:, 1], seg[:, 0]) if len(seg) else np.array([yaw_before])
-    turns = np.abs(cv.wrap_angle(np.diff(np.r_[yaw_before, headings, yaw_after])))
-    return float(lengths.sum()), float(turns.sum()), yaw_after
 
 
 def pair_covariance(num_inliers: int, params: IntegrateConfig) -> np.ndarray:
@@ -176,26 +168,29 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict]:
 
 
 def _odometry_chains(cfg, plan, stations, ok, graph, key, M) -> None:
-    """Start priors and the odometry factors of every robot's tour."""
+    """Start priors and the odometry factors of every robot's drive.
+
+    The chain follows each robot's odometer log leg by leg (``plan.json``'s
+    ``odometry``): legs cut short at a stop or spent waiting for a partner, cities, and
+    viewpoints of stations that were not captured or not calibrated all add their
+    distance and turn to the next factor. The noise grows with what the robot
+    *believes* it drove, its odometer's readings; the true path is not read.
+    """
     starts = {r["id"]: r["start"] for r in plan["robots"]}
     start_cov = np.diag([START_SIGMA**2] * 6)
-    for robot, tour in plan["tours"].items():
-        legs = plan["paths"].get(robot, [])
+    for robot, legs in plan["odometry"].items():
         x, y, yaw = starts[robot]
         T_start = cv.robot_to_camera_pose(x, y, yaw, cfg.camera.mount_height, cfg.camera.pitch)
         prev = key(f"start/{robot}", T_start)
         graph.add(Factor("prior", prev, None, T_start, start_cov, {"view": f"start/{robot}"}))
-        prev_T, heading, ds, turned = T_start, yaw, 0.0, 0.0
-        for view, leg in zip(tour, legs, strict=False):
-            sid, side = view.split("/")
-            if sid not in stations:
-                break  # not captured (the robot failed): its dead reckoning ends here
-            vp = stations[sid][side]
-            length, turn, heading = _leg_motion(leg, heading, vp["pose_prior"][2])
-            ds, turned = ds + length, turned + turn
-            if sid not in ok:
-                continue  # the chain runs on through a failed station's viewpoint
-            T_prior = np.asarray(vp["T_world_cam_prior"])
+        prev_T, ds, turned = T_start, 0.0, 0.0
+        for leg in legs:
+            ds, turned = ds + leg["distance_m"], turned + leg["turned_rad"]
+            sid, side = leg["task"], leg["side"]
+            if side is None or sid not in ok:
+                continue  # a stop, a wait, a city or an unusable station: the chain runs on
+            view = f"{sid}/{side}"
+            T_prior = np.asarray(stations[sid][side]["T_world_cam_prior"])
             cur = key(view, T_prior)
             rel = cv.relative_pose(prev_T, T_prior)
             step = (M @ rel @ cv.invert_pose(M))[:2, 3]  # in the first pose's base frame
@@ -208,7 +203,7 @@ def _odometry_chains(cfg, plan, stations, ok, graph, key, M) -> None:
                     odometry_covariance(
                         ds, turned, cfg.plan.odometry, M, math.atan2(step[1], step[0])
                     ),
-                    {"robot": robot, "distance_m": ds, "turned_rad": turned},
+                    {"robot": robot, "view": view, "distance_m": ds, "turned_rad": turned},
                 )
             )
             prev, prev_T, ds, turned = cur, T_prior, 0.0, 0.0
@@ -398,7 +393,10 @@ def run(cfg: Config) -> Path:
     rec: dict = {"status": "ok", "reason": None, "stations_used": ok}
     rec["stations_failed"] = {sid: c["reason"] for sid, c in calibs.items() if sid not in ok}
     poses = {}
-    if not ok:
+    if not calibs:
+        rec.update(status="skipped", reason=PLANNING_ONLY)
+        rec["icp_edges"], rec["visual_edges"] = [], []
+    elif not ok:
         rec.update(status="failed", reason="no station was calibrated: nothing to integrate")
         rec["icp_edges"], rec["visual_edges"] = [], []
     else:

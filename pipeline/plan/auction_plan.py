@@ -142,24 +142,41 @@ def _viewpoint(cfg: Config, robot: str, pose, prior) -> dict:
     }
 
 
-def priors(cfg: Config, result: MissionResult, starts: dict, yaws: dict, rng) -> dict:
-    """Believed pose draws at every reached slot: ``{(robot, slot): (draws, 3)}``."""
+def priors(cfg: Config, result: MissionResult, starts: dict, yaws: dict, rng) -> tuple[dict, dict]:
+    """Dead reckoning along the legs driven: believed poses and each robot's odometer log.
+
+    Returns:
+        ``{(robot, slot): (draws, 3)}`` believed poses at every reached slot, and per
+        robot, per leg driven in order, the visit it reached (``task`` and ``side``:
+        ``"s03"`` and ``"left"``, ``"c01"`` and None; both None for a leg cut short by
+        a stop or spent waiting for a partner) with the distance and the turn
+        the robot's own odometer counted: what the integrate stage may know of the
+        motion between two viewpoints.
+    """
     o = cfg.plan.odometry
     noise = OdometryNoise(
         o.trans_std, math.radians(o.yaw_std_per_m_deg), math.radians(o.yaw_std_per_rad_deg)
     )
-    out = {}
+    out, log_ = {}, {}
+    slots = result.market.slots
     for r in result.market.robots:
         legs = result.legs[r]
-        if not legs:
-            continue
         beliefs = dead_reckon(
             starts[r], [(path, yaws.get(slot)) for path, slot in legs], noise, rng, ODOMETRY_DRAWS
         )
+        log_[r] = []
         for (_, slot), b in zip(legs, beliefs, strict=True):
             if slot is not None:
-                out[r, slot] = b
-    return out
+                out[r, slot] = b.ends
+            log_[r].append(
+                {
+                    "task": slots[slot].task if slot is not None else None,
+                    "side": slots[slot].side if slot is not None else None,
+                    "distance_m": b.distance,
+                    "turned_rad": b.turned,
+                }
+            )
+    return out, log_
 
 
 def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
@@ -219,7 +236,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     for i, slot in enumerate(m.slots):
         if slot.side is not None:
             yaws[i] = by_id[slot.task][slot.side][2]
-    beliefs = priors(cfg, result, starts, yaws, rng)
+    beliefs, odometer = priors(cfg, result, starts, yaws, rng)
     slot_index = {(s.task, s.side): i for i, s in enumerate(m.slots)}
     records = []
     for s in stations:
@@ -297,10 +314,11 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
             "market_over_near_optimal": result.initial_market_cost / near if near else None,
         },
         "coverage": {"wall_share": share, "stations": len(stations), "captured": len(records)},
-        "accounts": m.accounts_dict(),
+        "accounts": m.accounts_dict(result.travelled),
         "events": result.events,
         "snapshots": result.snapshots,
-        "paths": {r: [p.tolist() for p, _ in result.legs[r]] for r in ids},
+        "paths": {r: [p.tolist() for p, _ in result.legs[r]] for r in ids},  # GT, as driven
+        "odometry": odometer,  # what each robot's odometer counted, leg by leg
         "plan_seconds": plan_seconds,
         "log": m.log,
     }

@@ -323,9 +323,17 @@ class Market:
         """Tours as slot labels."""
         return {r: [self.slots[s].label for s in self.tours[r]] for r in self.robots}
 
-    def accounts_dict(self) -> dict[str, dict]:
-        """Per robot: revenue, cost, profit."""
-        return {r: self.accounts[r].as_dict(self.cost(r)) for r in self.robots}
+    def accounts_dict(self, spent: dict[str, float] | None = None) -> dict[str, dict]:
+        """Per robot: revenue, cost, profit.
+
+        Args:
+            spent: per robot, what it has paid to drive already (a mission that ran:
+                the distance travelled, its tour now empty). None: the cost of the
+                tours as planned, for a market that has not moved.
+        """
+        if spent is None:
+            return {r: self.accounts[r].as_dict(self.cost(r)) for r in self.robots}
+        return {r: self.accounts[r].as_dict(spent[r] + self.cost(r)) for r in self.robots}
 
 
 def city_market(D: np.ndarray, robots: list[str], tasks: list[str]) -> Market:

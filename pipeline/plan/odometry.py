@@ -42,13 +42,26 @@ def _simplify(path: np.ndarray) -> np.ndarray:
     return path[keep]
 
 
+@dataclass(frozen=True)
+class LegBelief:
+    """What the robot knows of one leg it drove: its believed end pose and its odometer.
+
+    ``distance`` and ``turned`` are the readings of draw 0, the robot's own: what it
+    believes it drove, not the true path's length and turns.
+    """
+
+    ends: np.ndarray  #: (draws, 3) believed (x, y, yaw) at the end of the leg
+    distance: float  #: metres the odometer counted over the leg (draw 0)
+    turned: float  #: radians the robot believes it turned over the leg, in absolute value
+
+
 def dead_reckon(
     start: tuple[float, float, float],
     legs: list[tuple[np.ndarray, float | None]],
     noise: OdometryNoise,
     rng: np.random.Generator,
     draws: int = 256,
-) -> list[np.ndarray]:
+) -> list[LegBelief]:
     """Believed poses at the end of each leg, for ``draws`` noise realisations.
 
     Args:
@@ -60,17 +73,19 @@ def dead_reckon(
         draws: number of realisations; draw 0 is the one reported as the belief.
 
     Returns:
-        Per leg, a (draws, 3) array of believed end poses.
+        Per leg, its believed end poses and draw 0's odometer readings.
     """
     true_pose = np.array(start, dtype=np.float64)
     belief = np.tile(true_pose, (draws, 1))
     out = []
+    distance = turned = 0.0
 
     def turn(to_yaw: float):
-        nonlocal true_pose
+        nonlocal true_pose, turned
         dpsi = float(cv.wrap_angle(to_yaw - true_pose[2]))
         err = rng.normal(0.0, noise.yaw_std_per_rad * math.sqrt(abs(dpsi)), draws)
         belief[:, 2] += dpsi + err
+        turned += abs(dpsi + err[0])
         true_pose[2] = to_yaw
 
     for path, final_yaw in legs:
@@ -87,12 +102,14 @@ def dead_reckon(
             belief[:, 0] += (ds + ds_err) * np.cos(heading)
             belief[:, 1] += (ds + ds_err) * np.sin(heading)
             belief[:, 2] += drift
+            distance += max(ds + ds_err[0], 0.0)
             true_pose[:2] = b
         if final_yaw is not None:
             turn(final_yaw)
-        out.append(belief.copy())
-    for b in out:
-        b[:, 2] = cv.wrap_angle(b[:, 2])
+        ends = belief.copy()
+        ends[:, 2] = cv.wrap_angle(ends[:, 2])
+        out.append(LegBelief(ends, distance, turned))
+        distance = turned = 0.0
     return out
 
 

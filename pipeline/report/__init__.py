@@ -150,6 +150,16 @@ def scorecard(m: dict) -> list[dict]:
 
     r, c, d, i, f = (m[k] for k in ("render", "calibrate", "dense", "integrate", "floorplan"))
     p = m["plan"]
+    plan_row = row(
+        "plan",
+        "tasks done of tasks appeared",
+        p["num_tasks_done"] / max(p["num_tasks_appeared"], 1),
+        "all",
+        p["num_tasks_done"] == p["num_tasks_appeared"],
+        ".2f",
+    )
+    if i["status"] == "skipped":  # a planning-only mission: no stereo rows
+        return [plan_row]
     rows = [
         row(
             "render",
@@ -159,14 +169,7 @@ def scorecard(m: dict) -> list[dict]:
             (r["backprojection_within_tolerance_min"] or 0) >= 0.99,
             ".4f",
         ),
-        row(
-            "plan",
-            "tasks done of tasks appeared",
-            p["num_tasks_done"] / max(p["num_tasks_appeared"], 1),
-            "all",
-            p["num_tasks_done"] == p["num_tasks_appeared"],
-            ".2f",
-        ),
+        plan_row,
         row(
             "calibrate",
             "median rotation error (deg)",
@@ -774,7 +777,9 @@ def run(cfg: Config) -> Path:
                 shutil.copy(src, assets / name)
                 figs[key] = f"assets/{name}"
             pairs.append({"station": st, "sparse": sparse_by_id[st["id"]], "figures": figs})
-        draw_depth_error(sparse, assets / "sparse_depth_error.png")
+        stereo = integrate["status"] != "skipped"  # False: a planning-only mission
+        if stereo:
+            draw_depth_error(sparse, assets / "sparse_depth_error.png")
         dense_by_id = {s["id"]: s for s in dense["stations"]}
         for p in pairs:
             d = dense_by_id[p["station"]["id"]]
@@ -782,8 +787,9 @@ def run(cfg: Config) -> Path:
             name = f"{d['id']}_dense.png"
             shutil.copy(d["preview"], assets / name)
             p["figures"]["dense"] = f"assets/{name}"
-        draw_dense_error(dense, assets / "dense_depth_error.png")
-        sweep = draw_baseline_sweep(dense, assets / "baseline_sweep.png")
+        if stereo:
+            draw_dense_error(dense, assets / "dense_depth_error.png")
+        sweep = stereo and draw_baseline_sweep(dense, assets / "baseline_sweep.png")
         cloud_station = max(
             (s for s in dense["stations"] if s["status"] == "ok"),
             key=lambda s: s["colony"]["completeness"] or 0,
@@ -791,11 +797,12 @@ def run(cfg: Config) -> Path:
         )
         if cloud_station:
             draw_cloud(cloud_station["cloud"], assets / "dense_cloud.png")
-        draw_trajectories(world, integrate, assets / "trajectories.png")
-        draw_floorplan_overlay(world, floorplan, assets / "floorplan_overlay.png")
-        shutil.copy(floorplan["svg"], assets / "floorplan.svg")
+        if stereo:
+            draw_trajectories(world, integrate, assets / "trajectories.png")
+            draw_floorplan_overlay(world, floorplan, assets / "floorplan_overlay.png")
+            shutil.copy(floorplan["svg"], assets / "floorplan.svg")
         map_view = None
-        if integrate["map"]["num_map_points"]:
+        if stereo and integrate["map"]["num_map_points"]:
             import plotly.offline
 
             (assets / "plotly.min.js").write_text(plotly.offline.get_plotlyjs())
@@ -812,11 +819,14 @@ def run(cfg: Config) -> Path:
             "integrate": integrate,
             "floorplan": floorplan,
         }
-        station_pages = write_station_pages(
-            env, tmp, cfg.run, gallery, pairs, calibrate, render, integrate
+        station_pages = (
+            write_station_pages(env, tmp, cfg.run, gallery, pairs, calibrate, render, integrate)
+            if stereo
+            else []
         )
         html = env.get_template("index.html.j2").render(
             station_pages=station_pages,
+            stereo=stereo,
             scorecard=scorecard(metrics),
             casualties=casualties(metrics),
             wall_clock_s=mission_wall_clock(benchmarks),
