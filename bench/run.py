@@ -91,6 +91,13 @@ def main() -> None:
     (OUT / "pairs.json").write_text(json.dumps({"schema": 1, "pairs": calib}, indent=1) + "\n")
     (OUT / "pairs.md").write_text(pairs_table(calib))
     print(pairs_table(calib))
+    from bench import real_stereo
+
+    real = run_json("bench.real_stereo")
+    (OUT / "real_stereo.json").write_text(json.dumps({"schema": 1, "real": real}, indent=1) + "\n")
+    real_md = real_stereo.table(real) if "error" not in real else f"failed: {real['error']}\n"
+    (OUT / "real_stereo.md").write_text(real_md)
+    print(real_md)
     mapping = run_json("bench.map_bench")
     (OUT / "map.json").write_text(json.dumps({"schema": 1, "map": mapping}, indent=1) + "\n")
     (OUT / "map.md").write_text(map_table(mapping))

@@ -482,6 +482,11 @@ properties:
         minimum: 1
         default: 100
         description: "Holes smaller than this (pixels; isolated rejections inside a surface) keep their rim. Default mission: 20 -> 100 gains 1 point of completeness at no cost in the RMS/theory ratio."
+      fill:
+        type: string
+        enum: [none, background]
+        default: none
+        description: "What becomes of the pixels the checks rejected. none: they stay invalid (a map wants no invented depth). background: each takes the smaller of the nearest kept disparities left and right of it on its row, the surface behind an occlusion (SGM's occlusion filling), then a 5x5 median; benchmarks count a missing pixel as wrong. The stand-alone mode fills by default."
       wls:
         type: boolean
         default: false
@@ -755,10 +760,10 @@ properties:
         description: Distance to the GT mesh below which a back-projected depth pixel counts as consistent, metres.
       calibration_methods:
         type: array
-        items: {type: string, enum: [ungated, opencv_sift, pycolmap_sift]}
+        items: {type: string, enum: [ungated, five_point, opencv_sift, pycolmap_sift]}
         uniqueItems: true
-        default: [ungated, opencv_sift, pycolmap_sift]
-        description: "Methods run beside the configured calibration on the same pairs: ours without gating, OpenCV SIFT + ratio test + RANSAC, pycolmap's two-view geometry on SIFT."
+        default: [ungated, five_point, opencv_sift, pycolmap_sift]
+        description: "Methods run beside the configured calibration on the same pairs: ours without gating; ours without the mount (the stage's gated matches, five-point essential matrix alone, scale from the prior baseline); OpenCV SIFT + ratio test + RANSAC; pycolmap's two-view geometry on SIFT. Each is reported over its own successes and over the pairs every method calibrated."
 
 $defs:
   viewpoint:

@@ -67,7 +67,10 @@ def _dense(args, cfg):
             "stand-alone stereo needs --left, --right, --min-disparity, --num-disparities and "
             "--out (or give --config and --station)"
         )
-    params = cfg.dense if cfg is not None else config_mod.from_dict({"run": "standalone"}).dense
+    if cfg is not None:
+        params = cfg.dense
+    else:
+        params = config_mod.from_dict({"run": "standalone", "dense": dense.STANDALONE}).dense
     dense.run_standalone(*standalone, params)
 
 

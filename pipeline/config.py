@@ -203,6 +203,7 @@ class DenseConfig:
     min_zncc: float  #: least ZNCC of a match's windows (-1 = off)
     hole_rim_px: tuple[int, int]  #: rim dropped around holes, (along, across) the rows, px
     hole_min_area: int  #: smaller holes keep their rim, px
+    fill: str  #: none | background: what becomes of rejected pixels
     wls: bool  #: WLS filtering
     wls_lambda: float  #: WLS smoothness
     wls_sigma: float  #: WLS colour sensitivity

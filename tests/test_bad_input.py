@@ -5,6 +5,7 @@ import numpy as np
 import yaml
 
 from pipeline import cli
+from pipeline import config as config_mod
 from pipeline.io import read_image, read_json, write_image
 
 from .conftest import TINY, copy_run
@@ -63,8 +64,9 @@ def test_the_mission_goes_on_past_a_pair_that_cannot_be_calibrated(tiny_run, tmp
         write_image(
             tmp_path / "renders/tiny/s01" / f"{side}.png", np.full((120, 160, 3), 128, np.uint8)
         )
+    ids = [st.id for st in config_mod.load(TINY).plan.stations]
     for stage in ("calibrate", "sparse", "dense"):
-        for sid in ("s00", "s01"):
+        for sid in ids:
             assert cli.main([stage, "--config", str(TINY), "--station", sid]) == 0
     run = tmp_path / "results" / "tiny"
     assert read_json(run / "pairs/s01/dense.json")["status"] == "failed"
@@ -74,10 +76,10 @@ def test_the_mission_goes_on_past_a_pair_that_cannot_be_calibrated(tiny_run, tmp
     assert "s01" in info["stations_failed"] and "features" in info["stations_failed"]["s01"]
     views = read_json(run / "map" / "poses.json")["views"]
     assert not any(v.startswith("s01/") for v in views)
-    if read_json(run / "pairs/s00/calib.json")["status"] == "ok":
-        assert info["status"] == "ok" and set(views) == {"s00/left", "s00/right"}
-    else:
-        assert info["status"] == "failed" and "no station" in info["reason"]
+    calibrated = [s for s in ids if read_json(run / f"pairs/{s}/calib.json")["status"] == "ok"]
+    assert len(calibrated) >= 2  # the others go on
+    assert info["status"] == "ok"
+    assert set(views) == {f"{s}/{side}" for s in calibrated for side in ("left", "right")}
     for stage in ("integrate", "floorplan"):
         assert cli.main(["evaluate", "--config", str(TINY), "--stage", stage]) == 0
 

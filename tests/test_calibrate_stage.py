@@ -113,3 +113,46 @@ def test_the_ungated_comparison_reuses_the_stage_features_to_the_same_result(
     assert fresh.status == reused.status and len(fresh.matches) == len(reused.matches)
     if fresh.status == "ok":
         assert np.allclose(fresh.T_left_right, reused.T_left_right, atol=1e-9)
+
+
+def test_the_five_point_row_takes_the_stage_matches_and_the_prior_baseline():
+    from pipeline.calibrate.core import CalibResult
+    from pipeline.evaluate.calibrate import five_point
+
+    rng = np.random.default_rng(5)
+    T_lr, _, ml, mr, _, bad = _scene(rng, noise_px=0.3)
+    m = np.arange(len(ml))
+    stage = CalibResult("ok", None, T_lr, (ml, mr), np.c_[m, m], np.ones(len(m), bool), len(m))
+    prior = T_lr.copy()
+    prior[:3, 3] *= 1.03  # the robots believe a 3 % longer baseline
+    res = five_point(stage, K, prior, config_mod.from_dict({"run": "t"}).calibrate)
+    assert res.status == "ok" and res.extra["scale_source"] == "prior"
+    err = pose_errors(res.T_left_right, T_lr)
+    assert err["rotation_error_deg"] < 0.3 and err["direction_error_deg"] < 2.0
+    assert err["scale_error_pct"] == pytest.approx(3.0, abs=1e-6)
+    assert res.inliers[bad].mean() < 0.1
+
+
+def test_methods_are_also_compared_on_the_pairs_all_of_them_calibrated():
+    from pipeline.evaluate.calibrate import common_pairs, summarise
+
+    def ok(rot):
+        return {
+            "status": "ok",
+            "rotation_error_deg": rot,
+            "direction_error_deg": rot,
+            "scale_error_pct": rot,
+        }
+
+    failed = {"status": "failed"}
+    stations = [  # ours refuses s1, which the baseline gets badly wrong
+        {"id": "s0", "methods": {"colony": ok(0.01), "opencv_sift": ok(0.2)}},
+        {"id": "s1", "methods": {"colony": failed, "opencv_sift": ok(5.0)}},
+        {"id": "s2", "methods": {"colony": ok(0.03), "opencv_sift": failed}},
+    ]
+    assert common_pairs(stations) == ["s0"]
+    summary = summarise(stations)
+    assert summary["opencv_sift"]["ok"] == 2
+    assert summary["opencv_sift"]["rotation_error_deg_median"] == pytest.approx(2.6)
+    assert summary["opencv_sift"]["rotation_error_deg_common_median"] == pytest.approx(0.2)
+    assert summary["colony"]["rotation_error_deg_common_median"] == pytest.approx(0.01)

@@ -12,7 +12,7 @@ from pipeline import config as config_mod
 from pipeline import conventions as cv
 from pipeline.calibrate import pose
 from pipeline.dense.rectify import depth_in_left, epipole_check, rectify, rectify_images
-from pipeline.dense.stereo import disparity
+from pipeline.dense.stereo import disparity, fill_background
 from pipeline.io import write_image
 
 PARAMS = config_mod.from_dict({"run": "t"}).dense
@@ -152,8 +152,24 @@ def test_standalone_cli_writes_disparity_with_nan_for_invalid(tmp_path):
     )
     d = np.load(out / "disparity.npy")
     assert d.dtype == np.float32 and d.shape == (H, W)
-    assert np.isnan(d[:, :20]).mean() > 0.99  # no right pixel sees the left border
+    matched = cv2.imread(str(out / "matched.png"), cv2.IMREAD_GRAYSCALE) == 255
+    assert (~matched[:, :20]).mean() > 0.99  # no right pixel sees the left border
     assert np.nanmedian(d) == pytest.approx(24.0, abs=0.1)
+    # the stand-alone mode fills what it rejected, from the background: here the same plane
+    assert np.isfinite(d).all() and np.abs(d[:, :20] - 24.0).max() < 0.5
+
+
+def test_background_filling_gives_an_occlusion_the_surface_behind():
+    disp = np.full((20, 60), 10.0, np.float32)
+    disp[:, 20:30] = 30.0  # a near object
+    disp[:, 30:36] = np.nan  # beside it, background the other camera does not see
+    disp[:, :3] = np.nan  # the left border
+    disp[5, 40] = np.nan  # an isolated rejection
+    filled = fill_background(disp)
+    assert np.allclose(filled[:, 30:36], 10.0)  # not the object's 30
+    assert np.allclose(filled[:, :3], 10.0) and filled[5, 40] == pytest.approx(10.0)
+    assert np.array_equal(filled[:, 20:30], disp[:, 20:30])  # matched pixels keep their value
+    assert np.isnan(fill_background(np.full((4, 8), np.nan, np.float32))).all()
 
 
 @pytest.mark.parametrize(

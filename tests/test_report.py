@@ -3,23 +3,20 @@
 from pipeline.report import draw_baseline_sweep
 
 
-def _station(sid, baseline, rms):
-    bins = [
-        {"z_m": z, "count": 100, "rms_error_m": rms * z**2, "median_abs_error_m": rms * z**2}
-        for z in (2.5, 5.5, 9.5)
-    ]
-    return {"id": sid, "status": "ok", "baseline_gt_m": baseline, "colony": {"bins": bins}}
+def _baseline(baseline, rms):
+    bins = [{"z_m": z, "count": 100, "rms_error_m": rms * z**2} for z in (2.5, 5.5, 9.5)]
+    return {"baseline_m": baseline, "bins": bins}
 
 
 def test_the_baseline_sweep_is_drawn_only_for_two_or_more_baselines(tmp_path):
     dense = {
-        "sigma_d_px_median": 0.2,
+        "reference_sigma_d_px": 0.25,
         "focal_median_px": 554.0,
-        "stations": [_station("a", 0.5, 0.004), _station("b", 2.0, 0.001)],
+        "baselines": [_baseline(0.5, 0.004), _baseline(2.0, 0.001)],
     }
     assert draw_baseline_sweep(dense, tmp_path / "sweep.png")
     assert (tmp_path / "sweep.png").stat().st_size > 1000
-    dense["stations"] = dense["stations"][:1]
+    dense["baselines"] = dense["baselines"][:1]
     assert not draw_baseline_sweep(dense, tmp_path / "none.png")
     assert not (tmp_path / "none.png").exists()
 
@@ -37,11 +34,16 @@ def test_the_scorecard_marks_each_target_met_or_missed():
         },
         "sparse": {"within_5pct": 0.9},
         "dense": {
-            "completeness_median": 0.86,
-            "rms_over_theory_at_reference_median": 2.0,
-            "rms_over_theory_at_reference_share_within_1p5": 0.3,
+            "completeness": 0.86,
+            "rms_over_theory_trimmed_max": 2.5,
+            "rms_over_theory_trimmed_median": 1.1,
+            "rms_over_theory_max": 40.0,
+            "floor_within_5pct_median": 0.99,
+            "reference_sigma_d_px": 0.25,
+            "min_bin_pixels": 500,
+            "trim_share": 0.02,
         },
-        "integrate": {"ate_ratio": 0.15, "map_f1_10cm": 0.7},
+        "integrate": {"status": "ok", "ate_ratio": 0.15, "map_f1_10cm": 0.7},
         "floorplan": {"wall_f1_10cm": 0.9},
     }
     verdicts = [(r["stage"], r["ok"]) for r in scorecard(metrics)]
@@ -53,8 +55,10 @@ def test_the_scorecard_marks_each_target_met_or_missed():
         ("calibrate", None),  # scale
         ("sparse", None),  # no target
         ("dense", True),  # completeness
-        ("dense", False),  # RMS against theory
-        ("dense", None),  # share of bins within 1.5x: no target
+        ("dense", False),  # worst bin's RMS against theory
+        ("dense", True),  # the bins' median
+        ("dense", None),  # untrimmed: no target
+        ("dense", None),  # the floor: no target
         ("integrate", True),  # ATE ratio
         ("integrate", False),  # map F1
         ("floorplan", True),

@@ -118,6 +118,8 @@ def pycolmap_sift(
         opts.compute_relative_pose = True
         opts.min_num_inliers = min_inliers
         opts.ransac.max_error = threshold_px
+        opts.ransac.random_seed = 0  # COLMAP seeds from the clock by default (-1)
+        opts.ransac.num_threads = 1
         geom = pycolmap.estimate_calibrated_two_view_geometry(
             cam, pl + 0.5, cam, pr + 0.5, m.astype(np.uint32), opts
         )

@@ -24,6 +24,7 @@ runs the same matcher and filters on any already rectified pair and writes
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from pathlib import Path
@@ -37,7 +38,7 @@ from pipeline.calibrate.gating import up_in_camera
 from pipeline.config import Config, DenseConfig
 from pipeline.dense.floor import floor_depth
 from pipeline.dense.rectify import depth_in_left, rectify, rectify_images
-from pipeline.dense.stereo import disparity, num_disparities_for
+from pipeline.dense.stereo import disparity, fill_background, num_disparities_for
 from pipeline.io import (
     InputError,
     read_image,
@@ -51,10 +52,16 @@ from pipeline.io import (
 
 log = logging.getLogger(__name__)
 
+#: The stand-alone mode's defaults where they differ from the mission's (``dense:`` in
+#: ``configs/schema.yaml``): a user's own rectified pair is judged the way stereo benchmarks
+#: judge it, a missing pixel counting as a wrong one, so rejected pixels are filled.
+#: Chosen on two real Middlebury scenes, checked on a third (``python -m bench.real_stereo``).
+STANDALONE = {"fill": "background"}
+
 #: ``mask.png`` value of pixels whose depth comes from the floor-plane test (stereo: 255)
 FLOOR_MASK_VALUE = 128
-#: stereo nearer than the floor plane by more than this share is taken to see an object
-FLOOR_AGREEMENT = 0.03
+#: stereo nearer than the floor plane by more than this disparity (px) sees an object on it
+FLOOR_AGREEMENT_PX = 1.0
 
 
 def search_range(sparse: np.ndarray, floor: np.ndarray, params: DenseConfig) -> tuple[int, int]:
@@ -197,11 +204,16 @@ def run(cfg: Config, station_id: str) -> Path:
                     z_floor = floor_depth(
                         gl, gr, K, T, up, cfg.camera.mount_height, params.floor_min_zncc
                     )
-                    # Stereo that sees something clearly in front of the floor (a cabinet's
-                    # foot, whose window may pass the floor test) keeps its depth; stereo
+                    # The plane claims the pixels stereo left empty, and those where stereo
+                    # agrees with it (within FLOOR_AGREEMENT_PX of disparity); stereo that
+                    # sees something in front of the floor keeps its depth (a wall's base,
+                    # a cabinet's foot: a few rows above the junction the two depths differ
+                    # by under 3 %, which is still 10 px of disparity at 1.7 m). Stereo
                     # behind the floor is impossible and was dropped above.
-                    in_front = (depth > 0) & (depth < (1 - FLOOR_AGREEMENT) * z_floor)
-                    on_floor = (z_floor > 0) & ~in_front
+                    fb = rect.focal * rect.baseline
+                    with np.errstate(divide="ignore"):
+                        gap = fb / np.where(depth > 0, depth, np.inf) - fb / z_floor
+                    on_floor = (z_floor > 0) & ((depth == 0) | (gap < FLOOR_AGREEMENT_PX))
                     depth[on_floor] = z_floor[on_floor]
                     rec["pixels_floor_plane"] = int(on_floor.sum())
                 rec["pixels_stereo"] = int((depth > 0).sum()) - rec.get("pixels_floor_plane", 0)
@@ -256,14 +268,19 @@ def run_standalone(
         raise InputError(
             f"{left} and {right} differ in size: {grey[0].shape[::-1]} vs {grey[1].shape[::-1]}"
         )
-    disp = disparity(grey[0], grey[1], min_disparity, num_disparities, params)
+    matched = disparity(
+        grey[0], grey[1], min_disparity, num_disparities, dataclasses.replace(params, fill="none")
+    )
+    disp = fill_background(matched) if params.fill == "background" else matched
     out_dir = Path(out)
     with staged_outputs(out_dir) as tmp:
         np.save(tmp / "disparity.npy", disp)
+        write_image(tmp / "matched.png", np.where(np.isfinite(matched), 255, 0).astype(np.uint8))
     log.info(
-        "dense: %s + %s: %.0f%% of pixels with a disparity -> %s",
+        "dense: %s + %s: %.0f%% of pixels matched, %.0f%% with a disparity -> %s",
         left,
         right,
+        100 * np.isfinite(matched).mean(),
         100 * np.isfinite(disp).mean(),
         out_dir / "disparity.npy",
     )

@@ -36,4 +36,15 @@ def floor_depth(
     b = cv2.GaussianBlur(grey_right.astype(np.float64), (0, 0), 0.8)
     ncc = floor_zncc(a, b, K, T_left_right, up_left, height, region, window)
     floor = np.nan_to_num(ncc, nan=-1.0) >= min_zncc
+    # A window that straddles the floor and a wall or a cabinet's foot can pass the test
+    # while its centre pixel is on the other surface: the claim stops half a window short
+    # of what is not floor, the pixels that failed the test and the rays that miss the
+    # floor. (A window left unscored, flat or warped out of the right image, says nothing.)
+    r = window // 2
+    failed = (np.isfinite(ncc) & ~floor).astype(np.uint8)
+    # a surface, not the scattered failures of a noisy floor: what a window's worth survives
+    failed = cv2.morphologyEx(failed, cv2.MORPH_OPEN, np.ones((r + 1, r + 1), np.uint8)) > 0
+    not_floor = failed | ~region
+    near = cv2.dilate(not_floor.astype(np.uint8), np.ones((2 * r + 1, 2 * r + 1), np.uint8)) > 0
+    floor &= ~near
     return np.where(floor, floor_z(K, (h, w), up_left, height), 0.0).astype(np.float32)

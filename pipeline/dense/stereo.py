@@ -105,6 +105,33 @@ def hole_rims(valid: np.ndarray, min_area: int, rim_px: tuple[int, int]) -> np.n
     return valid & (cv2.dilate(holes, kernel) > 0)
 
 
+def fill_background(disp: np.ndarray) -> np.ndarray:
+    """Invalid (NaN) pixels filled from the background beside them, along their row.
+
+    An occluded pixel shows a surface behind the one that hides it from the other
+    camera, so it takes the smaller of the nearest valid disparities to its left and
+    right (Hirschmüller's occlusion filling); a 5x5 median then smooths the filled
+    pixels alone. Rows with nothing valid stay NaN.
+
+    Args:
+        disp: (H, W) float32 disparity, NaN = invalid.
+    """
+    h, w = disp.shape
+    valid = np.isfinite(disp)
+    rows = np.arange(h)[:, None]
+    cols = np.arange(w)[None, :]
+    left = np.where(valid, cols, -1)
+    np.maximum.accumulate(left, axis=1, out=left)
+    right = np.where(valid, cols, w)
+    right = np.minimum.accumulate(right[:, ::-1], axis=1)[:, ::-1]
+    from_left = np.where(left >= 0, disp[rows, np.maximum(left, 0)], np.nan)
+    from_right = np.where(right < w, disp[rows, np.minimum(right, w - 1)], np.nan)
+    filled = np.where(valid, disp, np.fmin(from_left, from_right)).astype(np.float32)
+    smooth = cv2.medianBlur(np.nan_to_num(filled, nan=0.0), 5)
+    out = np.where(valid | ~np.isfinite(filled), filled, smooth)
+    return out.astype(np.float32)
+
+
 def match_zncc(left: np.ndarray, right: np.ndarray, disp: np.ndarray) -> np.ndarray:
     """(H, W) ZNCC of each left window with the right image warped by the disparity map.
 
@@ -202,4 +229,5 @@ def disparity(
         smooth = smooth[:, crop].astype(np.float32) / 16.0
         smooth[~np.isfinite(smooth)] = np.nan
         disp = np.where(consistent, smooth, disp)
-    return np.where(consistent, disp, np.nan).astype(np.float32)
+    disp = np.where(consistent, disp, np.nan).astype(np.float32)
+    return fill_background(disp) if params.fill == "background" else disp

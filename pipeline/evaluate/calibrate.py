@@ -4,8 +4,16 @@ On every station the configured calibration (read from ``calib.json`` and
 ``matches.npz``) is scored beside the methods of ``evaluate.calibration_methods``,
 run here on the same images: ours without gating (and without the dense
 refinement, so that it compares with the configured method's features-only
-estimate), OpenCV SIFT + ratio test + RANSAC, and pycolmap's two-view geometry
-on the same SIFT matches.
+estimate), ours without the mount (the stage's own gated matches through the
+five-point essential matrix alone, at the prior baseline: what the known camera
+height and planar motion buy), OpenCV SIFT + ratio test + RANSAC, and
+pycolmap's two-view geometry on the same SIFT matches.
+
+Each method's medians are given twice: over the pairs it calibrated (beside its
+success count), and over the pairs *every* method calibrated, where the
+methods are compared on the same pairs. Ours rejects an estimate that
+contradicts the prior; the others keep theirs, so their own successes include
+pairs ours refused.
 
 Errors of a pose ``T`` against GT ``T*`` (both ``T_left_right``):
 rotation ``angle(R^T R*)``, translation direction ``angle(t, t*)``, scale
@@ -23,7 +31,7 @@ import time
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.calibrate import baselines, calibrate_loaded, load_pair, prior_of
+from pipeline.calibrate import baselines, calibrate_loaded, load_pair, pose, prior_of
 from pipeline.calibrate.core import CalibResult
 from pipeline.config import Config
 from pipeline.evaluate.render import correct_matches
@@ -40,6 +48,7 @@ LABELS = {
     OURS: "colony (configured)",
     FEATURES_ONLY: "colony, features only (before the dense refinement)",
     "ungated": "colony without gating, features only",
+    "five_point": "colony matches, five-point pose at the prior baseline (no mount knowledge)",
     "opencv_sift": "OpenCV SIFT + RANSAC",
     "pycolmap_sift": "pycolmap two-view (SIFT)",
 }
@@ -123,6 +132,32 @@ def stored_features(cfg: Config, station_id: str) -> tuple[tuple | None, float]:
     return features, float(seconds)
 
 
+def five_point(stage: CalibResult, K: np.ndarray, prior: np.ndarray, params) -> CalibResult:
+    """The stage's gated matches through the essential matrix alone, at the prior baseline.
+
+    No planar refinement, no floor sweep, no dense refinement and no check against the
+    prior's bounds: the textbook five-point pose of the same matches, as a user without
+    the mount's height and pitch would get it.
+    """
+    (pl, pr), m = stage.keypoints, stage.matches
+    extra = {"scale_source": "prior"}
+
+    def failed(reason, inl):
+        return CalibResult("failed", reason, None, (pl, pr), m, inl, stage.num_candidates, extra)
+
+    if len(m) < params.min_inliers:
+        return failed(f"too few matches ({len(m)})", np.zeros(len(m), bool))
+    est = pose.essential(pl[m[:, 0]], pr[m[:, 1]], K, params.threshold_px)
+    if est is None:
+        return failed("essential matrix estimation failed", np.zeros(len(m), bool))
+    R, t, inl = est
+    if inl.sum() < params.min_inliers:
+        return failed(f"too few inliers ({int(inl.sum())})", inl)
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, t * np.linalg.norm(prior[:3, 3])
+    return CalibResult("ok", None, T, (pl, pr), m, inl, stage.num_candidates, extra)
+
+
 def run_method(name: str, cfg: Config, pair: dict, sift=None, features=None) -> CalibResult:
     """Run one comparison method on a loaded pair (``features``: the stage's, for ungated)."""
     params = cfg.calibrate
@@ -165,6 +200,12 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
     for name in cfg.evaluate.calibration_methods:
         if name == "ungated" and not cfg.calibrate.gated:
             continue  # the configured method already is ungated
+        if name == "five_point":  # the stage's matches: no features to compute again
+            t0 = time.perf_counter()
+            r = five_point(res, K, prior, cfg.calibrate)
+            secs = time.perf_counter() - t0 + features_seconds
+            methods[name] = method_metrics(r, T_gt, depth_l, K, T_l, T_r, secs)
+            continue
         uses_sift = name in ("opencv_sift", "pycolmap_sift")
         if uses_sift and sift is None:  # both SIFT methods share one set of matches
             t0 = time.perf_counter()
@@ -204,13 +245,28 @@ SUMMARY_KEYS = (
 )
 
 
-def summarise(stations: list[dict]) -> dict:
-    """Per method: medians over the pairs it calibrated, and its failure count."""
+POSE_KEYS = ("rotation_error_deg", "direction_error_deg", "scale_error_pct")
+
+
+def common_pairs(stations: list[dict]) -> list[str]:
+    """Ids of the stations every method calibrated."""
     names = list(dict.fromkeys(n for st in stations for n in st["methods"]))
+    return [
+        st["id"]
+        for st in stations
+        if all(st["methods"].get(n, {}).get("status") == "ok" for n in names)
+    ]
+
+
+def summarise(stations: list[dict]) -> dict:
+    """Per method: medians over the pairs it calibrated and over the common pairs, counts."""
+    names = list(dict.fromkeys(n for st in stations for n in st["methods"]))
+    common = set(common_pairs(stations))
     out = {}
     for name in names:
         rows = [st["methods"][name] for st in stations if name in st["methods"]]
         ok = [r for r in rows if r["status"] == "ok"]
+        shared = [st["methods"][name] for st in stations if st["id"] in common]
         summary = {
             "label": LABELS.get(name, name),
             "pairs": len(rows),
@@ -218,9 +274,13 @@ def summarise(stations: list[dict]) -> dict:
             "failed": len(rows) - len(ok),
         }
         for key in SUMMARY_KEYS:
-            pool = ok if key.endswith(("_deg", "_pct")) else rows
+            pool = ok if key in POSE_KEYS else rows
             vals = [r[key] for r in pool if r.get(key) is not None]
             summary[f"{key}_median"] = float(np.median(vals)) if vals else None
+        for key in POSE_KEYS:  # on the pairs every method calibrated
+            vals = [r[key] for r in shared]
+            summary[f"{key}_common_median"] = float(np.median(vals)) if vals else None
+            summary[f"{key}_common_max"] = float(np.max(vals)) if vals else None
         out[name] = summary
     return out
 
@@ -254,6 +314,7 @@ def calibrate_metrics(cfg: Config, jobs: int = 1) -> dict:
     ours = summary.get(OURS, {})
     return {
         "num_stations": len(stations),
+        "common_pairs": common_pairs(stations),
         "num_ok": ours.get("ok", 0),
         "num_failed": ours.get("failed", 0),
         "rotation_error_deg_median": ours.get("rotation_error_deg_median"),

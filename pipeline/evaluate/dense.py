@@ -1,16 +1,34 @@
 """Dense metrics: estimated z-depth against GT z-depth, beside the stereo error theory.
 
-Per station, over the left pixels whose GT surface point the right camera also
-sees (GT depth in both views agrees), the share whose estimate is within 5 % of
-GT (completeness), and the error of the stereo pixels by depth bin (median
-|error|, RMS; the floor-plane pixels are scored apart, they measure the
-calibration rather than the matching). The
-disparity error of each pixel, ``f B (1/Z - 1/Z_GT)`` in the rectified pair,
-gives the achieved matching noise ``σd`` (1.4826 × its median absolute value),
-and the theory curve is ``ΔZ = Z² σd / (B f)``.
+What is scored, per station, is the left pixels whose GT surface point the right
+camera also sees (GT depth in both views agrees), split by their GT surface:
 
-The same pairs, rectified the same way and searched over the same range, are
-also matched by OpenCV's StereoSGBM with its default parameters, for reference.
+- **Stereo surfaces**, everything but the floor: the headline numbers. The
+  dense stage's floor-plane test gives the floor its analytic depth from the
+  camera height and the calibrated pose; that measures the calibration, not the
+  matching, so the floor is left out of completeness, the error bins and σd,
+  and of the comparison with OpenCV, which gets no floor help. A pixel of a
+  stereo surface that the floor test claimed still counts as the stage's
+  estimate there (usually a wrong one).
+- **The floor**, on a line of its own: the share of its pixels with a depth, the
+  share within 5 % of GT, and how many of them the floor-plane test gave.
+
+Completeness is the share of a surface's pixels whose estimate is within 5 % of
+GT. The disparity error of each pixel, ``f B (1/Z - 1/Z_GT)`` in the rectified
+pair, gives the achieved matching noise ``σd`` (1.4826 × its median absolute
+value), and the theory curve is ``ΔZ = Z² σd / (B f)``.
+
+Error bins are 1 m of GT depth, pooled over the mission's pairs. In each bin
+the RMS depth error is compared with the theory at the reference
+``σd = 0.25 px`` pixel by pixel (each pixel with its own pair's ``B f`` and its
+own ``Z``): ``RMS(ΔZ_i B_i f_i / (Z_i² σd))``, once over every pixel and once
+without the worst 2 % of the bin (a few gross mismatches decide an RMS; the
+untrimmed ratio and the share of gross errors are given beside it, so neither
+hides). Bins with fewer than `MIN_BIN_PIXELS` pixels are listed but not judged.
+
+OpenCV's StereoSGBM with its default parameters matches the same pairs,
+rectified the same way and searched over the same range, and is scored on the
+same pixels.
 """
 
 from __future__ import annotations
@@ -31,7 +49,13 @@ log = logging.getLogger(__name__)
 BIN_M = 1.0
 WITHIN = 0.05
 MAX_Z_CHECK = 15.0  # the theory comparison runs up to this depth
-REFERENCE_SIGMA_D = 0.25  # px: the matching noise the RMS is also compared at (issue 5)
+REFERENCE_SIGMA_D = 0.25  # px: the matching noise the RMS is compared at
+TRIM = 0.02  # share of each bin's largest errors left out of the trimmed RMS
+MIN_BIN_PIXELS = 500  # bins with fewer pixels are reported, not judged
+GROSS_PX = 3.0  # a disparity error beyond this is a gross mismatch
+FLOOR_Z_M = 0.01  # GT points this close to the floor plane z = 0 are the floor
+MIN_STATION_BIN = 50  # per-station bins need this many pixels
+MATCHERS = ("colony", "opencv_default")
 
 
 def visible_in_both(depth_l, depth_r, K, T_l, T_r, tol=0.02) -> np.ndarray:
@@ -49,54 +73,128 @@ def visible_in_both(depth_l, depth_r, K, T_l, T_r, tol=0.02) -> np.ndarray:
     return out
 
 
-def depth_metrics(depth, depth_gt, visible, focal, baseline, stereo=None) -> dict:
-    """Completeness, error bins and the achieved σd of one depth map.
+def floor_surface(depth_gt: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray) -> np.ndarray:
+    """(H, W) bool: pixels whose GT surface is the floor (world z within `FLOOR_Z_M` of 0)."""
+    pts, pix = cv.backproject_depth(depth_gt, K, T_world_cam)
+    out = np.zeros(depth_gt.shape, bool)
+    on = np.abs(pts[:, 2]) < FLOOR_Z_M
+    out[pix[on, 1], pix[on, 0]] = True
+    return out
 
-    ``stereo`` marks the pixels whose depth came from matching (not the floor-plane
-    test); only they measure the matching noise σd.
+
+def samples(depth, depth_gt, surface, focal, baseline) -> dict:
+    """Per estimated pixel of ``surface``: GT depth, depth error and the ratio to the theory.
+
+    Returns:
+        ``z_gt`` (N,), ``error_m`` (N,) signed, ``ratio`` (N,) the error over the theory
+        ``Z² σd / (B f)`` at the reference σd, ``disparity_error_px`` (N,).
     """
-    est = depth[visible].astype(np.float64)
-    gt = depth_gt[visible].astype(np.float64)
-    from_stereo = (stereo if stereo is not None else depth > 0)[visible]
+    est = depth[surface].astype(np.float64)
+    gt = depth_gt[surface].astype(np.float64)
+    has = est > 0
+    e, g = est[has], gt[has]
+    return {
+        "z_gt": g,
+        "error_m": e - g,
+        "ratio": (e - g) * baseline * focal / (g**2 * REFERENCE_SIGMA_D),
+        "disparity_error_px": focal * baseline * (1 / e - 1 / g),
+    }
+
+
+def _trimmed_rms(x: np.ndarray) -> float:
+    keep = max(1, int(np.ceil((1 - TRIM) * len(x))))
+    return float(np.sqrt(np.mean(np.sort(x**2)[:keep])))
+
+
+def error_bins(s: dict, min_pixels: int, focal: float, baseline: float) -> list[dict]:
+    """1-m GT-depth bins of pooled `samples`: RMS (all, trimmed), median, theory ratio, gross share.
+
+    ``focal`` and ``baseline`` give the bin-centre theory in metres (for plots); the
+    ratios use each pixel's own pair.
+    """
+    z, err, ratio, dd = s["z_gt"], s["error_m"], s["ratio"], s["disparity_error_px"]
+    bins = []
+    if not len(z):
+        return bins
+    for lo in np.arange(0.0, min(z.max(), MAX_Z_CHECK) + BIN_M, BIN_M):
+        sel = (z >= lo) & (z < lo + BIN_M)
+        n = int(sel.sum())
+        if n < min_pixels or lo >= MAX_Z_CHECK:
+            continue
+        zc = lo + 0.5 * BIN_M
+        bins.append(
+            {
+                "z_m": zc,
+                "count": n,
+                "rms_error_m": float(np.sqrt(np.mean(err[sel] ** 2))),
+                "rms_error_trimmed_m": _trimmed_rms(err[sel]),
+                "median_abs_error_m": float(np.median(np.abs(err[sel]))),
+                "theory_m": float(zc**2 * REFERENCE_SIGMA_D / (baseline * focal)),
+                "rms_over_theory": float(np.sqrt(np.mean(ratio[sel] ** 2))),
+                "rms_over_theory_trimmed": _trimmed_rms(ratio[sel]),
+                "gross_share": float(np.mean(np.abs(dd[sel]) > GROSS_PX)),
+                "judged": n >= MIN_BIN_PIXELS,
+            }
+        )
+    return bins
+
+
+def _concat(parts: list[dict]) -> dict:
+    keys = ("z_gt", "error_m", "ratio", "disparity_error_px")
+    if not parts:
+        return {k: np.zeros(0) for k in keys}
+    return {k: np.concatenate([p[k] for p in parts]) for k in keys}
+
+
+def surface_metrics(depth, depth_gt, surface, focal, baseline, stereo=None) -> tuple[dict, dict]:
+    """Completeness, error bins and σd of one depth map over one surface mask.
+
+    ``stereo`` marks the pixels whose depth came from matching (not the floor test);
+    only they measure the matching noise σd.
+
+    Returns:
+        (metrics, `samples` of the estimated pixels for pooling).
+    """
+    est = depth[surface]
+    gt = depth_gt[surface].astype(np.float64)
     has = est > 0
     rel = np.abs(est / gt - 1)
     good = has & (rel < WITHIN)
-    m = has & from_stereo
-    # error bins and σd describe the matching: stereo pixels only
-    e, g = est[m], gt[m]
-    err = e - g
-    floor = has & ~from_stereo
-    dd = focal * baseline * (1 / e - 1 / g)
+    s = samples(depth, depth_gt, surface, focal, baseline)
+    from_stereo = (stereo if stereo is not None else depth > 0)[surface][has]
+    dd = s["disparity_error_px"][from_stereo]
     sigma_d = float(1.4826 * np.median(np.abs(dd))) if len(dd) else None
-    bins = []
-    if len(g):
-        for lo in np.arange(0.0, g.max() + BIN_M, BIN_M):
-            sel = (g >= lo) & (g < lo + BIN_M)
-            if sel.sum() < 50:
-                continue
-            zc = lo + 0.5 * BIN_M
-            bins.append(
-                {
-                    "z_m": zc,
-                    "count": int(sel.sum()),
-                    "median_abs_error_m": float(np.median(np.abs(err[sel]))),
-                    "rms_error_m": float(np.sqrt(np.mean(err[sel] ** 2))),
-                    "theory_m": float(zc**2 * sigma_d / (baseline * focal)) if sigma_d else None,
-                }
-            )
-    return {
-        "visible_pixels": int(visible.sum()),
+    out = {
+        "pixels": int(surface.sum()),
         "estimated_pixels": int(has.sum()),
+        "good_pixels": int(good.sum()),
         "completeness": float(good.mean()) if len(good) else None,
         "density": float(has.mean()) if len(has) else None,
-        "stereo_share": float(m.sum() / has.sum()) if has.any() else None,
-        "floor_plane_median_rel_error_pct": float(100 * np.median(rel[floor]))
-        if floor.any()
-        else None,
-        "floor_plane_within_5pct": float(good[floor].mean()) if floor.any() else None,
         "median_rel_error_pct": float(100 * np.median(rel[has])) if has.any() else None,
+        "gross_share": float(np.mean(np.abs(s["disparity_error_px"]) > GROSS_PX))
+        if has.any()
+        else None,
         "sigma_d_px": sigma_d,
-        "bins": bins,
+        "bins": error_bins(s, MIN_STATION_BIN, focal, baseline),
+    }
+    return out, s
+
+
+def floor_metrics(depth, depth_gt, floor, from_plane) -> dict:
+    """The floor's own line: pixels with a depth, within 5 %, and what the floor test gave."""
+    est = depth[floor]
+    has = est > 0
+    rel = np.abs(est / depth_gt[floor] - 1)
+    plane = from_plane[floor] & has
+    return {
+        "pixels": int(floor.sum()),
+        "estimated_share": float(has.mean()) if floor.any() else None,
+        "within_5pct": float((has & (rel < WITHIN)).mean()) if floor.any() else None,
+        "floor_plane_share": float(plane.mean()) if floor.any() else None,
+        "floor_plane_within_5pct": float((rel[plane] < WITHIN).mean()) if plane.any() else None,
+        "floor_plane_median_rel_error_pct": float(100 * np.median(rel[plane]))
+        if plane.any()
+        else None,
     }
 
 
@@ -131,8 +229,8 @@ def opencv_default(cfg: Config, station_id: str, info: dict):
     return depth_in_left(rect, disp, K, w, h), seconds
 
 
-def station_metrics(cfg: Config, station_id: str) -> dict:
-    """Both matchers' depth metrics on one station."""
+def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
+    """Both matchers' metrics on one station, and their pixel samples for pooling."""
     pdir = cfg.pairs_dir / station_id
     sdir = cfg.renders_dir / station_id
     info = read_json(pdir / "dense.json")
@@ -144,89 +242,145 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
         "cloud": str(pdir / "dense.ply"),
     }
     if info["status"] != "ok":
-        return out
+        return out, {}
     cams = read_json(sdir / "cameras.json")
     K = np.array(cams["left"]["K"])
     T_l, T_r = (np.array(cams[s]["T_world_cam"]) for s in ("left", "right"))
     gt_l, gt_r = (read_depth(sdir / f"{s}_depth.npy") for s in ("left", "right"))
     visible = visible_in_both(gt_l, gt_r, K, T_l, T_r)
+    floor = visible & floor_surface(gt_l, K, T_l)
+    surfaces = visible & ~floor
     depth = np.load(pdir / "depth.npy")
-    stereo = cv2.imread(str(pdir / "mask.png"), cv2.IMREAD_GRAYSCALE) == 255
-    rect_info = info["rectification"]
+    mask = cv2.imread(str(pdir / "mask.png"), cv2.IMREAD_GRAYSCALE)
+    stereo, from_plane = mask == 255, (mask > 0) & (mask < 255)
+    focal = info["rectification"]["focal_px"]
     baseline_gt = float(np.linalg.norm(T_r[:3, 3] - T_l[:3, 3]))
-    out["colony"] = depth_metrics(depth, gt_l, visible, rect_info["focal_px"], baseline_gt, stereo)
+    pooled = {}
+    out["colony"], pooled["colony"] = surface_metrics(
+        depth, gt_l, surfaces, focal, baseline_gt, stereo
+    )
     out["colony"]["seconds"] = info.get("seconds_matching")
+    out["colony"]["floor_plane_on_other_surfaces"] = int((from_plane & surfaces).sum())
     d_cv, secs = opencv_default(cfg, station_id, info)
-    out["opencv_default"] = depth_metrics(d_cv, gt_l, visible, rect_info["focal_px"], baseline_gt)
+    out["opencv_default"], pooled["opencv_default"] = surface_metrics(
+        d_cv, gt_l, surfaces, focal, baseline_gt
+    )
     out["opencv_default"]["seconds"] = secs
+    out["floor"] = {
+        "colony": floor_metrics(depth, gt_l, floor, from_plane),
+        "opencv_default": floor_metrics(d_cv, gt_l, floor, np.zeros_like(floor)),
+    }
+    out["visible_pixels"] = int(visible.sum())
+    out["floor_share"] = float(floor.sum() / max(visible.sum(), 1))
     out["baseline_gt_m"] = baseline_gt
-    out["focal_px"] = rect_info["focal_px"]
-    return out
+    out["focal_px"] = focal
+    return out, pooled
+
+
+def _median(values) -> float | None:
+    vals = [v for v in values if v is not None]
+    return float(np.median(vals)) if vals else None
+
+
+def matcher_summary(ok: list[dict], pooled: list[dict], key: str, focal, baseline) -> dict:
+    """One matcher over the mission: pooled completeness and bins, medians over pairs."""
+    rows = [s[key] for s in ok]
+    bins = error_bins(_concat([p[key] for p in pooled]), 1, focal, baseline)
+    judged = [b for b in bins if b["judged"]]
+    trimmed = [b["rms_over_theory_trimmed"] for b in judged]
+    good, pix = sum(r["good_pixels"] for r in rows), sum(r["pixels"] for r in rows)
+    worst = min(ok, key=lambda s: s[key]["completeness"] or 0.0, default=None)
+    return {
+        "completeness": good / pix if pix else None,
+        "completeness_median": _median(r["completeness"] for r in rows),
+        "completeness_min": worst[key]["completeness"] if worst else None,
+        "completeness_min_station": worst["id"] if worst else None,
+        "density": _median(r["density"] for r in rows),
+        "median_rel_error_pct": _median(r["median_rel_error_pct"] for r in rows),
+        "gross_share": _median(r["gross_share"] for r in rows),
+        "sigma_d_px": _median(r["sigma_d_px"] for r in rows),
+        "seconds": _median(r["seconds"] for r in rows),
+        "num_judged_bins": len(judged),
+        "rms_over_theory_trimmed_max": float(max(trimmed)) if trimmed else None,
+        "rms_over_theory_trimmed_median": float(np.median(trimmed)) if trimmed else None,
+        "rms_over_theory_max": float(max(b["rms_over_theory"] for b in judged)) if judged else None,
+        "rms_over_theory_median": float(np.median([b["rms_over_theory"] for b in judged]))
+        if judged
+        else None,
+        "bins_within_2x": float(np.mean(np.array(trimmed) <= 2.0)) if trimmed else None,
+        "bins": bins,
+    }
 
 
 def dense_metrics(cfg: Config) -> dict:
-    """Metrics of every station, and pooled medians per matcher."""
+    """Metrics of every station, and the mission's pooled figures per matcher."""
     plan = read_json(cfg.plan_dir / "stations.json")
-    stations = []
+    stations, pooled = [], []
     for st in plan["stations"]:
-        stations.append(station_metrics(cfg, st["id"]))
-        s = stations[-1]
-        if s["status"] == "ok":
+        rec, pix = station_metrics(cfg, st["id"])
+        stations.append(rec)
+        if rec["status"] == "ok":
+            pooled.append(pix)
             log.info(
                 "evaluate dense %s: completeness %.3f (OpenCV default %.3f), sigma_d %.2f px",
-                s["id"],
-                s["colony"]["completeness"] or 0,
-                s["opencv_default"]["completeness"] or 0,
-                s["colony"]["sigma_d_px"] or float("nan"),
+                rec["id"],
+                rec["colony"]["completeness"] or 0,
+                rec["opencv_default"]["completeness"] or 0,
+                rec["colony"]["sigma_d_px"] or float("nan"),
             )
     ok = [s for s in stations if s["status"] == "ok"]
-    summary = {}
-    for key in ("colony", "opencv_default"):
-
-        def med(name, key=key):
-            vals = [s[key][name] for s in ok if s[key][name] is not None]
-            return float(np.median(vals)) if vals else None
-
-        summary[key] = {
-            n: med(n)
-            for n in (
-                "completeness",
-                "density",
-                "median_rel_error_pct",
-                "sigma_d_px",
-                "seconds",
+    focal = _median(s["focal_px"] for s in ok)
+    baseline = _median(s["baseline_gt_m"] for s in ok)
+    matchers = {k: matcher_summary(ok, pooled, k, focal, baseline) for k in MATCHERS}
+    floor = {
+        key: {
+            name: _median(s["floor"][key][name] for s in ok)
+            for name in (
+                "estimated_share",
+                "within_5pct",
+                "floor_plane_share",
                 "floor_plane_within_5pct",
+                "floor_plane_median_rel_error_pct",
             )
         }
-    # the stereo RMS per 1-m bin over the theory curve, at each pair's achieved sigma_d and at
-    # the issue's reference sigma_d = 0.25 px (bins up to MAX_Z_CHECK)
-    at_own, at_ref = [], []
-    for st in ok:
-        for b in st["colony"]["bins"]:
-            if b["z_m"] <= MAX_Z_CHECK and b["theory_m"]:
-                at_own.append(b["rms_error_m"] / b["theory_m"])
-                ref = b["z_m"] ** 2 * REFERENCE_SIGMA_D / (st["baseline_gt_m"] * st["focal_px"])
-                at_ref.append(b["rms_error_m"] / ref)
+        for key in MATCHERS
+    }
+    # the paper's Figure 3: the pooled bins of each baseline the run has
+    by_baseline: dict[float, list[int]] = {}
+    for i, s in enumerate(ok):
+        by_baseline.setdefault(round(s["baseline_gt_m"], 2), []).append(i)
+    baselines = [
+        {
+            "baseline_m": b,
+            "stations": [ok[i]["id"] for i in idx],
+            "bins": error_bins(_concat([pooled[i]["colony"] for i in idx]), 1, focal, b),
+        }
+        for b, idx in sorted(by_baseline.items())
+    ]
+    ours = matchers["colony"]
     return {
-        "rms_over_theory_median": float(np.median(at_own)) if at_own else None,
-        "rms_over_theory_at_reference_median": float(np.median(at_ref)) if at_ref else None,
-        "rms_over_theory_at_reference_quartiles": [
-            float(q) for q in np.percentile(at_ref, [25, 75])
-        ]
-        if at_ref
-        else None,
-        "rms_over_theory_at_reference_share_within_1p5": float(np.mean(np.array(at_ref) <= 1.5))
-        if at_ref
-        else None,
-        "reference_sigma_d_px": REFERENCE_SIGMA_D,
-        "num_depth_bins": len(at_ref),
         "num_stations": len(stations),
         "num_ok": len(ok),
         "num_failed": len(stations) - len(ok),
-        "completeness_median": summary["colony"]["completeness"],
-        "sigma_d_px_median": summary["colony"]["sigma_d_px"],
-        "baseline_median_m": float(np.median([s["baseline_gt_m"] for s in ok])) if ok else None,
-        "focal_median_px": float(np.median([s["focal_px"] for s in ok])) if ok else None,
-        "matchers": summary,
+        "completeness": ours["completeness"],
+        "completeness_median": ours["completeness_median"],
+        "completeness_min": ours["completeness_min"],
+        "rms_over_theory_trimmed_max": ours["rms_over_theory_trimmed_max"],
+        "rms_over_theory_trimmed_median": ours["rms_over_theory_trimmed_median"],
+        "rms_over_theory_max": ours["rms_over_theory_max"],
+        "rms_over_theory_median": ours["rms_over_theory_median"],
+        "num_judged_bins": ours["num_judged_bins"],
+        "sigma_d_px_median": ours["sigma_d_px"],
+        "floor_within_5pct_median": floor["colony"]["within_5pct"],
+        "floor_plane_share_median": floor["colony"]["floor_plane_share"],
+        "reference_sigma_d_px": REFERENCE_SIGMA_D,
+        "trim_share": TRIM,
+        "min_bin_pixels": MIN_BIN_PIXELS,
+        "gross_px": GROSS_PX,
+        "baseline_median_m": baseline,
+        "focal_median_px": focal,
+        "matchers": matchers,
+        "floor": floor,
+        "baselines": baselines,
         "stations": stations,
     }

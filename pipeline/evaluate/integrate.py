@@ -147,6 +147,9 @@ def integrate_metrics(cfg: Config) -> dict:
             "gt": T_gt[i][:3, 3].tolist(),
             "odometry": T_odo[i][:3, 3].tolist(),
             "optimised": T_est[i][:3, 3].tolist(),
+            # position errors before any alignment, as a user reading poses.json sees them
+            "odometry_error_m": float(np.linalg.norm(T_odo[i][:3, 3] - T_gt[i][:3, 3])),
+            "optimised_error_m": float(np.linalg.norm(T_est[i][:3, 3] - T_gt[i][:3, 3])),
         }
         for i, n in enumerate(names)
     ]

@@ -201,26 +201,42 @@ def scorecard(m: dict) -> list[dict]:
         ),
         row(
             "dense",
-            "completeness (median over pairs)",
-            d["completeness_median"],
+            "completeness on stereo surfaces (all pairs' pixels; the floor apart)",
+            d["completeness"],
             "≥ 0.85",
-            (d["completeness_median"] or 0) >= 0.85,
+            (d["completeness"] or 0) >= 0.85,
         ),
         row(
             "dense",
-            f"RMS / theory per 1-m bin at σd = {d.get('reference_sigma_d_px', 0.25)} px (median)",
-            d.get("rms_over_theory_at_reference_median"),
-            "≤ 1.5",
-            (d.get("rms_over_theory_at_reference_median") or 1e9) <= 1.5,
+            f"RMS / theory at σd = {d['reference_sigma_d_px']} px, worst 1-m bin "
+            f"(≥ {d['min_bin_pixels']} px, worst {100 * d['trim_share']:.0f} % left out)",
+            d["rms_over_theory_trimmed_max"],
+            "≤ 2",
+            (d["rms_over_theory_trimmed_max"] or 1e9) <= 2.0,
             ".2f",
         ),
         row(
             "dense",
-            "share of those bins within 1.5× (one pair's few gross errors decide a bin's RMS)",
-            d.get("rms_over_theory_at_reference_share_within_1p5"),
+            "RMS / theory, median of those bins",
+            d["rms_over_theory_trimmed_median"],
+            "≤ 1.2",
+            (d["rms_over_theory_trimmed_median"] or 1e9) <= 1.2,
+            ".2f",
+        ),
+        row(
+            "dense",
+            "RMS / theory, worst bin with every pixel (gross mismatches included)",
+            d["rms_over_theory_max"],
             "–",
             None,
             ".2f",
+        ),
+        row(
+            "dense",
+            "floor pixels within 5 % of GT (median over pairs; mostly the floor-plane test)",
+            d["floor_within_5pct_median"],
+            "–",
+            None,
         ),
         row(
             "integrate",
@@ -423,27 +439,6 @@ def draw_deal_timeline(plan: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def _pooled_bins(stations: list[dict], key: str):
-    """Depth bins of several stations merged: (z, count-weighted RMS, median of medians)."""
-    rows = {}
-    for s in stations:
-        for b in s[key]["bins"]:
-            rows.setdefault(b["z_m"], []).append(b)
-    z = sorted(rows)
-    rms = [
-        float(
-            np.sqrt(
-                np.average(
-                    [b["rms_error_m"] ** 2 for b in rows[k]], weights=[b["count"] for b in rows[k]]
-                )
-            )
-        )
-        for k in z
-    ]
-    med = [float(np.median([b["median_abs_error_m"] for b in rows[k]])) for k in z]
-    return z, rms, med
-
-
 def _save_error_plot(fig, ax, ylabel: str, path: Path) -> None:
     """Log-scale error axes against GT depth, legend, grid; saved and closed."""
     ax.set_yscale("log")
@@ -490,30 +485,38 @@ def draw_depth_error(sparse: dict, path: Path) -> None:
 
 
 def draw_dense_error(dense: dict, path: Path) -> None:
-    """RMS and median depth error against Z for both matchers, beside the theory curves."""
+    """Pooled RMS and median depth error against Z for both matchers, beside the theory."""
     fig, ax = plt.subplots(figsize=(7, 4))
-    ok = [s for s in dense["stations"] if s["status"] == "ok"]
     for key, colour, label in (
         ("colony", "#c0392b", "colony"),
         ("opencv_default", "#7f8c8d", "OpenCV SGBM defaults"),
     ):
-        z, rms, med = _pooled_bins(ok, key)
-        if not z:
+        bins = dense["matchers"][key]["bins"]
+        if not bins:
             continue
-        ax.plot(z, rms, "o-", color=colour, label=f"{label}: RMS")
-        ax.plot(z, med, "s:", color=colour, label=f"{label}: median |error|")
-        sd = dense["matchers"][key]["sigma_d_px"]
-        if sd:
-            zz = np.linspace(0.5, max(z) + 0.5, 100)
-            ax.plot(
-                zz,
-                zz**2 * sd / (dense["baseline_median_m"] * dense["focal_median_px"]),
-                "--",
-                color=colour,
-                alpha=0.6,
-                label=f"{label}: theory Z²σd/(Bf), σd = {sd:.2f} px",
-            )
-    _save_error_plot(fig, ax, "depth error (m)", path)
+        z = [b["z_m"] for b in bins]
+        ax.plot(z, [b["rms_error_m"] for b in bins], "o-", color=colour, label=f"{label}: RMS")
+        ax.plot(
+            z,
+            [b["rms_error_trimmed_m"] for b in bins],
+            "^--",
+            color=colour,
+            alpha=0.7,
+            label=f"{label}: RMS without the worst {100 * dense['trim_share']:.0f} %",
+        )
+        ax.plot(
+            z, [b["median_abs_error_m"] for b in bins], "s:", color=colour, label=f"{label}: median"
+        )
+    bins = dense["matchers"]["colony"]["bins"]
+    if bins:
+        ax.plot(
+            [b["z_m"] for b in bins],
+            [b["theory_m"] for b in bins],
+            "k--",
+            label=f"theory Z²σd/(Bf), σd = {dense['reference_sigma_d_px']} px, "
+            f"B = {dense['baseline_median_m']:.2f} m",
+        )
+    _save_error_plot(fig, ax, "depth error on stereo surfaces (m)", path)
 
 
 def draw_baseline_sweep(dense: dict, path: Path) -> bool:
@@ -521,24 +524,24 @@ def draw_baseline_sweep(dense: dict, path: Path) -> bool:
 
     Returns False (and draws nothing) when the run has fewer than two baselines.
     """
-    ok = [s for s in dense["stations"] if s["status"] == "ok"]
-    by_b = {}
-    for s in ok:
-        by_b.setdefault(round(s["baseline_gt_m"], 2), []).append(s)
-    if len(by_b) < 2:
+    rows = [b for b in dense["baselines"] if b["bins"]]
+    if len(rows) < 2:
         return False
-    sd = dense["sigma_d_px_median"]
+    sd = dense["reference_sigma_d_px"]
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    colours = plt.cm.viridis(np.linspace(0, 0.9, len(by_b)))
-    for colour, (b, stations) in zip(colours, sorted(by_b.items()), strict=True):
-        z, rms, _ = _pooled_bins(stations, "colony")
-        ax.plot(z, rms, "o-", color=colour, label=f"B = {b:g} m: measured RMS")
-        if sd:
-            zz = np.linspace(0.5, max(z) + 0.5, 100)
-            ax.plot(zz, zz**2 * sd / (b * dense["focal_median_px"]), "--", color=colour, alpha=0.7)
-    ax.plot(
-        [], [], "k--", label=f"theory Z²σd/(Bf), σd = {sd:.2f} px (measured)" if sd else "theory"
-    )
+    colours = plt.cm.viridis(np.linspace(0, 0.9, len(rows)))
+    for colour, row in zip(colours, rows, strict=True):
+        z = [b["z_m"] for b in row["bins"]]
+        ax.plot(
+            z,
+            [b["rms_error_m"] for b in row["bins"]],
+            "o-",
+            color=colour,
+            label=f"B = {row['baseline_m']:g} m: measured RMS",
+        )
+        zz = np.linspace(0.5, max(z) + 0.5, 100)
+        ax.plot(zz, zz**2 * sd / (row["baseline_m"] * dense["focal_median_px"]), "--", color=colour)
+    ax.plot([], [], "k--", label=f"theory Z²σd/(Bf), σd = {sd} px")
     _save_error_plot(fig, ax, "RMS depth error (m)", path)
     return True
 
@@ -672,16 +675,12 @@ def write_station_pages(env, out: Path, run: str, gallery, pairs, calibrate, ren
     for p in pairs:
         sid = p["station"]["id"]
 
-        def err(side, key, sid=sid):
-            v = views.get(f"{sid}/{side}")
-            return None if v is None else float(np.linalg.norm(np.subtract(v[key], v["gt"])))
-
         pose_error = (
             {
-                "left": err("left", "optimised"),
-                "right": err("right", "optimised"),
-                "left_prior": err("left", "odometry"),
-                "right_prior": err("right", "odometry"),
+                "left": views[f"{sid}/left"]["optimised_error_m"],
+                "right": views[f"{sid}/right"]["optimised_error_m"],
+                "left_prior": views[f"{sid}/left"]["odometry_error_m"],
+                "right_prior": views[f"{sid}/right"]["odometry_error_m"],
             }
             if f"{sid}/left" in views
             else None
