@@ -28,7 +28,7 @@ import numpy as np
 from bench import realdata
 from pipeline import config as config_mod
 from pipeline.dense import STANDALONE
-from pipeline.dense.stereo import disparity
+from pipeline.dense.stereo import dense_disparity
 
 TUNE = ("cones", "aloe")
 HELD_OUT = ("motorcycle",)
@@ -91,7 +91,7 @@ def opencv_sgbm(p: dict, left, right, lo: int, n: int) -> np.ndarray:
 
 def ours(params, left, right, lo: int, n: int) -> np.ndarray:
     """Disparity of ``colony dense``'s matcher with ``params`` (a `DenseConfig`)."""
-    return disparity(left, right, lo, n, params)
+    return dense_disparity(left, right, lo, n, params)
 
 
 def score(run, params, scenes: list[dict]) -> tuple[float, dict]:
@@ -162,7 +162,9 @@ def main() -> None:
     if args.search:
 
         def make(p):
-            return dataclasses.replace(mission, fill="background", **p)
+            return dataclasses.replace(
+                mission, fill="background", stretch=(), wide_block_size=0, **p
+            )
 
         start = {k: getattr(mission, k) for k in OURS_SPACE}
         start["hole_rim_px"] = tuple(start["hole_rim_px"])

@@ -482,6 +482,16 @@ properties:
         minimum: 1
         default: 100
         description: "Holes smaller than this (pixels; isolated rejections inside a surface) keep their rim. Default mission: 20 -> 100 gains 1 point of completeness at no cost in the RMS/theory ratio."
+      stretch:
+        type: array
+        items: {type: number, exclusiveMinimum: 0.2, maximum: 5}
+        default: [1.2, 1.45]
+        description: "Extra SGBM passes with the right image stretched along the rows by these factors, for surfaces foreshortened differently in the two views (a verged pair's walls): a surface whose disparity falls by 1 - k px per px looks fronto-parallel at factor k. Pixels the first pass left empty take the candidate whose warped right image agrees best with the left (9x9 ZNCC); the edge check and the hole rims run again on what they add. [] turns them off."
+      wide_block_size:
+        type: integer
+        minimum: 0
+        default: 0
+        description: "Block side of one more SGBM pass, whose matches fill what the first pass left empty like the stretched passes' (weak, magnified texture on near walls needs a larger window). 0 turns it off."
       fill:
         type: string
         enum: [none, background]
@@ -516,10 +526,14 @@ properties:
         minimum: 0
         default: 0.5
         description: Rectification fails when the epipole lies inside the image widened by this share of its size on every side.
+      require_refined_pose:
+        type: boolean
+        default: true
+        description: "Refuse a pair (status failed, with the reason) whose calibration ran the dense refinement and had to keep the feature pose (too few matched, textured windows): such a pose can be tenths of a degree off, a bias of pixels in every disparity. A calibration without the refinement (calibrate.dense_refine false) is not refused."
       floor_plane:
         type: boolean
         default: true
-        description: Test the known floor plane (camera height, calibrated pose) where SGBM found nothing, and give the pixels that pass the plane's depth.
+        description: "Test the known floor plane (camera height, calibrated pose) and give its depth to the pixels that pass: where SGBM found nothing, and where SGBM's disparity is within 1 px of the plane's; stereo that sees something in front of the floor keeps its depth. The claim stops half a test window short of what failed the test."
       floor_min_zncc:
         type: number
         minimum: -1

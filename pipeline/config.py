@@ -204,6 +204,8 @@ class DenseConfig:
     hole_rim_px: tuple[int, int]  #: rim dropped around holes, (along, across) the rows, px
     hole_min_area: int  #: smaller holes keep their rim, px
     fill: str  #: none | background: what becomes of rejected pixels
+    stretch: tuple[float, ...]  #: factors of the extra passes with the right image stretched
+    wide_block_size: int  #: block side of an extra pass for weak texture (0 = off)
     wls: bool  #: WLS filtering
     wls_lambda: float  #: WLS smoothness
     wls_sigma: float  #: WLS colour sensitivity
@@ -211,6 +213,7 @@ class DenseConfig:
     max_num_disparities: int  #: wider ranges fail the pair
     max_epipole_margin: float  #: epipole exclusion zone, share of image size
     floor_plane: bool  #: fill the floor by testing its known plane
+    require_refined_pose: bool  #: refuse pairs whose pose the dense refinement kept
     floor_min_zncc: float  #: floor test threshold
     max_rectify_rotation_deg: float  #: largest rectifying rotation, deg
 

@@ -46,6 +46,9 @@ def tiny_workflow(tmp_path_factory):
     return work
 
 
+STATIONS = ("s00", "s01", "s02", "s03")
+
+
 def _without_timings(value):
     """A metrics record without its wall-clock times, the one thing a rerun may change."""
     if isinstance(value, dict):
@@ -53,6 +56,27 @@ def _without_timings(value):
     if isinstance(value, list):
         return [_without_timings(v) for v in value]
     return value
+
+
+def _differences(a, b, where=""):
+    """Paths where two metrics records differ; floats may differ in their last digits
+    (1e-9 relative: Open3D's ICP sums over its threads in an order of their own,
+    measured 1.5e-14 on the tiny mission's ICP edge), anything else must be equal."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        if a.keys() != b.keys():
+            return [f"{where}: keys {sorted(a.keys() ^ b.keys())}"]
+        return [d for k in a for d in _differences(a[k], b[k], f"{where}/{k}")]
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return [f"{where}: {len(a)} vs {len(b)} items"]
+        return [
+            d
+            for i, (x, y) in enumerate(zip(a, b, strict=True))
+            for d in _differences(x, y, f"{where}[{i}]")
+        ]
+    if isinstance(a, float) and isinstance(b, float):
+        return [] if a == pytest.approx(b, rel=1e-9, abs=1e-12) else [f"{where}: {a} vs {b}"]
+    return [] if a == b else [f"{where}: {a!r} vs {b!r}"]
 
 
 def test_a_rerun_from_scratch_reproduces_every_metric(tiny_workflow, tmp_path):
@@ -63,11 +87,28 @@ def test_a_rerun_from_scratch_reproduces_every_metric(tiny_workflow, tmp_path):
     assert len(first) >= 8
     for path in first:
         again = tmp_path / "results" / "tiny" / "metrics" / path.name
-        assert _without_timings(read_json(again)) == _without_timings(read_json(path)), path.name
-    for sid in ("s00", "s01"):
+        diff = _differences(_without_timings(read_json(path)), _without_timings(read_json(again)))
+        assert diff == [], (path.name, diff[:5])
+    for sid in STATIONS:
         for side in ("left", "right"):
             a = (tiny_workflow / "renders" / "tiny" / sid / f"{side}.png").read_bytes()
             assert a == (tmp_path / "renders" / "tiny" / sid / f"{side}.png").read_bytes()
+
+
+def test_the_tiny_mission_keeps_its_quality(tiny_workflow):
+    """Floors under the tiny mission's scores, so a change that breaks a stage's accuracy
+    fails here rather than only in a full run (measured 2026-12-16: 4/4 calibrated, ATE
+    0.040 m = 0.64 of odometry's, map F1 0.75, wall F1 0.35, dense completeness 0.77).
+    Renders are a function of the config, so these move only when the code does."""
+    metrics = tiny_workflow / "results" / "tiny" / "metrics"
+    calib = read_json(metrics / "calibrate.json")
+    assert calib["num_ok"] >= 3 and calib["rotation_error_deg_median"] < 0.5
+    integ = read_json(metrics / "integrate.json")
+    assert integ["status"] == "ok" and integ["ate_ratio"] < 0.9 and integ["map_f1_10cm"] > 0.6
+    plan = read_json(metrics / "floorplan.json")
+    assert plan["status"] == "ok" and plan["wall_f1_10cm"] > 0.25
+    dense = read_json(metrics / "dense.json")
+    assert dense["completeness"] > 0.6 and dense["completeness_min"] > 0.5
 
 
 def test_tiny_mission_through_snakemake(tiny_workflow):
@@ -100,16 +141,13 @@ def test_tiny_mission_through_snakemake(tiny_workflow):
     info = read_json(run / "map" / "integrate.json")
     poses = read_json(run / "map" / "poses.json")
     calibrated = [
-        sid
-        for sid in ("s00", "s01")
-        if read_json(run / "pairs" / sid / "calib.json")["status"] == "ok"
+        sid for sid in STATIONS if read_json(run / "pairs" / sid / "calib.json")["status"] == "ok"
     ]
     assert sorted(poses["views"]) == sorted(
         f"{s}/{side}" for s in calibrated for side in ("left", "right")
     )
-    if calibrated:
-        assert info["status"] == "ok" and "odometry" not in info["factors"]
-        assert info["factors"]["pair"] == len(calibrated)
+    assert info["status"] == "ok" and "odometry" not in info["factors"]
+    assert info["factors"]["pair"] == len(calibrated)
     metrics = read_json(run / "metrics" / "integrate.json")
     assert "Map integration" in html and f"{metrics['map_f1_10cm']:.3f}" in html
     assert (tmp_path / "reports" / "tiny" / "assets" / "plotly.min.js").is_file() == bool(
@@ -179,9 +217,18 @@ def test_auctioned_stations_fan_out_to_renders(tmp_path):
     plan = read_json(run / "metrics" / "plan.json")
     assert plan["num_failures"] == 1 and plan["num_tasks_done"] == plan["num_tasks"]
     info = read_json(run / "map" / "integrate.json")
-    if info["status"] == "ok":  # auction missions chain each robot's viewpoints by odometry
-        assert info["factors"]["prior"] == len(read_json(run / "plan" / "plan.json")["robots"])
-        assert info["factors"]["odometry"] >= 1
+    assert info["status"] == "ok"  # auction missions chain each robot's viewpoints by odometry
+    assert info["factors"]["prior"] == len(read_json(run / "plan" / "plan.json")["robots"])
+    assert info["factors"]["odometry"] >= 1
+    # quality floors (measured 2026-12-16: 8/9 calibrated, ATE 0.75 of odometry's, map F1
+    # 0.73, wall F1 0.66, dense completeness 0.72)
+    metrics = run / "metrics"
+    assert read_json(metrics / "calibrate.json")["num_ok"] >= 6
+    integ = read_json(metrics / "integrate.json")
+    assert integ["ate_ratio"] < 0.9 and integ["map_f1_10cm"] > 0.6
+    floorplan = read_json(metrics / "floorplan.json")
+    assert floorplan["status"] == "ok" and floorplan["wall_f1_10cm"] > 0.5
+    assert read_json(metrics / "dense.json")["completeness"] > 0.6
     html = (tmp_path / "reports" / "tiny_auction" / "index.html").read_text()
     assert (
         "assets/tours.png" in html

@@ -18,8 +18,10 @@ camera too far, or whose range is wider than ``dense.max_num_disparities``
 get ``status: failed`` with the reason.
 
 ``colony dense --left L --right R --min-disparity A --num-disparities N --out DIR``
-runs the same matcher and filters on any already rectified pair and writes
-``DIR/disparity.npy`` (float32 px, NaN = invalid).
+runs the same matcher on any already rectified pair and writes ``DIR/disparity.npy``
+(float32 px, NaN = invalid) and ``DIR/matched.png`` (255 where the disparity was matched
+and passed the checks, 0 where it was filled). Without ``--config`` it takes the
+`STANDALONE` defaults, which fill what the checks rejected.
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ from pipeline.calibrate.gating import up_in_camera
 from pipeline.config import Config, DenseConfig
 from pipeline.dense.floor import floor_depth
 from pipeline.dense.rectify import depth_in_left, rectify, rectify_images
-from pipeline.dense.stereo import disparity, fill_background, num_disparities_for
+from pipeline.dense.stereo import dense_disparity, fill_background, num_disparities_for
 from pipeline.io import (
     InputError,
     read_image,
@@ -56,7 +58,16 @@ log = logging.getLogger(__name__)
 #: ``configs/schema.yaml``): a user's own rectified pair is judged the way stereo benchmarks
 #: judge it, a missing pixel counting as a wrong one, so rejected pixels are filled.
 #: Chosen on two real Middlebury scenes, checked on a third (``python -m bench.real_stereo``).
-STANDALONE = {"fill": "background"}
+STANDALONE = {
+    "fill": "background",
+    "mode": "sgbm_3way",
+    "block_size": 3,
+    "uniqueness_ratio": 0,
+    "speckle_window": 200,
+    "hole_rim_px": [0, 0],
+    "edge_jump_px": 0.0,
+    "stretch": [],  # a benchmark's rig is parallel: nothing foreshortened to undo
+}
 
 #: ``mask.png`` value of pixels whose depth comes from the floor-plane test (stereo: 255)
 FLOOR_MASK_VALUE = 128
@@ -128,13 +139,30 @@ def below_floor(depth: np.ndarray, K: np.ndarray, up_left, cam_height, tol: floa
     return (depth > 0) & (height_above < -tol)
 
 
-def _sparse_disparities(pdir: Path, rect) -> np.ndarray:
+def _pose_confirmed(calib: dict) -> bool:
+    """False when the calibration's dense refinement ran and had to keep the feature pose.
+
+    A pair the refinement cannot work on (too few matched, textured windows) is one
+    whose features are few or one-sided too; its feature pose can be tenths of a degree
+    off, a disparity bias of pixels. A calibration run without the refinement says
+    nothing either way.
+    """
+    refinement = calib.get("dense_refinement")
+    return not isinstance(refinement, dict) or bool(refinement.get("applied"))
+
+
+def _sparse_in_rectified(pdir: Path, rect) -> tuple[np.ndarray, np.ndarray]:
+    """Rectified left x (N,) and disparity (N,) of the pair's sparse points."""
     path = pdir / "sparse.npz"
     if not path.is_file():
         raise InputError(f"{path}: sparse points not found (run the sparse stage first)")
     with np.load(path, allow_pickle=False) as z:
         pts = z["points"]
-    return cv.rectified_disparity(pts, rect.R1, rect.P1, rect.P2) if len(pts) else np.zeros(0)
+    if not len(pts):
+        return np.zeros(0), np.zeros(0)
+    rectified = pts @ rect.R1.T @ rect.P1[:, :3].T
+    x = rectified[:, 0] / rectified[:, 2]
+    return x, cv.rectified_disparity(pts, rect.R1, rect.P1, rect.P2)
 
 
 def run(cfg: Config, station_id: str) -> Path:
@@ -156,13 +184,20 @@ def run(cfg: Config, station_id: str) -> Path:
         rec.update(status="failed", reason=f"calibration failed: {calib['reason']}")
     elif sparse["status"] != "ok":
         rec.update(status="failed", reason=f"sparse stage failed: {sparse['reason']}")
+    elif params.require_refined_pose and not _pose_confirmed(calib):
+        why = calib["dense_refinement"].get("reason")
+        rec.update(
+            status="failed",
+            reason=f"the dense refinement could not confirm the pose ({why}): depth from a "
+            "feature-only pose of this pair is not trusted (dense.require_refined_pose)",
+        )
     else:
         T = np.array(calib["T_left_right"])
         rect, why = rectify(K, w, h, T, params.max_epipole_margin, params.max_rectify_rotation_deg)
         if rect is None:
             rec.update(status="failed", reason=f"rectification refused: {why}")
         else:
-            d_sparse = _sparse_disparities(pdir, rect)
+            x_sparse, d_sparse = _sparse_in_rectified(pdir, rect)
             up = up_in_camera(np.array(cams["left"]["T_world_cam_prior"]))
             # With the floor test the floor needs no search; without it, the search must reach it.
             d_floor = (
@@ -193,7 +228,7 @@ def run(cfg: Config, station_id: str) -> Path:
                 gl, gr = (cv2.cvtColor(rgb[s], cv2.COLOR_RGB2GRAY) for s in ("left", "right"))
                 rl, rr = rectify_images(rect, gl, gr)
                 t1 = time.perf_counter()
-                disp = disparity(rl, rr, lo, n, params)
+                disp = dense_disparity(rl, rr, lo, n, params, (x_sparse, d_sparse))
                 rec["seconds_matching"] = time.perf_counter() - t1
                 depth = depth_in_left(rect, disp, K, w, h)
                 # nothing lies below the floor: a wrong, too small disparity on a downward ray
@@ -268,7 +303,7 @@ def run_standalone(
         raise InputError(
             f"{left} and {right} differ in size: {grey[0].shape[::-1]} vs {grey[1].shape[::-1]}"
         )
-    matched = disparity(
+    matched = dense_disparity(
         grey[0], grey[1], min_disparity, num_disparities, dataclasses.replace(params, fill="none")
     )
     disp = fill_background(matched) if params.fill == "background" else matched

@@ -241,8 +241,6 @@ def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
         "preview": str(pdir / "dense_preview.png"),
         "cloud": str(pdir / "dense.ply"),
     }
-    if info["status"] != "ok":
-        return out, {}
     cams = read_json(sdir / "cameras.json")
     K = np.array(cams["left"]["K"])
     T_l, T_r = (np.array(cams[s]["T_world_cam"]) for s in ("left", "right"))
@@ -250,6 +248,9 @@ def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
     visible = visible_in_both(gt_l, gt_r, K, T_l, T_r)
     floor = visible & floor_surface(gt_l, K, T_l)
     surfaces = visible & ~floor
+    out["surface_pixels"] = int(surfaces.sum())
+    if info["status"] != "ok":
+        return out, {}
     depth = np.load(pdir / "depth.npy")
     mask = cv2.imread(str(pdir / "mask.png"), cv2.IMREAD_GRAYSCALE)
     stereo, from_plane = mask == 255, (mask > 0) & (mask < 255)
@@ -358,6 +359,9 @@ def dense_metrics(cfg: Config) -> dict:
         for b, idx in sorted(by_baseline.items())
     ]
     ours = matchers["colony"]
+    refused = sum(s["surface_pixels"] for s in stations if s["status"] != "ok")
+    good = sum(s["colony"]["good_pixels"] for s in ok)
+    every = sum(s["surface_pixels"] for s in stations)
     return {
         "num_stations": len(stations),
         "num_ok": len(ok),
@@ -365,6 +369,9 @@ def dense_metrics(cfg: Config) -> dict:
         "completeness": ours["completeness"],
         "completeness_median": ours["completeness_median"],
         "completeness_min": ours["completeness_min"],
+        # the pairs the dense stage (or calibration before it) refused count as missing
+        "completeness_all_pairs": good / every if every else None,
+        "refused_surface_pixels": refused,
         "rms_over_theory_trimmed_max": ours["rms_over_theory_trimmed_max"],
         "rms_over_theory_trimmed_median": ours["rms_over_theory_trimmed_median"],
         "rms_over_theory_max": ours["rms_over_theory_max"],
