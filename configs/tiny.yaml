@@ -1,4 +1,7 @@
-# Tiny mission for the test suite: two rooms, two stations, 160x120 images, 4 spp.
+# Tiny mission for the test suite: two rooms, four stations, 160x120 images, 4 spp.
+# s00 and s01 face a wall 2.8 m away; s02 and s03 look diagonally across a room at
+# its far corner, 4 m and more away, where the cameras (0.4 m up, 5 deg pitch) see the
+# walls above the doors, so the floor plan has walls to find.
 run: tiny
 world:
   seed: 7
@@ -24,3 +27,14 @@ plan:
     - id: s01
       left: {robot: r1, x: 2.6, y: -1.0, yaw_deg: -100}
       right: {robot: r0, x: 1.6, y: -1.0, yaw_deg: -80}
+    - id: s02
+      left: {robot: r0, x: 3.0, y: 2.55, yaw_deg: 138}
+      right: {robot: r1, x: 3.669, y: 3.293, yaw_deg: 138}
+    - id: s03
+      left: {robot: r0, x: 1.4, y: -0.75, yaw_deg: -42}
+      right: {robot: r1, x: 0.731, y: -1.493, yaw_deg: -42}
+dense:
+  # At 160x120 and 4 spp the calibration's dense refinement seldom finds its 300 matched,
+  # textured windows, and refusing those pairs would leave the tiny missions without dense
+  # maps to test: their poses are the features' alone.
+  require_refined_pose: false

@@ -28,3 +28,8 @@ plan:
 failures:
   robots:
     - {robot: r2, time: 20.0}
+dense:
+  # At 160x120 and 4 spp the calibration's dense refinement seldom finds its 300 matched,
+  # textured windows, and refusing those pairs would leave the tiny missions without dense
+  # maps to test: their poses are the features' alone.
+  require_refined_pose: false
