@@ -325,7 +325,7 @@ properties:
         type: integer
         minimum: 0
         default: 0
-        description: Seed of the render noise. Each image's sampler seed is a fixed hash of it, the station and the side, so the same seed gives the same pixels however and wherever the mission runs; another seed is another draw of the noise.
+        description: Seed of the render noise. Each image's sampler seed is a fixed hash of it, the station and the side, so the same seed gives the same pixels however the mission runs on a machine (threads, job order, processes); another seed is another draw of the noise.
       near_clip:
         type: number
         exclusiveMinimum: 0

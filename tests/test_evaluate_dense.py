@@ -12,6 +12,7 @@ from pipeline.evaluate.dense import (
     floor_metrics,
     floor_surface,
     samples,
+    surface_height,
     surface_metrics,
 )
 
@@ -29,6 +30,18 @@ def test_the_floor_is_told_from_the_other_surfaces_by_its_gt_height():
     rows = np.flatnonzero(floor.any(axis=1))
     assert rows.min() > H / 2 and floor[rows.min() + 2 :].all()  # below the horizon only
     assert not floor[: H // 2].any()
+
+
+def test_surface_height_is_the_gt_points_world_z():
+    T = cv.robot_to_camera_pose(1.0, 2.0, 0.3, 0.4, math.radians(10))  # pitched up 10 deg
+    rays = cv.pixel_rays(K, W, H)
+    up = rays @ (T[:3, :3].T @ np.array([0.0, 0.0, 1.0]))  # each ray's rise per unit z-depth
+    depth = np.where(up > 1e-3, (2.8 - 0.4) / np.maximum(up, 1e-3), 0.0)  # a ceiling at 2.8 m
+    depth = np.where(depth < 50, depth, 0).astype(np.float32)
+    z = surface_height(depth, K, T)
+    seen = depth > 0
+    assert seen.mean() > 0.3 and np.isnan(z[~seen]).all()
+    assert np.allclose(z[seen], 2.8, atol=1e-4)
 
 
 def test_trimmed_rms_over_theory_reads_one_for_noise_at_the_reference_sigma():

@@ -73,13 +73,17 @@ def visible_in_both(depth_l, depth_r, K, T_l, T_r, tol=0.02) -> np.ndarray:
     return out
 
 
+def surface_height(depth_gt: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray) -> np.ndarray:
+    """(H, W) world z of each pixel's GT surface point, m; NaN without GT depth."""
+    pts, pix = cv.backproject_depth(depth_gt, K, T_world_cam)
+    out = np.full(depth_gt.shape, np.nan)
+    out[pix[:, 1], pix[:, 0]] = pts[:, 2]
+    return out
+
+
 def floor_surface(depth_gt: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray) -> np.ndarray:
     """(H, W) bool: pixels whose GT surface is the floor (world z within `FLOOR_Z_M` of 0)."""
-    pts, pix = cv.backproject_depth(depth_gt, K, T_world_cam)
-    out = np.zeros(depth_gt.shape, bool)
-    on = np.abs(pts[:, 2]) < FLOOR_Z_M
-    out[pix[on, 1], pix[on, 0]] = True
-    return out
+    return np.abs(np.nan_to_num(surface_height(depth_gt, K, T_world_cam), nan=1.0)) < FLOOR_Z_M
 
 
 def samples(depth, depth_gt, surface, focal, baseline) -> dict:
@@ -246,9 +250,12 @@ def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
     T_l, T_r = (np.array(cams[s]["T_world_cam"]) for s in ("left", "right"))
     gt_l, gt_r = (read_depth(sdir / f"{s}_depth.npy") for s in ("left", "right"))
     visible = visible_in_both(gt_l, gt_r, K, T_l, T_r)
-    floor = visible & floor_surface(gt_l, K, T_l)
+    z = np.nan_to_num(surface_height(gt_l, K, T_l), nan=1.0)
+    floor = visible & (np.abs(z) < FLOOR_Z_M)
     surfaces = visible & ~floor
+    ceiling = surfaces & (z > read_json(cfg.world_dir / "world.json")["ceiling_height"] - FLOOR_Z_M)
     out["surface_pixels"] = int(surfaces.sum())
+    out["ceiling_pixels"] = int(ceiling.sum())
     if info["status"] != "ok":
         return out, {}
     depth = np.load(pdir / "depth.npy")
@@ -261,6 +268,8 @@ def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
         depth, gt_l, surfaces, focal, baseline_gt, stereo
     )
     out["colony"]["seconds"] = info.get("seconds_matching")
+    good = (depth > 0) & (np.abs(depth / np.where(gt_l > 0, gt_l, 1) - 1) < WITHIN)
+    out["colony"]["missing_on_ceiling"] = int((ceiling & ~good).sum())
     out["colony"]["floor_plane_on_other_surfaces"] = int((from_plane & surfaces).sum())
     d_cv, secs = opencv_default(cfg, station_id, info)
     out["opencv_default"], pooled["opencv_default"] = surface_metrics(
@@ -362,6 +371,9 @@ def dense_metrics(cfg: Config) -> dict:
     refused = sum(s["surface_pixels"] for s in stations if s["status"] != "ok")
     good = sum(s["colony"]["good_pixels"] for s in ok)
     every = sum(s["surface_pixels"] for s in stations)
+    pix = sum(s["colony"]["pixels"] for s in ok)
+    ceiling = sum(s["ceiling_pixels"] for s in ok)
+    missing_ceiling = sum(s["colony"]["missing_on_ceiling"] for s in ok)
     return {
         "num_stations": len(stations),
         "num_ok": len(ok),
@@ -372,6 +384,11 @@ def dense_metrics(cfg: Config) -> dict:
         # the pairs the dense stage (or calibration before it) refused count as missing
         "completeness_all_pairs": good / every if every else None,
         "refused_surface_pixels": refused,
+        # how much of what is missing is the ceiling, flat white under its lights
+        "missing_on_ceiling_share": missing_ceiling / (pix - good) if pix > good else None,
+        "completeness_without_ceiling": (good - (ceiling - missing_ceiling)) / (pix - ceiling)
+        if pix > ceiling
+        else None,
         "rms_over_theory_trimmed_max": ours["rms_over_theory_trimmed_max"],
         "rms_over_theory_trimmed_median": ours["rms_over_theory_trimmed_median"],
         "rms_over_theory_max": ours["rms_over_theory_max"],
