@@ -9,7 +9,9 @@ penalties, uniqueness, speckle filter, left-right check, mode and pre-filter cap
 the score is the mean bad-2.0 of the tuning scenes). ``colony dense``'s
 stand-alone defaults (`pipeline.dense.STANDALONE` over the schema's ``dense:``
 defaults) were chosen the same way on the same scenes (``--search`` reruns that
-search). Both are then scored on every scene. Bad-2.0 is the share of the pixels
+search). OpenCV's matcher is tuned a second time with the stand-alone mode's
+background filling after it, so the comparison also holds with the filling on both
+sides. All are then scored on every scene. Bad-2.0 is the share of the pixels
 with GT whose disparity is more than 2 px off, a missing disparity counting as bad,
 as the Middlebury benchmark counts it. Each matcher searches 0 to the scene's
 largest GT disparity plus 8 px, rounded up to 16.
@@ -28,7 +30,7 @@ import numpy as np
 from bench import realdata
 from pipeline import config as config_mod
 from pipeline.dense import STANDALONE
-from pipeline.dense.stereo import dense_disparity
+from pipeline.dense.stereo import dense_disparity, fill_background
 
 TUNE = ("cones", "aloe")
 HELD_OUT = ("motorcycle",)
@@ -158,7 +160,17 @@ def main() -> None:
     mission = config_mod.from_dict({"run": "bench"}).dense
     standalone = config_mod.from_dict({"run": "bench", "dense": STANDALONE}).dense
     out["colony_standalone"] = {"params": STANDALONE, "scenes": score(ours, standalone, every)[1]}
-    out["colony_mission_defaults"] = {"scenes": score(ours, mission, every)[1]}
+    # OpenCV tuned again with the stand-alone mode's filling after it, in the loop: what
+    # our matcher adds beyond the filling
+    best_f, best_f_score, n_f = coordinate_descent(
+        _filled(opencv_sgbm), dict, OPENCV_START, OPENCV_SPACE, tune
+    )
+    out["opencv_tuned_filled"] = {
+        "params": {k: list(v) if isinstance(v, tuple) else v for k, v in best_f.items()},
+        "tuning_score": best_f_score,
+        "evaluations": n_f,
+        "scenes": score(_filled(opencv_sgbm), best_f, every)[1],
+    }
     if args.search:
 
         def make(p):
@@ -175,10 +187,20 @@ def main() -> None:
             "evaluations": n,
         }
     for name in HELD_OUT:
-        cv_bad = out["opencv_tuned"]["scenes"][name]["bad_2"]
         our_bad = out["colony_standalone"]["scenes"][name]["bad_2"]
-        out.setdefault("held_out_gain", {})[name] = 1.0 - our_bad / cv_bad
+        for key in ("opencv_tuned", "opencv_tuned_filled"):
+            cv_bad = out[key]["scenes"][name]["bad_2"]
+            out.setdefault(f"held_out_gain_over_{key}", {})[name] = 1.0 - our_bad / cv_bad
     print(json.dumps(out))
+
+
+def _filled(run):
+    """``run`` followed by `fill_background`, the stand-alone mode's filling."""
+
+    def filled(params, left, right, lo, n):
+        return fill_background(run(params, left, right, lo, n).astype(np.float32))
+
+    return filled
 
 
 def _opencv_default(_p, left, right, lo, n):
@@ -203,7 +225,7 @@ def table(res: dict) -> str:
         ("colony_standalone", "colony dense, stand-alone defaults"),
         ("opencv_tuned", "OpenCV SGBM, tuned on the tuning scenes"),
         ("opencv_default", "OpenCV SGBM, default parameters"),
-        ("colony_mission_defaults", "colony dense, mission defaults (no filling)"),
+        ("opencv_tuned_filled", "OpenCV SGBM + the same filling, tuned together"),
     ):
         cells = " | ".join(
             f"{100 * res[key]['scenes'][n]['bad_2']:.1f} % "
@@ -213,8 +235,13 @@ def table(res: dict) -> str:
         )
         lines.append(f"| {label} | {cells} |")
     lines += ["", f"OpenCV SGBM tuned: {json.dumps(res['opencv_tuned']['params'])}"]
-    for name, gain in res["held_out_gain"].items():
-        lines.append(f"Held-out {name}: colony's bad-2.0 is {100 * gain:.0f} % below tuned SGBM's.")
+    lines += [f"OpenCV SGBM tuned with filling: {json.dumps(res['opencv_tuned_filled']['params'])}"]
+    for name, gain in res["held_out_gain_over_opencv_tuned"].items():
+        filled = res["held_out_gain_over_opencv_tuned_filled"][name]
+        lines.append(
+            f"Held-out {name}: colony's bad-2.0 is {100 * gain:.0f} % below tuned SGBM's, "
+            f"{100 * filled:.0f} % below tuned SGBM's with the same filling."
+        )
     return "\n".join(lines) + "\n"
 
 
