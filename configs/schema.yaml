@@ -443,12 +443,12 @@ properties:
         minimum: 0
         maximum: 100
         default: 15
-        description: "Margin (percent) by which the best cost must beat the second best. Default mission: without hole rims, 10 -> 20 took the RMS/theory ratio at 0.25 px from 2.18 to 1.91 for 1 point of completeness (GT-pose rectification); with the hole rims dropped, 20 -> 15 gains 2 points of completeness for about 0.13 of the ratio."
+        description: "Margin (percent) by which the best cost must beat the second best. When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: without hole rims, 10 -> 20 took the RMS/theory ratio at 0.25 px from 2.18 to 1.91 for 1 point of completeness (GT-pose rectification); with the hole rims dropped, 20 -> 15 gains 2 points of completeness for about 0.13 of the ratio."
       speckle_window:
         type: integer
         minimum: 0
         default: 600
-        description: "Largest connected blob of disparities (pixels) removed as a speckle; 0 turns speckle filtering off. Default mission: 200 -> 600 takes the RMS/theory ratio at 0.25 px from 2.77 to 2.18 at no cost in completeness (the wrong blobs on dark ceilings are a few hundred pixels)."
+        description: "Largest connected blob of disparities (pixels) removed as a speckle; 0 turns speckle filtering off. When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: 200 -> 600 takes the RMS/theory ratio at 0.25 px from 2.77 to 2.18 at no cost in completeness (the wrong blobs on dark ceilings are a few hundred pixels)."
       speckle_range:
         type: integer
         minimum: 0
@@ -469,19 +469,19 @@ properties:
         minimum: -1
         maximum: 1
         default: -1
-        description: A match is kept when the right image, warped onto the left by the window's mean disparity, agrees with the left in a 9x9 window by at least this ZNCC. It drops matches in render noise and flat areas, and also some correct low-contrast ones (default mission, 0.3 -> RMS/theory 2.65 -> 2.37, completeness -1.3 points). -1 turns the check off.
+        description: "A match is kept when the right image, warped onto the left by the window's mean disparity, agrees with the left in a 9x9 window by at least this ZNCC. It drops matches in render noise and flat areas, and also some correct low-contrast ones (When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: 0.3 -> RMS/theory 2.65 -> 2.37, completeness -1.3 points). -1 turns the check off."
       hole_rim_px:
         type: array
         items: {type: integer, minimum: 0}
         minItems: 2
         maxItems: 2
         default: [2, 1]
-        description: "Matches within this many pixels [along, across the rectified rows] of a hole in the disparity map (hole_min_area or larger) are dropped: their blocks straddle the matched surface and what made the hole (an occlusion, a doorway whose far side lies outside the search range), and they hold most of the gross errors. Default mission, calibrated poses: [0, 0] -> [1, 1] takes the RMS/theory ratio at 0.25 px from 2.20 to 1.48 for 2.1 points of completeness; [2, 1] with uniqueness_ratio 15 and floor_min_zncc 0.6 gives 1.36 at completeness 0.852 (0.861 with hole_min_area 100); [2, 2] gives 1.10 at 0.833. [0, 0] keeps them."
+        description: "Matches within this many pixels [along, across the rectified rows] of a hole in the disparity map (hole_min_area or larger) are dropped: their blocks straddle the matched surface and what made the hole (an occlusion, a doorway whose far side lies outside the search range), and they hold most of the gross errors. When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: [0, 0] -> [1, 1] takes the RMS/theory ratio at 0.25 px from 2.20 to 1.48 for 2.1 points of completeness; [2, 1] with uniqueness_ratio 15 and floor_min_zncc 0.6 gives 1.36 at completeness 0.852 (0.861 with hole_min_area 100); [2, 2] gives 1.10 at 0.833. [0, 0] keeps them."
       hole_min_area:
         type: integer
         minimum: 1
         default: 100
-        description: "Holes smaller than this (pixels; isolated rejections inside a surface) keep their rim. Default mission: 20 -> 100 gains 1 point of completeness at no cost in the RMS/theory ratio."
+        description: "Holes smaller than this (pixels; isolated rejections inside a surface) keep their rim. When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: 20 -> 100 gains 1 point of completeness at no cost in the RMS/theory ratio."
       stretch:
         type: array
         items: {type: number, exclusiveMinimum: 0.2, maximum: 5}
@@ -539,7 +539,7 @@ properties:
         minimum: -1
         maximum: 1
         default: 0.6
-        description: "A pixel passes the floor test when the floor-warped right image agrees with the left in an 11x11 window by at least this ZNCC. On seven default pairs: 0.8 gives completeness 0.864, 0.7 gives 0.883 with no floor pixel off by more than 5 %, 0.6 gives 0.890 with 0.1 % of them off. On all 20 default pairs, with the hole rims: 0.7 -> 0.6 gains 1.4 points of completeness, and 99.85 % of the floor pixels (median over pairs) stay within 5 %."
+        description: "A pixel passes the floor test when the floor-warped right image agrees with the left in an 11x11 window by at least this ZNCC. When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: 0.8 gives completeness 0.864, 0.7 gives 0.883 with no floor pixel off by more than 5 %, 0.6 gives 0.890 with 0.1 % of them off. On all 20 default pairs, with the hole rims: 0.7 -> 0.6 gains 1.4 points of completeness, and 99.85 % of the floor pixels (median over pairs) stay within 5 %."
       max_rectify_rotation_deg:
         type: number
         exclusiveMinimum: 0
