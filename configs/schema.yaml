@@ -486,7 +486,7 @@ properties:
         type: array
         items: {type: number, exclusiveMinimum: 0.2, maximum: 5}
         default: [1.2, 1.45]
-        description: "Extra SGBM passes with the right image stretched along the rows by these factors, for surfaces foreshortened differently in the two views (a verged pair's walls): a surface whose disparity falls by 1 - k px per px looks fronto-parallel at factor k. Pixels the first pass left empty take the candidate whose warped right image agrees best with the left (9x9 ZNCC); the edge check and the hole rims run again on what they add. [] turns them off."
+        description: "Extra SGBM passes with the right image stretched along the rows by these factors, for surfaces foreshortened differently in the two views (a verged pair's walls): a surface whose disparity falls by 1 - k px per px looks fronto-parallel at factor k. Pixels the first pass left empty take the candidate whose warped right image agrees best with the left (9x9 ZNCC); the edge check runs again on the fused map, and the hole rims on what they add. [] turns them off."
       wide_block_size:
         type: integer
         minimum: 0

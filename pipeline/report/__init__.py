@@ -201,7 +201,7 @@ def scorecard(m: dict) -> list[dict]:
         ),
         row(
             "dense",
-            "completeness on stereo surfaces (all pairs' pixels; the floor apart)",
+            "completeness on stereo surfaces (pooled over the pairs with depth; the floor apart)",
             d["completeness"],
             "≥ 0.85",
             (d["completeness"] or 0) >= 0.85,
