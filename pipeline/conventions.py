@@ -245,13 +245,16 @@ def stereo_rectification(
     return R1, R2, P1, P2
 
 
-def rectified_disparity(points_left: np.ndarray, R1: np.ndarray, P1: np.ndarray, P2: np.ndarray):
-    """Disparities (px) in the rectified pair of points given in the left camera frame."""
+def rectified_x(points_left: np.ndarray, R1: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """Rectified column (px) under projection ``P`` (``P1``, ``P2``) of left-frame points."""
     pts = np.asarray(points_left, dtype=np.float64) @ np.asarray(R1).T
     z = pts[:, 2]
-    return (
-        P1[0, 0] * pts[:, 0] + P1[0, 2] * z - (P2[0, 0] * pts[:, 0] + P2[0, 2] * z + P2[0, 3])
-    ) / z
+    return (P[0, 0] * pts[:, 0] + P[0, 2] * z + P[0, 3]) / z
+
+
+def rectified_disparity(points_left: np.ndarray, R1: np.ndarray, P1: np.ndarray, P2: np.ndarray):
+    """Disparities (px) in the rectified pair of points given in the left camera frame."""
+    return rectified_x(points_left, R1, P1) - rectified_x(points_left, R1, P2)
 
 
 def pixels_to_rectified(uv: np.ndarray, K: np.ndarray, R: np.ndarray, P: np.ndarray) -> np.ndarray:

@@ -26,7 +26,7 @@ def test_the_floor_is_told_from_the_other_surfaces_by_its_gt_height():
     down = -(rays @ (T[:3, :3].T @ np.array([0.0, 0.0, 1.0])))  # ray's downward component
     depth = np.where(down > 1e-6, 0.4 / np.maximum(down, 1e-6), 0.0)  # the floor plane
     depth = np.where((depth > 0) & (depth < 5.0), depth, 5.0).astype(np.float32)  # else a wall
-    floor = floor_surface(depth, K, T)
+    floor = floor_surface(surface_height(depth, K, T))
     rows = np.flatnonzero(floor.any(axis=1))
     assert rows.min() > H / 2 and floor[rows.min() + 2 :].all()  # below the horizon only
     assert not floor[: H // 2].any()

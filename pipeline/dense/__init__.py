@@ -160,9 +160,9 @@ def _sparse_in_rectified(pdir: Path, rect) -> tuple[np.ndarray, np.ndarray]:
         pts = z["points"]
     if not len(pts):
         return np.zeros(0), np.zeros(0)
-    rectified = pts @ rect.R1.T @ rect.P1[:, :3].T
-    x = rectified[:, 0] / rectified[:, 2]
-    return x, cv.rectified_disparity(pts, rect.R1, rect.P1, rect.P2)
+    return cv.rectified_x(pts, rect.R1, rect.P1), cv.rectified_disparity(
+        pts, rect.R1, rect.P1, rect.P2
+    )
 
 
 def run(cfg: Config, station_id: str) -> Path:

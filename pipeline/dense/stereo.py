@@ -274,9 +274,10 @@ def stretched_disparity(left, right, k: float, lo: int, n: int, params: DenseCon
     return ((1 - k) * np.arange(w)[None, :] + k * dk).astype(np.float32)
 
 
-def window_agreement(left, right, disp) -> np.ndarray:
+def window_agreement(a, b, disp) -> np.ndarray:
     """(H, W) 9x9 ZNCC of the left image with the right warped by a disparity map.
 
+    ``a`` and ``b`` are the left and right images, float64 and blurred (sigma 0.8 px).
     Each pixel is carried by its own (3x3 median) disparity, so a slanted surface's
     foreshortening is undone: this compares candidates of the same pixel, not matches
     against noise (`match_zncc`). -2 where the map has nothing.
@@ -285,9 +286,6 @@ def window_agreement(left, right, disp) -> np.ndarray:
     smooth = cv2.medianBlur(np.nan_to_num(disp, nan=0.0).astype(np.float32), 3)
     map_x = (np.arange(w, dtype=np.float32)[None, :] - smooth).astype(np.float32)
     map_y = np.repeat(np.arange(h, dtype=np.float32)[:, None], w, axis=1)
-    a, b = (
-        cv2.GaussianBlur(im.astype(np.float64), (0, 0), 0.8) for im in (_grey(left), _grey(right))
-    )
     warped = cv2.remap(b, map_x, map_y, cv2.INTER_LINEAR, borderValue=0)
     score = zncc_map(a, warped, np.ones((h, w), bool), CONFIDENCE_WINDOW)
     return np.where(np.isfinite(disp), np.nan_to_num(score, nan=-2.0), -2.0)
@@ -320,26 +318,25 @@ def dense_disparity(left, right, min_disparity, num_disparities, params, anchors
             first pass's range.
     """
     disp = disparity(left, right, min_disparity, num_disparities, params)
+
+    def candidates():
+        for k in params.stretch:
+            lo_k, n_k = stretch_range(k, min_disparity, num_disparities, left.shape[1], anchors)
+            if n_k <= params.max_num_disparities:  # wider is too wide to search
+                yield stretched_disparity(left, right, k, lo_k, n_k, params)
+        if params.wide_block_size:
+            wide = dataclasses.replace(params, block_size=params.wide_block_size)
+            yield disparity(left, right, min_disparity, num_disparities, wide)
+
     if params.stretch or params.wide_block_size:
         first = np.isfinite(disp)
         best = np.where(first, np.inf, -2.0)
-        w = left.shape[1]
-        candidates = []
-        for k in params.stretch:
-            lo_k, n_k = stretch_range(k, min_disparity, num_disparities, w, anchors)
-            if n_k > params.max_num_disparities:
-                continue  # too wide to search (dense.max_num_disparities)
-            candidates.append(
-                lambda k=k, lo_k=lo_k, n_k=n_k: stretched_disparity(
-                    left, right, k, lo_k, n_k, params
-                )
-            )
-        if params.wide_block_size:
-            wide = dataclasses.replace(params, block_size=params.wide_block_size)
-            candidates.append(lambda: disparity(left, right, min_disparity, num_disparities, wide))
-        for make in candidates:
-            cand = make()
-            score = window_agreement(left, right, cand)
+        a, b = (
+            cv2.GaussianBlur(im.astype(np.float64), (0, 0), 0.8)
+            for im in (_grey(left), _grey(right))
+        )
+        for cand in candidates():
+            score = window_agreement(a, b, cand)
             take = ~first & np.isfinite(cand) & (score > best)
             disp[take], best[take] = cand[take], score[take]
         added = np.isfinite(disp) & ~first

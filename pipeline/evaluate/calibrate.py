@@ -48,7 +48,7 @@ LABELS = {
     OURS: "colony (configured)",
     FEATURES_ONLY: "colony, features only (before the dense refinement)",
     "ungated": "colony without gating, features only",
-    "five_point": "colony matches, five-point pose at the prior baseline (no mount knowledge)",
+    "five_point": "colony gated matches, five-point pose at the prior scale (no mount in the pose)",
     "opencv_sift": "OpenCV SIFT + RANSAC",
     "pycolmap_sift": "pycolmap two-view (SIFT)",
 }

@@ -81,9 +81,14 @@ def surface_height(depth_gt: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray)
     return out
 
 
-def floor_surface(depth_gt: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray) -> np.ndarray:
-    """(H, W) bool: pixels whose GT surface is the floor (world z within `FLOOR_Z_M` of 0)."""
-    return np.abs(np.nan_to_num(surface_height(depth_gt, K, T_world_cam), nan=1.0)) < FLOOR_Z_M
+def floor_surface(height: np.ndarray) -> np.ndarray:
+    """(H, W) bool: the floor, a `surface_height` within `FLOOR_Z_M` of 0."""
+    return np.abs(np.nan_to_num(height, nan=1.0)) < FLOOR_Z_M
+
+
+def within_tolerance(depth: np.ndarray, depth_gt: np.ndarray) -> np.ndarray:
+    """(H, W) bool: an estimate (> 0) within `WITHIN` of GT, what completeness counts."""
+    return (depth > 0) & (np.abs(depth / np.where(depth_gt > 0, depth_gt, 1) - 1) < WITHIN)
 
 
 def samples(depth, depth_gt, surface, focal, baseline) -> dict:
@@ -163,7 +168,7 @@ def surface_metrics(depth, depth_gt, surface, focal, baseline, stereo=None) -> t
     gt = depth_gt[surface].astype(np.float64)
     has = est > 0
     rel = np.abs(est / gt - 1)
-    good = has & (rel < WITHIN)
+    good = within_tolerance(depth, depth_gt)[surface]
     s = samples(depth, depth_gt, surface, focal, baseline)
     from_stereo = (stereo if stereo is not None else depth > 0)[surface][has]
     dd = s["disparity_error_px"][from_stereo]
@@ -250,10 +255,11 @@ def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
     T_l, T_r = (np.array(cams[s]["T_world_cam"]) for s in ("left", "right"))
     gt_l, gt_r = (read_depth(sdir / f"{s}_depth.npy") for s in ("left", "right"))
     visible = visible_in_both(gt_l, gt_r, K, T_l, T_r)
-    z = np.nan_to_num(surface_height(gt_l, K, T_l), nan=1.0)
-    floor = visible & (np.abs(z) < FLOOR_Z_M)
+    z = surface_height(gt_l, K, T_l)
+    floor = visible & floor_surface(z)
     surfaces = visible & ~floor
-    ceiling = surfaces & (z > read_json(cfg.world_dir / "world.json")["ceiling_height"] - FLOOR_Z_M)
+    top = read_json(cfg.world_dir / "world.json")["ceiling_height"] - FLOOR_Z_M
+    ceiling = surfaces & (np.nan_to_num(z, nan=0.0) > top)
     out["surface_pixels"] = int(surfaces.sum())
     out["ceiling_pixels"] = int(ceiling.sum())
     if info["status"] != "ok":
@@ -268,8 +274,7 @@ def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
         depth, gt_l, surfaces, focal, baseline_gt, stereo
     )
     out["colony"]["seconds"] = info.get("seconds_matching")
-    good = (depth > 0) & (np.abs(depth / np.where(gt_l > 0, gt_l, 1) - 1) < WITHIN)
-    out["colony"]["missing_on_ceiling"] = int((ceiling & ~good).sum())
+    out["colony"]["missing_on_ceiling"] = int((ceiling & ~within_tolerance(depth, gt_l)).sum())
     out["colony"]["floor_plane_on_other_surfaces"] = int((from_plane & surfaces).sum())
     d_cv, secs = opencv_default(cfg, station_id, info)
     out["opencv_default"], pooled["opencv_default"] = surface_metrics(
