@@ -1,7 +1,9 @@
 rule render:
     input:
-        config=CONFIG,
+        config=stage_config("render"),
         world=rules.world.output.world,
+        parts=rules.world.output.parts,
+        textures=rules.world.output.textures,
         stations=rules.plan.output.stations,
     output:
         left=f"{RENDERS}/{{station}}/left.png",
@@ -22,6 +24,3 @@ rule render:
     shell:
         "colony render --config {input.config} --station {wildcards.station} --threads {threads} "
         "> {log} 2>&1"
-
-
-rendered_cameras = station_files(f"{RENDERS}/{{station}}/cameras.json")

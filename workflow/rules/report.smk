@@ -1,172 +1,34 @@
-rule evaluate_world:
-    input:
-        config=CONFIG,
-        world=rules.world.output.world,
-        mesh=rules.world.output.mesh,
-    output:
-        f"{RESULTS}/metrics/world.json",
-    log:
-        f"{LOGS}/evaluate_world.log",
-    benchmark:
-        f"{BENCH}/evaluate_world.tsv"
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=10,
-    shell:
-        "colony evaluate --config {input.config} --stage world > {log} 2>&1"
+STAGES = ["world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan"]
+PER_STATION = ["render", "calibrate", "sparse", "dense"]
 
 
-rule evaluate_plan:
-    input:
-        config=CONFIG,
-        plan=rules.plan.output.plan,
-        stations=rules.plan.output.stations,
-    output:
-        f"{RESULTS}/metrics/plan.json",
-    log:
-        f"{LOGS}/evaluate_plan.log",
-    benchmark:
-        f"{BENCH}/evaluate_plan.tsv"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=10,
-    shell:
-        "colony evaluate --config {input.config} --stage plan > {log} 2>&1"
-
-
-rule evaluate_render:
-    input:
-        config=CONFIG,
-        mesh=rules.world.output.mesh,
-        cameras=rendered_cameras,
-    output:
-        f"{RESULTS}/metrics/render.json",
-    log:
-        f"{LOGS}/evaluate_render.log",
-    benchmark:
-        f"{BENCH}/evaluate_render.tsv"
-    threads: 1
-    resources:
-        mem_mb=4000,
-        runtime=20,
-    shell:
-        "colony evaluate --config {input.config} --stage render > {log} 2>&1"
-
-
-rule evaluate_calibrate:
-    input:
-        config=CONFIG,
-        calib=station_files(f"{RESULTS}/pairs/{{station}}/calib.json"),
-        matches=station_files(f"{RESULTS}/pairs/{{station}}/matches.npz"),
-        cameras=rendered_cameras,
-    output:
-        f"{RESULTS}/metrics/calibrate.json",
-    log:
-        f"{LOGS}/evaluate_calibrate.log",
-    benchmark:
-        f"{BENCH}/evaluate_calibrate.tsv"
-    threads: workflow.cores  # the comparison methods run per station, in parallel
-    resources:
-        mem_mb=3000,
-        runtime=30,
-    shell:
-        "colony evaluate --config {input.config} --stage calibrate --jobs {threads} > {log} 2>&1"
-
-
-rule evaluate_sparse:
-    input:
-        config=CONFIG,
-        info=station_files(f"{RESULTS}/pairs/{{station}}/sparse.json"),
-        points=station_files(f"{RESULTS}/pairs/{{station}}/sparse.npz"),
-        cameras=rendered_cameras,
-    output:
-        f"{RESULTS}/metrics/sparse.json",
-    log:
-        f"{LOGS}/evaluate_sparse.log",
-    benchmark:
-        f"{BENCH}/evaluate_sparse.tsv"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=10,
-    shell:
-        "colony evaluate --config {input.config} --stage sparse > {log} 2>&1"
-
-
-rule evaluate_dense:
-    input:
-        config=CONFIG,
-        info=station_files(f"{RESULTS}/pairs/{{station}}/dense.json"),
-        depth=station_files(f"{RESULTS}/pairs/{{station}}/depth.npy"),
-        cameras=rendered_cameras,
-    output:
-        f"{RESULTS}/metrics/dense.json",
-    log:
-        f"{LOGS}/evaluate_dense.log",
-    benchmark:
-        f"{BENCH}/evaluate_dense.tsv"
-    threads: 1
-    resources:
-        mem_mb=3000,
-        runtime=20,
-    shell:
-        "colony evaluate --config {input.config} --stage dense > {log} 2>&1"
-
-
-rule evaluate_integrate:
-    input:
-        config=CONFIG,
-        poses=rules.integrate.output.poses,
-        cloud=rules.integrate.output.cloud,
-        info=rules.integrate.output.info,
-        mesh=rules.world.output.mesh,
-        cameras=rendered_cameras,
-    output:
-        f"{RESULTS}/metrics/integrate.json",
-    log:
-        f"{LOGS}/evaluate_integrate.log",
-    benchmark:
-        f"{BENCH}/evaluate_integrate.tsv"
-    threads: 1
-    resources:
-        mem_mb=4000,
-        runtime=20,
-    shell:
-        "colony evaluate --config {input.config} --stage integrate > {log} 2>&1"
-
-
-rule evaluate_floorplan:
-    input:
-        config=CONFIG,
-        plan=rules.floorplan.output.plan,
-        gt=rules.world.output.world,
-    output:
-        f"{RESULTS}/metrics/floorplan.json",
-    log:
-        f"{LOGS}/evaluate_floorplan.log",
-    benchmark:
-        f"{BENCH}/evaluate_floorplan.tsv"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=10,
-    shell:
-        "colony evaluate --config {input.config} --stage floorplan > {log} 2>&1"
+def benchmark_files(wildcards):
+    """Every job's benchmark file (the report's runtime table)."""
+    stations = planned_stations(wildcards)
+    files = [f"{BENCH}/{s}.tsv" for s in STAGES if s not in PER_STATION]
+    files += [f"{BENCH}/{s}/{station}.tsv" for s in PER_STATION for station in stations]
+    return files + [f"{BENCH}/evaluate_{s}.tsv" for s in STAGES]
 
 
 rule report:
     input:
-        config=CONFIG,
-        world=rules.evaluate_world.output,
-        plan=rules.evaluate_plan.output,
-        render=rules.evaluate_render.output,
-        calibrate=rules.evaluate_calibrate.output,
-        sparse=rules.evaluate_sparse.output,
-        dense=rules.evaluate_dense.output,
-        integrate=rules.evaluate_integrate.output,
-        floorplan=rules.evaluate_floorplan.output,
+        config=stage_config("report"),
+        effective=stage_config("effective"),
+        metrics=expand(f"{RESULTS}/metrics/{{stage}}.json", stage=STAGES),
+        benchmarks=benchmark_files,
+        # the figures and files the report shows
+        mesh=rules.world.output.mesh,
+        world_preview=rules.world.output.preview,
+        map=rules.integrate.output.cloud,
+        floorplan=rules.floorplan.output.svg,
+        left=station_files(rules.render.output.left),
+        right=station_files(rules.render.output.right),
+        left_gt=station_files(rules.render.output.left_depth),
+        right_gt=station_files(rules.render.output.right_depth),
+        features=station_files(rules.calibrate.output.features),
+        gating=station_files(rules.calibrate.output.gating),
+        depth=station_files(rules.dense.output.depth),
+        dense_preview=station_files(rules.dense.output.preview),
     output:
         f"reports/{RUN}/index.html",
     log:
@@ -178,4 +40,4 @@ rule report:
         mem_mb=2000,
         runtime=10,
     shell:
-        "colony report --config {input.config} > {log} 2>&1"
+        "colony report --config {input.config} --effective {input.effective} > {log} 2>&1"

@@ -13,6 +13,16 @@ properties:
     pattern: "^[A-Za-z0-9_.-]+$"
     description: Name of the run; outputs go to results/<run>/, renders/<run>/, reports/<run>/.
 
+  sections:
+    type: array
+    items:
+      enum: [world, camera, plan, render, calibrate, sparse, dense, integrate, floorplan,
+             failures, sweep, evaluate]
+    uniqueItems: true
+    description: >
+      Written by the workflow into each stage's config (results/<run>/config/<stage>.yaml):
+      the sections that file holds. Leave it out of your own configs (all sections).
+
   world:
     type: object
     additionalProperties: false

@@ -1,6 +1,6 @@
 rule integrate:
     input:
-        config=CONFIG,
+        config=stage_config("integrate"),
         plan=rules.plan.output.plan,
         stations=rules.plan.output.stations,
         calib=station_files(f"{RESULTS}/pairs/{{station}}/calib.json"),
@@ -21,25 +21,3 @@ rule integrate:
         runtime=20,
     shell:
         "colony integrate --config {input.config} > {log} 2>&1"
-
-
-rule floorplan:
-    input:
-        config=CONFIG,
-        cloud=rules.integrate.output.cloud,
-        info=rules.integrate.output.info,
-    output:
-        plan=f"{RESULTS}/floorplan/floorplan.json",
-        svg=f"{RESULTS}/floorplan/floorplan.svg",
-        occupancy=f"{RESULTS}/floorplan/occupancy.npz",
-        image=f"{RESULTS}/floorplan/occupancy.png",
-    log:
-        f"{LOGS}/floorplan.log",
-    benchmark:
-        f"{BENCH}/floorplan.tsv"
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=10,
-    shell:
-        "colony floorplan --config {input.config} > {log} 2>&1"

@@ -1,0 +1,25 @@
+rule dense:
+    input:
+        config=stage_config("dense"),
+        calib=rules.calibrate.output.calib,
+        sparse=rules.sparse.output.info,
+        points=rules.sparse.output.points,
+        left=rules.render.output.left,
+        right=rules.render.output.right,
+        cameras=rules.render.output.cameras,
+    output:
+        depth=f"{RESULTS}/pairs/{{station}}/depth.npy",
+        mask=f"{RESULTS}/pairs/{{station}}/mask.png",
+        cloud=f"{RESULTS}/pairs/{{station}}/dense.ply",
+        info=f"{RESULTS}/pairs/{{station}}/dense.json",
+        preview=f"{RESULTS}/pairs/{{station}}/dense_preview.png",
+    log:
+        f"{LOGS}/dense/{{station}}.log",
+    benchmark:
+        f"{BENCH}/dense/{{station}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    shell:
+        "colony dense --config {input.config} --station {wildcards.station} > {log} 2>&1"

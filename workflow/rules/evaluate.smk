@@ -1,0 +1,179 @@
+# Scoring against ground truth: each job declares the estimates and the GT files it reads.
+rule evaluate_world:
+    input:
+        config=stage_config("evaluate_world"),
+        world=rules.world.output.world,
+        mesh=rules.world.output.mesh,
+        occupancy=rules.world.output.occupancy,
+        floorplan=rules.world.output.floorplan,
+    output:
+        f"{RESULTS}/metrics/world.json",
+    log:
+        f"{LOGS}/evaluate_world.log",
+    benchmark:
+        f"{BENCH}/evaluate_world.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "colony evaluate --config {input.config} --stage world > {log} 2>&1"
+
+
+rule evaluate_plan:
+    input:
+        config=stage_config("evaluate_plan"),
+        plan=rules.plan.output.plan,
+        stations=rules.plan.output.stations,
+    output:
+        f"{RESULTS}/metrics/plan.json",
+    log:
+        f"{LOGS}/evaluate_plan.log",
+    benchmark:
+        f"{BENCH}/evaluate_plan.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "colony evaluate --config {input.config} --stage plan > {log} 2>&1"
+
+
+rule evaluate_render:
+    input:
+        config=stage_config("evaluate_render"),
+        stations=rules.plan.output.stations,
+        mesh=rules.world.output.mesh,
+        left=station_files(rules.render.output.left),
+        right=station_files(rules.render.output.right),
+        depth=station_files(rules.render.output.left_depth),
+        right_depth=station_files(rules.render.output.right_depth),
+        cameras=station_files(rules.render.output.cameras),
+    output:
+        f"{RESULTS}/metrics/render.json",
+    log:
+        f"{LOGS}/evaluate_render.log",
+    benchmark:
+        f"{BENCH}/evaluate_render.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=20,
+    shell:
+        "colony evaluate --config {input.config} --stage render > {log} 2>&1"
+
+
+rule evaluate_calibrate:
+    input:
+        config=stage_config("evaluate_calibrate"),
+        stations=rules.plan.output.stations,
+        calib=station_files(rules.calibrate.output.calib),
+        matches=station_files(rules.calibrate.output.matches),
+        left=station_files(rules.render.output.left),
+        right=station_files(rules.render.output.right),
+        depth=station_files(rules.render.output.left_depth),
+        cameras=station_files(rules.render.output.cameras),
+    output:
+        f"{RESULTS}/metrics/calibrate.json",
+    log:
+        f"{LOGS}/evaluate_calibrate.log",
+    benchmark:
+        f"{BENCH}/evaluate_calibrate.tsv"
+    threads: workflow.cores  # the comparison methods run per station, in parallel
+    resources:
+        mem_mb=3000,
+        runtime=30,
+    shell:
+        "colony evaluate --config {input.config} --stage calibrate --jobs {threads} > {log} 2>&1"
+
+
+rule evaluate_sparse:
+    input:
+        config=stage_config("evaluate_sparse"),
+        stations=rules.plan.output.stations,
+        info=station_files(rules.sparse.output.info),
+        points=station_files(rules.sparse.output.points),
+        depth=station_files(rules.render.output.left_depth),
+        cameras=station_files(rules.render.output.cameras),
+    output:
+        f"{RESULTS}/metrics/sparse.json",
+    log:
+        f"{LOGS}/evaluate_sparse.log",
+    benchmark:
+        f"{BENCH}/evaluate_sparse.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "colony evaluate --config {input.config} --stage sparse > {log} 2>&1"
+
+
+rule evaluate_dense:
+    input:
+        config=stage_config("evaluate_dense"),
+        stations=rules.plan.output.stations,
+        world=rules.world.output.world,
+        calib=station_files(rules.calibrate.output.calib),
+        info=station_files(rules.dense.output.info),
+        depth=station_files(rules.dense.output.depth),
+        left=station_files(rules.render.output.left),
+        right=station_files(rules.render.output.right),
+        left_gt=station_files(rules.render.output.left_depth),
+        right_gt=station_files(rules.render.output.right_depth),
+        cameras=station_files(rules.render.output.cameras),
+    output:
+        f"{RESULTS}/metrics/dense.json",
+    log:
+        f"{LOGS}/evaluate_dense.log",
+    benchmark:
+        f"{BENCH}/evaluate_dense.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    shell:
+        "colony evaluate --config {input.config} --stage dense > {log} 2>&1"
+
+
+rule evaluate_integrate:
+    input:
+        config=stage_config("evaluate_integrate"),
+        stations=rules.plan.output.stations,
+        poses=rules.integrate.output.poses,
+        cloud=rules.integrate.output.cloud,
+        info=rules.integrate.output.info,
+        mesh=rules.world.output.mesh,
+        cameras=station_files(rules.render.output.cameras),
+    output:
+        f"{RESULTS}/metrics/integrate.json",
+    log:
+        f"{LOGS}/evaluate_integrate.log",
+    benchmark:
+        f"{BENCH}/evaluate_integrate.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=20,
+    shell:
+        "colony evaluate --config {input.config} --stage integrate > {log} 2>&1"
+
+
+rule evaluate_floorplan:
+    input:
+        config=stage_config("evaluate_floorplan"),
+        plan=rules.floorplan.output.plan,
+        svg=rules.floorplan.output.svg,
+        gt=rules.world.output.floorplan,
+    output:
+        f"{RESULTS}/metrics/floorplan.json",
+    log:
+        f"{LOGS}/evaluate_floorplan.log",
+    benchmark:
+        f"{BENCH}/evaluate_floorplan.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "colony evaluate --config {input.config} --stage floorplan > {log} 2>&1"

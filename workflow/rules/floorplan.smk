@@ -1,0 +1,20 @@
+rule floorplan:
+    input:
+        config=stage_config("floorplan"),
+        cloud=rules.integrate.output.cloud,
+        info=rules.integrate.output.info,
+    output:
+        plan=f"{RESULTS}/floorplan/floorplan.json",
+        svg=f"{RESULTS}/floorplan/floorplan.svg",
+        occupancy=f"{RESULTS}/floorplan/occupancy.npz",
+        image=f"{RESULTS}/floorplan/occupancy.png",
+    log:
+        f"{LOGS}/floorplan.log",
+    benchmark:
+        f"{BENCH}/floorplan.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "colony floorplan --config {input.config} > {log} 2>&1"

@@ -1,0 +1,19 @@
+# A checkpoint: the stations (and so the per-station jobs) are known once it has run.
+checkpoint plan:
+    input:
+        config=stage_config("plan"),
+        world=rules.world.output.world,
+        occupancy=rules.world.output.occupancy,
+    output:
+        stations=f"{RESULTS}/plan/stations.json",
+        plan=f"{RESULTS}/plan/plan.json",
+    log:
+        f"{LOGS}/plan.log",
+    benchmark:
+        f"{BENCH}/plan.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "colony plan --config {input.config} > {log} 2>&1"
