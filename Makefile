@@ -27,7 +27,8 @@ $(STAMP): pyproject.toml
 	rm -f .venv/.installed-* && touch $(STAMP)
 
 run: setup
-	source .venv/bin/activate && snakemake --cores $(CORES) --configfile configs/$(RUN).yaml
+	source .venv/bin/activate && snakemake --workflow-profile workflow/profiles/default \
+	  --cores $(CORES) --configfile configs/$(RUN).yaml
 
 test: setup
 	source .venv/bin/activate && pytest -q
@@ -56,6 +57,7 @@ $(STEREO)/$(ALOE)/aloeGT.png:
 
 lint: setup
 	.venv/bin/ruff check pipeline tests bench
+	source .venv/bin/activate && snakemake --lint --configfile configs/tiny.yaml
 
 clean:
 	rm -rf results renders/*/ reports/*/ .snakemake

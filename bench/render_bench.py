@@ -17,7 +17,7 @@ import numpy as np
 from pipeline import config as config_mod
 from pipeline import conventions as cv
 from pipeline import plan, world
-from pipeline.io import read_json
+from pipeline.io import read_json, read_stations
 from pipeline.render.mitsuba_backend import Renderer, scene_dict
 
 
@@ -32,7 +32,7 @@ def main() -> None:
         os.chdir(tmp)
         world.run(cfg)
         plan.run(cfg)
-        stations = read_json(Path(tmp) / cfg.plan_dir / "stations.json")
+        stations = read_stations(Path(tmp) / cfg.plan_dir, truth=True)
         t0 = time.perf_counter()
         renderer = Renderer(
             scene_dict(read_json(cfg.world_dir / "world.json"), cfg.world_dir),

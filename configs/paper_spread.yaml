@@ -1,7 +1,7 @@
 # The paper's market run (configs/paper.yaml) with the four robots spread along the
 # corridor instead of together at its west end: the same building, observation points
 # and hidden rooms. Planning only. With the paper's starts two robots never move
-# (README, "Plan"); from here all four work.
+# (docs/results.md, "Plan: the paper's market run"); from here all four work.
 run: paper_spread
 world:
   seed: 2026

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from collections.abc import Callable
+from pathlib import Path
 
 from pipeline import config as config_mod
 from pipeline.io import InputError
@@ -113,7 +115,7 @@ def _evaluate(args, cfg):
 def _report(args, cfg):
     from pipeline import report
 
-    report.run(cfg)
+    report.run(cfg, args.effective)
 
 
 def _auction(args, cfg):
@@ -133,19 +135,93 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "floorplan": ("cut walls, doors and rooms from the integrated map", _floorplan),
     "evaluate": ("score a stage's outputs against ground truth", _evaluate),
     "report": ("write the HTML report from the metrics files", _report),
-    "auction": ("run the market alone on an instance file (DESIGN.md)", _auction),
+    "auction": ("run the market alone on an instance file (docs/DESIGN.md)", _auction),
     "sweep": ("run the mission once per sweep variant (failed robots) and compare", _sweep),
+}
+
+#: What each stage reads and writes (R = results/<run>, renders/<run> = the run's renders).
+FILES = {
+    "world": (
+        "nothing",
+        "R/world/: world.json, mesh.ply, floorplan_gt.json, occupancy.npz, "
+        "preview.png, parts/, textures/",
+    ),
+    "plan": (
+        "R/world/world.json, occupancy.npz (world)",
+        "R/plan/: stations.json, plan.json; GT: stations_gt.json",
+    ),
+    "render": (
+        "R/world/ (world), R/plan/stations.json, stations_gt.json (plan)",
+        "renders/<run>/<station>/: left.png, right.png, cameras.json; GT: cameras_gt.json, "
+        "left_depth_gt.npy, right_depth_gt.npy",
+    ),
+    "calibrate": (
+        "renders/<run>/<station>/: left.png, right.png, cameras.json (render)",
+        "R/pairs/<station>/: calib.json, matches.npz, features.png, gating.png",
+    ),
+    "sparse": (
+        "R/pairs/<station>/calib.json, matches.npz (calibrate), the station's render",
+        "R/pairs/<station>/: sparse.npz, sparse.ply, sparse.json, sparse_depth.png",
+    ),
+    "dense": (
+        "R/pairs/<station>/calib.json, sparse.json (calibrate, sparse), the render; "
+        "stand-alone: a rectified pair",
+        "R/pairs/<station>/: depth.npy, mask.png, dense.ply, dense.json, "
+        "dense_preview.png; stand-alone: --out/disparity.npy",
+    ),
+    "integrate": (
+        "R/plan/ (plan), R/pairs/*/ (calibrate, dense), the renders; stand-alone: a g2o file",
+        "R/map/: posegraph.g2o, poses.json, global.ply, integrate.json",
+    ),
+    "floorplan": (
+        "R/map/global.ply, integrate.json (integrate)",
+        "R/floorplan/: floorplan.json, floorplan.svg, occupancy.npz, occupancy.png",
+    ),
+    "evaluate": (
+        "the stage's outputs and the ground truth (world, GT poses and depth)",
+        "R/metrics/<stage>.json",
+    ),
+    "report": (
+        "R/metrics/*.json (evaluate), the figures they name, R/benchmarks/",
+        "reports/<run>/index.html",
+    ),
+    "auction": ("an instance JSON", "a result JSON"),
+    "sweep": ("a run config with sweep.failed_robots", "one run per variant, and its report"),
 }
 NEEDS_CONFIG = {name for name in STAGES if name not in ("auction", "dense", "integrate")}
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``colony``."""
-    parser = argparse.ArgumentParser(prog="colony", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="colony",
+        description="colony: multi-robot cooperative-stereo mapping, one subcommand per stage.",
+        epilog="Each stage's help names its inputs and outputs. The workflow (Snakefile) runs "
+        "them all in order; see README.md.",
+    )
+    parser.add_argument("--version", action="version", version=f"colony {_version()}")
+    verbose = argparse.ArgumentParser(add_help=False)
+    verbose.add_argument(
+        "-v", "--verbose", action="store_true", default=argparse.SUPPRESS, help="debug logging"
+    )
+    verbose.add_argument(
+        "--workdir",
+        metavar="DIR",
+        default=argparse.SUPPRESS,
+        help="where results/, renders/ and reports/ are (default: the current directory)",
+    )
     parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    parser.add_argument("--workdir", metavar="DIR", default=".", help=argparse.SUPPRESS)
     sub = parser.add_subparsers(dest="command", required=True, metavar="STAGE")
     for name, (help_text, _) in STAGES.items():
-        p = sub.add_parser(name, help=help_text, description=help_text)
+        reads, writes = FILES[name]
+        p = sub.add_parser(
+            name,
+            help=help_text,
+            description=f"{help_text}.\n\nreads:  {reads}\nwrites: {writes}",
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+            parents=[verbose],
+        )
         if name in NEEDS_CONFIG:
             p.add_argument("--config", required=True, metavar="FILE", help="run config (YAML)")
         if name == "dense":
@@ -164,6 +240,12 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--out", metavar="OUT.g2o", help="stand-alone: optimised graph")
         if name == "sweep":
             p.add_argument("--cores", type=int, default=2, help="Snakemake cores per variant")
+        if name == "report":
+            p.add_argument(
+                "--effective",
+                metavar="FILE",
+                help="the run's whole config to show (default: --config)",
+            )
         if name == "auction":
             p.add_argument("--instance", required=True, metavar="IN", help="instance JSON")
             p.add_argument("--out", required=True, metavar="OUT", help="result JSON")
@@ -194,6 +276,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _enter(args) -> None:
+    """Make paths of the command line absolute, then work in ``--workdir``."""
+    workdir = Path(args.workdir)
+    if not workdir.is_dir():
+        raise InputError(f"--workdir: {workdir}: no such directory")
+    for name in ("config", "left", "right", "out", "g2o", "instance", "effective"):
+        value = getattr(args, name, None)
+        if value is not None:
+            setattr(args, name, str(Path(value).resolve()))
+    os.chdir(workdir)
+    log.info("colony %s: working in %s", args.command, Path.cwd())
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("colony")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``colony`` console script."""
     parser = build_parser()
@@ -205,6 +309,7 @@ def main(argv: list[str] | None = None) -> int:
         stream=sys.stderr,
     )
     try:
+        _enter(args)
         wants_config = args.command in NEEDS_CONFIG or getattr(args, "config", None)
         cfg = config_mod.load(args.config) if wants_config else None
         STAGES[args.command][1](args, cfg)

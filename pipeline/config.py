@@ -1,7 +1,11 @@
 """Run configuration: schema validation of the YAML and typed, frozen stage configs.
 
-``configs/schema.yaml`` is the single source of keys, types and defaults; the
-Snakefile validates with ``snakemake.utils.validate`` against the same file.
+``pipeline/config.schema.yaml`` (also at ``workflow/schemas/``) is the single source of
+keys, types and defaults. The workflow validates the merged config of a run once, with
+every check here, writes it to ``results/<run>/config/effective.yaml`` and gives each
+stage a file with only the sections that stage reads (`STAGE_SECTIONS`), so that an edit
+of one section reruns only the stages that read it. A stage's config names its sections;
+reading any other section of it is an error, not a silent default.
 """
 
 from __future__ import annotations
@@ -17,7 +21,28 @@ import jsonschema
 import yaml
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
-SCHEMA_PATH = REPO_ROOT / "configs" / "schema.yaml"
+SCHEMA_PATH = Path(__file__).resolve().parent / "config.schema.yaml"
+
+#: The sections of the run config each stage (and each stage's evaluation) reads.
+STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
+    "world": ("world",),
+    "plan": ("camera", "plan", "failures"),
+    "render": ("render", "failures"),
+    "calibrate": ("camera", "calibrate", "dense"),
+    "sparse": ("sparse",),
+    "dense": ("camera", "dense"),
+    "integrate": ("camera", "plan", "integrate"),
+    "floorplan": ("floorplan",),
+    "evaluate_world": (),
+    "evaluate_plan": (),
+    "evaluate_render": ("evaluate",),
+    "evaluate_calibrate": ("camera", "calibrate", "dense", "evaluate"),
+    "evaluate_sparse": ("sparse",),
+    "evaluate_dense": ("camera", "dense"),
+    "evaluate_integrate": ("integrate",),
+    "evaluate_floorplan": (),
+    "report": (),
+}
 
 
 class ConfigError(ValueError):
@@ -313,7 +338,7 @@ class Config:
     evaluate: EvaluateConfig
     path: str = ""  #: file the config was read from
 
-    # Where each stage writes (DESIGN.md, "Artifacts").
+    # Where each stage writes (docs/DESIGN.md, "Artifacts").
     @property
     def results_dir(self) -> Path:
         """``results/<run>``."""
@@ -365,11 +390,14 @@ class Config:
         return self.results_dir / "benchmarks"
 
 
+#: The sections of a run config, in schema order.
+SECTIONS = tuple(f.name for f in dataclasses.fields(Config) if f.name not in ("run", "path"))
+
 # ---------------------------------------------------------------- loading
 
 
 def load_schema() -> dict:
-    """The run-configuration JSON schema (``configs/schema.yaml``)."""
+    """The run-configuration JSON schema (``pipeline/config.schema.yaml``)."""
     with open(SCHEMA_PATH) as f:
         return yaml.safe_load(f)
 
@@ -410,56 +438,85 @@ def validate(data: object, source: str = "config") -> dict:
     if errors:
         first = errors[0]
         raise ConfigError(f"{source}: {_key_path(first)}: {first.message}")
-    _check_ranges(data, source)
+    _check_ranges(data, source, _sections_of(data))
     return data
 
 
-def _check_ranges(data: dict, source: str) -> None:
-    """Cross-field checks the schema cannot express."""
+def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
+    """Cross-field checks the schema cannot express (those whose sections are all given)."""
     world = data["world"]
-    for key in ("room_width", "room_depth", "furniture_per_room", "posters_per_room"):
-        lo, hi = world[key]
-        if lo > hi:
-            raise ConfigError(f"{source}: world.{key}: minimum {lo} exceeds maximum {hi}")
-    if world["door_width"] + 0.4 > world["room_width"][0]:
-        raise ConfigError(
-            f"{source}: world.door_width: {world['door_width']} m does not fit in the narrowest "
-            f"room ({world['room_width'][0]} m) with 0.2 m of wall either side"
-        )
-    if world["door_height"] >= world["ceiling_height"]:
-        raise ConfigError(
-            f"{source}: world.door_height: {world['door_height']} must be below "
-            f"world.ceiling_height {world['ceiling_height']}"
-        )
-    for key in ("band_m", "door_band_m"):
-        lo, hi = data["floorplan"][key]
-        if not 0 <= lo < hi <= world["ceiling_height"]:
+    if "world" in sections:
+        for key in ("room_width", "room_depth", "furniture_per_room", "posters_per_room"):
+            lo, hi = world[key]
+            if lo > hi:
+                raise ConfigError(f"{source}: world.{key}: minimum {lo} exceeds maximum {hi}")
+        if world["door_width"] + 0.4 > world["room_width"][0]:
             raise ConfigError(
-                f"{source}: floorplan.{key}: [{lo}, {hi}] must be an increasing range between "
-                f"the floor and world.ceiling_height {world['ceiling_height']}"
+                f"{source}: world.door_width: {world['door_width']} m does not fit in the "
+                f"narrowest room ({world['room_width'][0]} m) with 0.2 m of wall either side"
             )
-    if data["camera"]["mount_height"] >= world["ceiling_height"]:
-        raise ConfigError(f"{source}: camera.mount_height: must be below world.ceiling_height")
-    plan = data["plan"]
-    robots = {r["id"] for r in plan["robots"]} if plan["mode"] == "auction" else set()
-    robots |= {s[side]["robot"] for s in plan["stations"] for side in ("left", "right")}
-    for kind in ("robots", "cameras"):
-        for i, f in enumerate(data["failures"][kind]):
-            if f["robot"] not in robots:
+        if world["door_height"] >= world["ceiling_height"]:
+            raise ConfigError(
+                f"{source}: world.door_height: {world['door_height']} must be below "
+                f"world.ceiling_height {world['ceiling_height']}"
+            )
+    if {"world", "floorplan"} <= sections:
+        for key in ("band_m", "door_band_m"):
+            lo, hi = data["floorplan"][key]
+            if not 0 <= lo < hi <= world["ceiling_height"]:
                 raise ConfigError(
-                    f"{source}: failures.{kind}[{i}].robot: {f['robot']!r} is not a robot of "
-                    f"this mission ({', '.join(sorted(robots)) or 'none'})"
+                    f"{source}: floorplan.{key}: [{lo}, {hi}] must be an increasing range "
+                    f"between the floor and world.ceiling_height {world['ceiling_height']}"
                 )
-    ids = [s["id"] for s in data["plan"]["stations"]]
+    if {"world", "camera"} <= sections and data["camera"]["mount_height"] >= world[
+        "ceiling_height"
+    ]:
+        raise ConfigError(f"{source}: camera.mount_height: must be below world.ceiling_height")
+    if "plan" not in sections:
+        return
+    plan = data["plan"]
+    if "failures" in sections:
+        robots = {r["id"] for r in plan["robots"]} if plan["mode"] == "auction" else set()
+        robots |= {s[side]["robot"] for s in plan["stations"] for side in ("left", "right")}
+        for kind in ("robots", "cameras"):
+            for i, f in enumerate(data["failures"][kind]):
+                if f["robot"] not in robots:
+                    raise ConfigError(
+                        f"{source}: failures.{kind}[{i}].robot: {f['robot']!r} is not a robot "
+                        f"of this mission ({', '.join(sorted(robots)) or 'none'})"
+                    )
+    ids = [s["id"] for s in plan["stations"]]
     dupes = sorted({i for i in ids if ids.count(i) > 1})
     if dupes:
         raise ConfigError(f"{source}: plan.stations: duplicate station ids {dupes}")
-    for i, s in enumerate(data["plan"]["stations"]):
+    for i, s in enumerate(plan["stations"]):
         if s["left"]["robot"] == s["right"]["robot"]:
             raise ConfigError(
                 f"{source}: plan.stations[{i}]: left and right must be two different robots, "
                 f"both are {s['left']['robot']!r}"
             )
+
+
+def _sections_of(data: dict) -> frozenset[str]:
+    """The sections a config holds: all of them, or those its ``sections`` key lists."""
+    listed = data.get("sections")
+    return frozenset(SECTIONS if listed is None else listed)
+
+
+class AbsentSection:
+    """Stands for a section a stage's config does not hold: any use of it is an error."""
+
+    def __init__(self, name: str, source: str, given: frozenset[str]):
+        self._name, self._source, self._given = name, source, given
+
+    def __getattr__(self, key: str):
+        if key.startswith("__"):
+            raise AttributeError(key)
+        given = ", ".join(sorted(self._given)) or "none"
+        raise ConfigError(
+            f"{self._source}: {self._name}.{key}: this config holds only the sections "
+            f"[{given}] (see pipeline.config.STAGE_SECTIONS)"
+        )
 
 
 def _build(cls, data):
@@ -488,8 +545,15 @@ def _coerce(tp, value):
 
 
 def from_dict(data: object, source: str = "config") -> Config:
-    """Validate plain config data and build the typed `Config`."""
-    return _build(Config, {**validate(data, source), "path": source})
+    """Validate plain config data and build the typed `Config`.
+
+    Sections that a stage config's ``sections`` key leaves out become `AbsentSection`.
+    """
+    data = validate(data, source)
+    given = _sections_of(data)
+    config = _build(Config, {**data, "path": source})
+    absent = {name: AbsentSection(name, source, given) for name in SECTIONS if name not in given}
+    return dataclasses.replace(config, **absent) if absent else config
 
 
 def load(path: str | Path) -> Config:
@@ -498,12 +562,54 @@ def load(path: str | Path) -> Config:
     Raises:
         ConfigError: the file is missing, is not YAML, or does not match the schema.
     """
+    return from_dict(read_yaml(path), str(path))
+
+
+def read_yaml(path: str | Path) -> object:
+    """The parsed content of a YAML config file.
+
+    Raises:
+        ConfigError: the file is missing or is not YAML.
+    """
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"{path}: config file not found")
     try:
         with open(path) as f:
-            data = yaml.safe_load(f)
+            return yaml.safe_load(f)
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
-    return from_dict(data, str(path))
+
+
+def stage_config(effective: dict, stage: str) -> dict:
+    """The part of a validated, defaults-filled config that ``stage`` reads.
+
+    Raises:
+        KeyError: ``stage`` is not in `STAGE_SECTIONS`.
+    """
+    sections = STAGE_SECTIONS[stage]
+    return {
+        "run": effective["run"],
+        "sections": list(sections),
+        **{name: effective[name] for name in sections},
+    }
+
+
+def dump(data: dict) -> str:
+    """YAML text of a config, keys in schema order (the same config gives the same text)."""
+    ordered = _in_schema_order(data, load_schema())
+    return yaml.safe_dump(ordered, sort_keys=False, default_flow_style=None, width=100)
+
+
+def _in_schema_order(value, schema: dict):
+    if isinstance(value, list):
+        items = schema.get("items", {})
+        return [_in_schema_order(v, items if isinstance(items, dict) else {}) for v in value]
+    if not isinstance(value, dict):
+        return value
+    props = schema.get("properties", {})
+    if "$ref" in schema:  # the schema's one definition (a viewpoint)
+        props = load_schema()["$defs"][schema["$ref"].rsplit("/", 1)[-1]].get("properties", {})
+    order = {k: i for i, k in enumerate(props)}
+    keys = sorted(value, key=lambda k: (order.get(k, len(order)), k))
+    return {k: _in_schema_order(value[k], props.get(k, {})) for k in keys}

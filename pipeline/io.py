@@ -297,3 +297,95 @@ def read_depth(path: str | Path) -> np.ndarray:
     if depth.ndim != 2 or depth.dtype.kind != "f":
         raise InputError(f"{path}: expected a 2-D float depth map, got {depth.dtype} {depth.shape}")
     return depth.astype(np.float32, copy=False)
+
+
+# ---------------------------------------------------------------- ground truth apart
+#
+# What the robots know and what only the simulator knows live in separate files: the
+# estimators read ``stations.json`` and ``cameras.json`` (priors, intrinsics, bounds); the
+# GT poses are in ``stations_gt.json`` and ``cameras_gt.json`` (laid out the same way) and
+# the GT depth in ``<side>_depth_gt.npy``, which only render (the simulator), evaluation
+# and the report (which shows the GT depth beside the estimate) open.
+
+SIDES = ("left", "right")
+#: Per-viewpoint keys that are ground truth.
+TRUTH_KEYS = ("pose", "T_world_cam")
+
+
+def _split_views(record: dict) -> tuple[dict, dict]:
+    known = {k: v for k, v in record.items() if k not in SIDES}
+    truth = {k: v for k, v in record.items() if k in ("id", "station")}
+    for side in SIDES:
+        view = record[side]
+        known[side] = {k: v for k, v in view.items() if k not in TRUTH_KEYS}
+        truth[side] = {k: v for k, v in view.items() if k in TRUTH_KEYS or k == "robot"}
+    return known, truth
+
+
+def _merge_truth(known: dict, truth: dict, path: Path) -> dict:
+    merged = dict(known)
+    for side in SIDES:
+        if truth.get(side, {}).get("robot") != known[side].get("robot"):
+            raise InputError(f"{path}: its {side} robot differs from the estimators' file")
+        merged[side] = {**known[side], **truth[side]}
+    return merged
+
+
+def write_stations(out_dir: str | Path, camera: dict, stations: list[dict]) -> None:
+    """``stations.json`` (what the robots know) and ``stations_gt.json`` (their GT poses)."""
+    known, truth = zip(*(_split_views(s) for s in stations), strict=True) if stations else ((), ())
+    write_json(Path(out_dir) / "stations.json", {"camera": camera, "stations": list(known)})
+    write_json(Path(out_dir) / "stations_gt.json", {"stations": list(truth)})
+
+
+def read_stations(plan_dir: str | Path, truth: bool = False) -> dict:
+    """``stations.json``; with ``truth`` (simulator and evaluation only) the GT poses merged in.
+
+    Raises:
+        InputError: a file is missing or the two do not list the same stations.
+    """
+    plan = read_json(Path(plan_dir) / "stations.json")
+    if not truth:
+        return plan
+    gt_path = Path(plan_dir) / "stations_gt.json"
+    gt = {s["id"]: s for s in read_json(gt_path)["stations"]}
+    if set(gt) != {s["id"] for s in plan["stations"]}:
+        raise InputError(f"{gt_path}: does not list the stations of stations.json")
+    plan["stations"] = [_merge_truth(s, gt[s["id"]], gt_path) for s in plan["stations"]]
+    return plan
+
+
+def write_cameras(station_dir: str | Path, record: dict) -> None:
+    """``cameras.json`` (intrinsics, priors, bounds) and ``cameras_gt.json`` (GT poses)."""
+    known, truth = _split_views(record)
+    for side in SIDES:  # the GT file is laid out like cameras.json, intrinsics included
+        truth[side] = {**{k: record[side][k] for k in ("K", "width", "height")}, **truth[side]}
+    write_json(Path(station_dir) / "cameras.json", known)
+    write_json(Path(station_dir) / "cameras_gt.json", truth)
+
+
+def read_cameras(station_dir: str | Path, truth: bool = False) -> dict:
+    """A station's ``cameras.json``; with ``truth`` (evaluation only) the GT poses merged in.
+
+    Raises:
+        InputError: a file is missing or corrupt.
+    """
+    cams = read_json(Path(station_dir) / "cameras.json")
+    if truth:
+        gt_path = Path(station_dir) / "cameras_gt.json"
+        cams = _merge_truth(cams, read_json(gt_path), gt_path)
+    return cams
+
+
+def gt_depth_path(station_dir: str | Path, side: str) -> Path:
+    """The GT z-depth map of one view (render writes it, evaluation reads it)."""
+    return Path(station_dir) / f"{side}_depth_gt.npy"
+
+
+def write_depth(path: str | Path, depth: np.ndarray) -> None:
+    """Write a float32 (H, W) z-depth ``.npy`` (0 = invalid), read back by `read_depth`."""
+    depth = np.asarray(depth, dtype=np.float32)
+    if depth.ndim != 2:
+        raise ValueError(f"depth: expected (H, W), got {depth.shape}")
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    np.save(path, depth)

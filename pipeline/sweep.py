@@ -139,6 +139,12 @@ def _table_row(r: dict) -> str:
 
 def run(cfg: Config, cores: int) -> Path:
     """Run every variant of the sweep, then write its metrics and page."""
+    snakefile = next((p for p in (Path("Snakefile"), REPO_ROOT / "Snakefile") if p.is_file()), None)
+    if snakefile is None:
+        raise ConfigError(
+            "colony sweep runs the workflow: no Snakefile in the working directory or beside "
+            "the installed package (run it in a checkout of the repository, or pass --workdir)"
+        )
     variants = variant_configs(cfg)
     sweep_dir = cfg.results_dir / "sweep"
     sweep_dir.mkdir(parents=True, exist_ok=True)
@@ -153,7 +159,9 @@ def run(cfg: Config, cores: int) -> Path:
             "-m",
             "snakemake",
             "--snakefile",
-            str(REPO_ROOT / "Snakefile"),
+            str(snakefile.resolve()),
+            "--workflow-profile",
+            str(snakefile.resolve().parent / "workflow" / "profiles" / "default"),
             "--cores",
             str(cores),
             "--configfile",

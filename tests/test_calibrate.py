@@ -9,8 +9,8 @@ import pytest
 
 from pipeline import conventions as cv
 from pipeline.calibrate.core import calibrate_pair
-from pipeline.calibrate.gating import up_in_camera
-from pipeline.io import read_json
+from pipeline.io import read_cameras
+from pipeline.vision.floor import up_in_camera
 
 
 def _rot_err_deg(Ra, Rb):
@@ -19,7 +19,7 @@ def _rot_err_deg(Ra, Rb):
 
 def test_gated_invariant_matching_recovers_the_relative_pose(tiny_run, tiny_cfg):
     sdir = tiny_run / tiny_cfg.renders_dir / "s00"
-    cams = read_json(sdir / "cameras.json")
+    cams = read_cameras(sdir, truth=True)
     K = np.array(cams["left"]["K"])
     gt = cv.relative_pose(
         np.array(cams["left"]["T_world_cam"]), np.array(cams["right"]["T_world_cam"])
@@ -70,7 +70,7 @@ def test_an_estimate_outside_the_prior_bounds_fails_the_pair(tiny_run, tiny_cfg)
     Without gating the matches see the true geometry, which the prior contradicts.
     """
     sdir = tiny_run / tiny_cfg.renders_dir / "s00"
-    cams = read_json(sdir / "cameras.json")
+    cams = read_cameras(sdir, truth=True)
     K = np.array(cams["left"]["K"])
     Tl = np.array(cams["left"]["T_world_cam"])
     Tr = np.array(cams["right"]["T_world_cam"])

@@ -11,9 +11,10 @@ from pipeline import cli
 from pipeline import config as config_mod
 from pipeline import conventions as cv
 from pipeline.calibrate import pose
-from pipeline.dense.rectify import depth_in_left, epipole_check, rectify, rectify_images
-from pipeline.dense.stereo import disparity, fill_background
+from pipeline.dense.stereo import fill_background
 from pipeline.io import write_image
+from pipeline.vision.rectify import depth_in_left, epipole_check, rectify, rectify_images
+from pipeline.vision.stereo import disparity
 
 PARAMS = config_mod.from_dict({"run": "t"}).dense
 W, H = 320, 240
@@ -245,7 +246,7 @@ def test_dense_stage_writes_its_files_and_fails_after_a_failed_calibration(
 
 
 def test_hole_rims_drop_the_rim_of_large_holes_only():
-    from pipeline.dense.stereo import hole_rims
+    from pipeline.vision.stereo import hole_rims
 
     valid = np.ones((40, 60), bool)
     valid[10:20, 20:30] = False  # a 100-pixel hole

@@ -7,6 +7,7 @@ import pytest
 
 from pipeline import conventions as cv
 from pipeline.calibrate import gating
+from pipeline.vision.floor import up_in_camera
 
 K = cv.intrinsics_from_fov(640, 480, math.radians(60))
 
@@ -53,7 +54,7 @@ def test_true_correspondences_are_inside_the_region_whenever_gt_is_within_bounds
     mr, zr = cv.project_points(pts, K, right)
     keep = (zl > 0) & (zr > 0)
     inside = gating.inside_region(
-        ml[keep], mr[keep], K, T_lr_prior, gating.up_in_camera(left), dtheta_max, dT_max
+        ml[keep], mr[keep], K, T_lr_prior, up_in_camera(left), dtheta_max, dT_max
     )
     assert np.diag(inside).all()
     assert inside.mean() < 0.9  # and the region does exclude most other candidates
@@ -63,7 +64,7 @@ def test_region_shrinks_to_a_band_around_the_prior_epipolar_line():
     rng = np.random.default_rng(1)
     left, right = _pair(rng)
     T_lr = cv.relative_pose(left, right)
-    up = gating.up_in_camera(left)
+    up = up_in_camera(left)
     m = np.array([300.0, 250.0])
     line = gating.epipolar_line(m, K, T_lr)
     v, u = np.mgrid[0:480:4, 0:640:4]
@@ -87,7 +88,7 @@ def test_region_mask_has_the_image_shape():
         K,
         (480, 640),
         cv.relative_pose(left, right),
-        gating.up_in_camera(left),
+        up_in_camera(left),
         0.02,
         0.05,
         stride=10,

@@ -353,7 +353,8 @@ K_TEST = cv.intrinsics_from_fov(640, 480, math.radians(60))
 
 
 def test_station_map_triangulates_metric_points_and_drops_off_epipolar_matches():
-    from pipeline.integrate.visual import ViewFeatures, station_map
+    from pipeline.integrate.visual import station_map
+    from pipeline.vision.features import ViewFeatures
 
     rng = np.random.default_rng(7)
     X = _scene_points(rng)
@@ -369,7 +370,8 @@ def test_station_map_triangulates_metric_points_and_drops_off_epipolar_matches()
 
 def test_pnp_factor_locates_a_camera_and_its_information_is_the_reprojection_one():
     from pipeline.integrate.graph import whitened_errors
-    from pipeline.integrate.visual import StationMap, ViewFeatures, pnp_factor, pnp_information
+    from pipeline.integrate.visual import StationMap, pnp_factor, pnp_information
+    from pipeline.vision.features import ViewFeatures
 
     rng = np.random.default_rng(8)
     X = _scene_points(rng)
@@ -402,14 +404,25 @@ def test_pnp_factor_locates_a_camera_and_its_information_is_the_reprojection_one
 
 
 def test_ratio_matches_are_one_to_one():
-    from pipeline.integrate.visual import ratio_matches
+    from pipeline.vision.features import ratio_matches
 
     rng = np.random.default_rng(9)
     d2 = rng.uniform(0, 1, (50, 128)).astype(np.float32)
     d1 = np.r_[d2[:10], d2[[3, 3, 3]] + 0.01 * np.arange(1, 4)[:, None]].astype(np.float32)
-    m = ratio_matches(d1, d2, 0.8)
+    m = ratio_matches(d1, d2, 0.8, one_to_one=True)
     assert len(np.unique(m[:, 1])) == len(m) == 10
     assert (m[:, 0] == m[:, 1]).all()  # the exact copies keep their matches
+
+
+def test_plain_ratio_matches_keep_every_query_that_passes_in_query_order():
+    """Without one_to_one (the reference calibrations' SIFT), a shared match is not thinned."""
+    from pipeline.vision.features import ratio_matches
+
+    rng = np.random.default_rng(9)
+    d2 = rng.uniform(0, 1, (50, 128)).astype(np.float32)
+    d1 = np.r_[d2[[3, 3, 3]] + 0.01 * np.arange(1, 4)[:, None], d2[:10]].astype(np.float32)
+    m = ratio_matches(d1, d2, 0.8)
+    assert m.tolist() == [[0, 3], [1, 3], [2, 3]] + [[3 + k, k] for k in range(10)]
 
 
 #: a default-mission PnP attempt (fresh-clone draw) on which SQPnP raised: map points
@@ -439,7 +452,9 @@ def test_pnp_factor_where_sqpnp_raises_fails_with_the_reason(monkeypatch):
 
     obj, img = np.array(PNP_RAISED_OBJ), np.array(PNP_RAISED_IMG)
     n = len(obj)
-    monkeypatch.setattr(visual, "ratio_matches", lambda a, b, r: np.c_[np.arange(n), np.arange(n)])
+    monkeypatch.setattr(
+        visual, "ratio_matches", lambda a, b, r, **_: np.c_[np.arange(n), np.arange(n)]
+    )
     desc = np.zeros((n, 128), np.float32)
     K = cv.intrinsics_from_fov(640, 480, math.radians(60))
     res = visual.pnp_factor(

@@ -10,7 +10,7 @@ import pytest
 from pipeline import conventions as cv
 from pipeline import plan
 from pipeline.config import ConfigError, FailureConfig, RobotConfig
-from pipeline.io import read_json
+from pipeline.io import read_json, read_stations
 
 
 @pytest.fixture
@@ -30,7 +30,7 @@ def _auction_cfg(cfg, failures=(), **plan_changes):
 def test_auction_mode_generates_covering_stations_with_priors(tiny_world, tiny_cfg):
     cfg = _auction_cfg(tiny_cfg)
     plan.run(cfg)
-    stations = read_json(cfg.plan_dir / "stations.json")["stations"]
+    stations = read_stations(cfg.plan_dir, truth=True)["stations"]
     rec = read_json(cfg.plan_dir / "plan.json")
     assert rec["coverage"]["wall_share"] >= cfg.plan.coverage
     assert len(stations) == rec["coverage"]["captured"] == rec["coverage"]["stations"] >= 2

@@ -8,6 +8,8 @@ import pytest
 
 from pipeline import conventions as cv
 from pipeline.calibrate import pose
+from pipeline.vision.epipolar import essential
+from pipeline.vision.floor import floor_region
 
 K = cv.intrinsics_from_fov(640, 480, math.radians(60))
 H, PITCH = 0.4, math.radians(5)
@@ -48,7 +50,7 @@ def _dir_err_deg(a, b):
 def test_essential_recovers_rotation_and_direction(seed):
     rng = np.random.default_rng(seed)
     T_lr, _, ml, mr, _, bad = _scene(rng)
-    R, t, inl = pose.essential(ml, mr, K)
+    R, t, inl = essential(ml, mr, K)
     assert _rot_err_deg(R, T_lr[:3, :3]) < 0.3
     assert _dir_err_deg(t, T_lr[:3, 3]) < 2.0
     assert inl[~bad].mean() > 0.9 and inl[bad].mean() < 0.1
@@ -58,7 +60,7 @@ def test_essential_recovers_rotation_and_direction(seed):
 def test_planar_refinement_recovers_heading_and_direction_from_a_poor_prior(seed):
     rng = np.random.default_rng(seed)
     T_lr, _, ml, mr, _, bad = _scene(rng, noise_px=0.5)
-    _, _, inl = pose.essential(ml, mr, K)
+    _, _, inl = essential(ml, mr, K)
     dx, dy, dyaw = pose.robot_offset(T_lr, H, PITCH)
     prior = (dx + 0.05, dy - 0.04, dyaw + math.radians(1.5))  # 3 deg and 1.5 deg off
     (rx, ry, ryaw), _ = pose.refine_planar(
@@ -119,7 +121,7 @@ def test_the_floor_sweep_recovers_the_metric_baseline():
 def test_the_floor_region_is_below_the_horizon():
     left = cv.robot_to_camera_pose(0, 0, 0, H, 0.0)
     up = left[:3, :3].T @ np.array([0, 0, 1.0])
-    region = pose.floor_region(K, (480, 640), up, H, max_range=6.0)
+    region = floor_region(K, (480, 640), up, H, max_range=6.0)
     assert not region[:240].any()  # level camera: the upper half looks above the horizon
     assert region[-1].all()  # the bottom row sees the floor within 6 m
 
@@ -134,7 +136,7 @@ def test_a_solver_error_is_a_failed_estimate_not_a_crash(monkeypatch):
     monkeypatch.setattr(cv2, "findEssentialMat", raising)
     rng = np.random.default_rng(0)
     _, _, ml, mr, _, _ = _scene(rng)
-    assert pose.essential(ml, mr, K) is None
+    assert essential(ml, mr, K) is None
     grey = np.zeros((480, 640), np.uint8)
     m = np.arange(len(ml))
     res = baselines.opencv_sift(grey, grey, K, np.eye(4), sift=(ml, mr, np.c_[m, m]))

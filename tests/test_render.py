@@ -12,7 +12,7 @@ import pytest
 
 from pipeline import conventions as cv
 from pipeline.evaluate.render import MeshDistance, round_trip_errors
-from pipeline.io import read_image, read_json, read_ply_mesh
+from pipeline.io import gt_depth_path, read_cameras, read_image, read_json, read_ply_mesh
 from pipeline.render.mitsuba_backend import image_seed
 
 from .conftest import TINY
@@ -25,8 +25,8 @@ def mesh(tiny_run, tiny_cfg):
 
 def _station(tiny_run, tiny_cfg, sid):
     sdir = tiny_run / tiny_cfg.renders_dir / sid
-    cams = read_json(sdir / "cameras.json")
-    depth = {s: np.load(sdir / f"{s}_depth.npy") for s in ("left", "right")}
+    cams = read_cameras(sdir, truth=True)
+    depth = {s: np.load(gt_depth_path(sdir, s)) for s in ("left", "right")}
     return sdir, cams, depth
 
 
@@ -92,12 +92,15 @@ def test_left_right_gt_depth_reproject_consistently(tiny_run, tiny_cfg, sid):
 def test_cameras_json_follows_the_contract(tiny_run, tiny_cfg):
     sdir, cams, depth = _station(tiny_run, tiny_cfg, "s00")
     raw = json.loads((sdir / "cameras.json").read_text())
-    assert raw["schema"] == 1 and raw["station"] == "s00"
+    gt = json.loads((sdir / "cameras_gt.json").read_text())
+    assert raw["schema"] == 1 and raw["station"] == "s00" == gt["station"]
     for side in ("left", "right"):
         rec = raw[side]
-        assert set(rec) >= {"robot", "K", "width", "height", "T_world_cam", "T_world_cam_prior"}
+        # what the robots know, and the ground truth apart, laid out the same way
+        assert set(rec) == {"robot", "K", "width", "height", "T_world_cam_prior"}
+        assert set(gt[side]) == {"robot", "K", "width", "height", "T_world_cam"}
         assert (rec["width"], rec["height"]) == (160, 120)
-        assert np.array(rec["T_world_cam"]).shape == (4, 4)
+        assert np.array(gt[side]["T_world_cam"]).shape == (4, 4)
         assert depth[side].dtype == np.float32 and depth[side].shape == (120, 160)
         img = read_image(sdir / f"{side}.png")
         assert img.shape == (120, 160, 3)
@@ -112,7 +115,7 @@ def _same_files(a, b, station):
         x, y = read_image(a / station / name), read_image(b / station / name)
         diff = np.abs(x.astype(int) - y.astype(int))
         assert diff.max() == 0, f"{station}/{name}: {(diff > 0).mean():.1%} of pixels differ"
-    for name in ("left_depth.npy", "right_depth.npy"):
+    for name in ("left_depth_gt.npy", "right_depth_gt.npy"):
         assert np.array_equal(np.load(a / station / name), np.load(b / station / name)), name
 
 

@@ -2,10 +2,12 @@
 
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -13,9 +15,10 @@ from pipeline.io import read_json
 
 from .conftest import REPO, TINY
 
+ENV = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
 
-def _snakemake(workdir, configfile, cores=2):
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+
+def _snakemake(workdir, *configfiles, cores=2, extra=()):
     return subprocess.run(
         [
             sys.executable,
@@ -23,18 +26,33 @@ def _snakemake(workdir, configfile, cores=2):
             "snakemake",
             "--snakefile",
             str(REPO / "Snakefile"),
+            "--workflow-profile",
+            str(REPO / "workflow" / "profiles" / "default"),
             "--directory",
             str(workdir),
             "--configfile",
-            str(configfile),
+            *map(str, configfiles),
             "--cores",
             str(cores),
+            *extra,
         ],
         capture_output=True,
         text=True,
-        env=env,
+        env=ENV,
         timeout=900,
     )
+
+
+def _planned_jobs(workdir, *configfiles, extra=()):
+    """The jobs a dry run would run: {rule: count}."""
+    proc = _snakemake(workdir, *configfiles, extra=("--dry-run", *extra))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = proc.stdout + proc.stderr
+    if "Job stats:" not in out:
+        assert "Nothing to be done" in out, out[-3000:]
+        return {}
+    stats = out.split("Job stats:", 1)[1].split("total", 1)[0]
+    return {m[0]: int(m[1]) for m in re.findall(r"^(\w+)\s+(\d+)$", stats, re.M)}
 
 
 @pytest.fixture(scope="module")
@@ -77,6 +95,103 @@ def _differences(a, b, where=""):
     if isinstance(a, float) and isinstance(b, float):
         return [] if a == pytest.approx(b, rel=1e-9, abs=1e-12) else [f"{where}: {a} vs {b}"]
     return [] if a == b else [f"{where}: {a!r} vs {b!r}"]
+
+
+def test_an_edit_of_one_section_reruns_only_the_stages_that_read_it(tiny_workflow, tmp_path):
+    assert _planned_jobs(tiny_workflow, TINY) == {}  # the finished run is up to date
+    override = tmp_path / "override.yaml"
+    override.write_text("floorplan:\n  min_points: 30\n")
+    jobs = _planned_jobs(tiny_workflow, TINY, override)
+    # the floor plan's config and the whole effective config (the report shows it)
+    assert jobs == {
+        "stage_config": 2,
+        "floorplan": 1,
+        "evaluate_floorplan": 1,
+        "report": 1,
+        "all": 1,
+    }
+    # the same edit on the command line, typed as in a file
+    extra = ("--config", 'floorplan={"min_points": 30}')
+    assert _planned_jobs(tiny_workflow, TINY, extra=extra) == jobs
+
+
+def test_the_workflow_runs_the_merged_config(tiny_workflow, tmp_path):
+    """Later files and --config override earlier ones, for the stages too (they read the
+    run's effective config, not the last file)."""
+    jobs = _planned_jobs(tiny_workflow, TINY, extra=("--config", "run=tiny_renamed"))
+    assert jobs["world"] == 1 and jobs["stage_config"] == 14  # a new run, from scratch
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("world:\n  room_width: [4.0, 3.5]\n")
+    proc = _snakemake(tiny_workflow, TINY, bad, extra=("--dry-run",))
+    assert proc.returncode != 0
+    assert "colony: config error: " in proc.stderr
+    assert "world.room_width: minimum 4.0 exceeds maximum 3.5" in proc.stderr
+    assert f"{TINY} + {bad}" in proc.stderr  # the files it came from
+    effective = read_json_yaml(tiny_workflow / "results" / "tiny" / "config" / "effective.yaml")
+    assert effective["world"]["seed"] == 7 and effective["sweep"]["failure_time"] == 60.0
+    part = read_json_yaml(tiny_workflow / "results" / "tiny" / "config" / "floorplan.yaml")
+    assert set(part) == {"run", "sections", "floorplan"}
+
+
+def read_json_yaml(path):
+    return yaml.safe_load(Path(path).read_text())
+
+
+GT_FILES = ("plan/stations_gt.json",)
+STAGE_OUTPUTS = (
+    "pairs/{s}/calib.json",
+    "pairs/{s}/matches.npz",
+    "pairs/{s}/sparse.json",
+    "pairs/{s}/sparse.npz",
+    "pairs/{s}/dense.json",
+    "pairs/{s}/depth.npy",
+)
+
+
+def test_the_estimators_never_open_ground_truth(tiny_workflow, tmp_path):
+    """Every GT file of a finished run deleted, calibrate through floorplan rerun by hand:
+    the same outputs."""
+    shutil.copytree(tiny_workflow / "results", tmp_path / "results")
+    shutil.copytree(tiny_workflow / "renders", tmp_path / "renders")
+    run, renders = tmp_path / "results" / "tiny", tmp_path / "renders" / "tiny"
+    shutil.rmtree(run / "world")  # the building itself: mesh, parts, GT floor plan
+    (run / "plan" / "stations_gt.json").unlink()
+    gt = [*renders.glob("*/cameras_gt.json"), *renders.glob("*/*_depth_gt.npy")]
+    assert len(gt) == 3 * len(STATIONS)
+    for path in gt:
+        path.unlink()
+    for path in (*run.glob("pairs/*/*"), *run.glob("map/*"), *run.glob("floorplan/*")):
+        path.unlink()
+
+    def colony(stage, *args):
+        config = run / "config" / f"{stage}.yaml"
+        cmd = ["colony", stage, "--config", str(config), *args]
+        proc = subprocess.run(cmd, cwd=tmp_path, env=ENV, capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+
+    for sid in STATIONS:
+        for stage in ("calibrate", "sparse", "dense"):
+            colony(stage, "--station", sid)
+    colony("integrate")
+    colony("floorplan")
+    before = tiny_workflow / "results" / "tiny"
+    for pattern in STAGE_OUTPUTS:
+        for sid in STATIONS:
+            name = pattern.format(s=sid)
+            a, b = before / name, run / name
+            if name.endswith(".json"):
+                diff = _differences(_without_timings(read_json(a)), _without_timings(read_json(b)))
+                assert diff == [], (name, diff[:5])
+            elif name.endswith(".npy"):
+                assert np.array_equal(np.load(a), np.load(b)), name
+            else:
+                with np.load(a) as x, np.load(b) as y:
+                    assert x.files == y.files and all(np.array_equal(x[k], y[k]) for k in x), name
+    for name in ("map/poses.json", "map/integrate.json", "floorplan/floorplan.json"):
+        diff = _differences(
+            _without_timings(read_json(before / name)), _without_timings(read_json(run / name))
+        )
+        assert diff == [], (name, diff[:5])
 
 
 def test_a_rerun_from_scratch_reproduces_every_metric(tiny_workflow, tmp_path):
@@ -262,3 +377,17 @@ def test_a_planning_only_mission_runs_to_its_report(tmp_path):
     assert "Renegotiation 1" in html
     for src in re.findall(r'src="([^"]+)"', html):
         assert (report / src).is_file(), src
+
+
+def test_the_workflow_lints_clean():
+    """`snakemake --lint` finds nothing but the missing conda/container directives (the
+    workflow installs into one venv, `make setup`)."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "snakemake", "--lint", "--configfile", str(TINY)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        env=ENV,
+    )
+    kinds = set(re.findall(r"^    \* (.+?):$", proc.stdout + proc.stderr, re.M))
+    assert kinds <= {"Specify a conda environment or container for each rule."}, kinds

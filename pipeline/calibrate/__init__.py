@@ -4,7 +4,7 @@
 ``cameras.json`` (the images, the intrinsics and the robots' *prior* poses and
 bounds; never the ground truth) and writes ``results/<run>/pairs/<ID>/``:
 
-- ``calib.json`` (DESIGN.md): status, reason, ``T_left_right``, scale source,
+- ``calib.json`` (docs/DESIGN.md): status, reason, ``T_left_right``, scale source,
   counts, timings;
 - ``matches.npz``: ``keypoints_left`` (N, 2), ``keypoints_right`` (M, 2), their
   ``descriptors_left`` / ``descriptors_right``,
@@ -27,9 +27,9 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.calibrate import figures
 from pipeline.calibrate.core import CalibResult, calibrate_pair
-from pipeline.calibrate.gating import up_in_camera
 from pipeline.config import CalibrateConfig, Config
 from pipeline.io import read_json, read_view_image, staged_outputs, write_image, write_json
+from pipeline.vision.floor import up_in_camera
 
 log = logging.getLogger(__name__)
 
@@ -76,7 +76,7 @@ def calibrate_loaded(
 
 
 def calib_record(station_id: str, res: CalibResult, params: CalibrateConfig, prior) -> dict:
-    """``calib.json`` of a result (DESIGN.md, "Interfaces")."""
+    """``calib.json`` of a result (docs/DESIGN.md, "Interfaces")."""
     T = res.T_left_right
     return {
         "station": station_id,

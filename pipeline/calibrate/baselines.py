@@ -1,7 +1,8 @@
 """Reference calibrations the evaluation runs beside ours on the same pairs.
 
-- ``opencv_sift``: OpenCV SIFT, Lowe's ratio test (brute force), essential
-  matrix by RANSAC and ``recoverPose`` — the textbook two-view pipeline.
+- ``opencv_sift``: OpenCV SIFT, Lowe's ratio test (brute force,
+  `pipeline.vision.features.sift_matches`), essential matrix by RANSAC and
+  ``recoverPose`` — the textbook two-view pipeline.
 - ``pycolmap_sift``: the same SIFT matches through COLMAP's
   ``estimate_calibrated_two_view_geometry`` (LO-RANSAC on E, its own
   degeneracy checks and relative pose).
@@ -19,31 +20,10 @@ import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.calibrate.core import CalibResult
+from pipeline.vision.features import sift_matches
 
 #: COLMAP two-view configurations that come with a relative pose
 POSED_CONFIGS = ("CALIBRATED", "PLANAR", "PLANAR_OR_PANORAMIC")
-
-
-def sift_matches(grey_l: np.ndarray, grey_r: np.ndarray, ratio: float = 0.8):
-    """OpenCV SIFT keypoints of both images and Lowe ratio-test matches.
-
-    Returns:
-        (kp_l (N, 2), kp_r (M, 2), matches (P, 2) int index pairs).
-    """
-    sift = cv2.SIFT_create()
-    kl, dl = sift.detectAndCompute(grey_l, None)
-    kr, dr = sift.detectAndCompute(grey_r, None)
-    pl = np.array([k.pt for k in kl], dtype=np.float64).reshape(-1, 2)
-    pr = np.array([k.pt for k in kr], dtype=np.float64).reshape(-1, 2)
-    if dl is None or dr is None or len(kr) < 2:
-        return pl, pr, np.zeros((0, 2), dtype=np.int64)
-    knn = cv2.BFMatcher(cv2.NORM_L2).knnMatch(dl, dr, k=2)
-    good = [
-        (m.queryIdx, m.trainIdx)
-        for m, n in (p for p in knn if len(p) == 2)
-        if m.distance < ratio * n.distance
-    ]
-    return pl, pr, np.array(good, dtype=np.int64).reshape(-1, 2)
 
 
 def _finish(T_rl, T_prior) -> np.ndarray:

@@ -22,13 +22,14 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import cv2
 import numpy as np
 
 from pipeline.calibrate import gating, invariants, pose, refine
 from pipeline.calibrate.features import harris_points
 from pipeline.calibrate.matching import match
 from pipeline.config import CalibrateConfig
+from pipeline.vision.epipolar import essential
+from pipeline.vision.features import sift
 
 
 @dataclass
@@ -48,12 +49,8 @@ class CalibResult:
 
 def _features(grey: np.ndarray, params: CalibrateConfig):
     if params.descriptor == "sift":
-        sift = cv2.SIFT_create(nfeatures=params.num_features)
-        kps, desc = sift.detectAndCompute(grey, None)
-        pts = np.array([k.pt for k in kps], dtype=np.float64).reshape(-1, 2)
-        return pts, (desc if desc is not None else np.zeros((0, 128), np.float32)).astype(
-            np.float64
-        )
+        found = sift(grey, params.num_features)
+        return found.keypoints, found.descriptors.astype(np.float64)
     if params.descriptor != "invariants":
         raise ValueError(f"descriptor: expected 'invariants' or 'sift', got {params.descriptor!r}")
     pts, _, _ = harris_points(grey, num=params.num_features)
@@ -127,7 +124,7 @@ def calibrate_pair(
         return failed(f"too few matches ({len(matches)} < {params.min_inliers})")
     t0 = time.perf_counter()
     ml, mr = pl[matches[:, 0]], pr[matches[:, 1]]
-    est = pose.essential(ml, mr, K, params.threshold_px)
+    est = essential(ml, mr, K, params.threshold_px)
     if est is None:
         return failed("essential matrix estimation failed")
     inl = est[2]

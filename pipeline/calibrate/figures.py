@@ -2,7 +2,8 @@
 
 - `features_figure`: the paper's Figure 4, interest points and matches.
 - `gating_figure`: Figure 5, the gating region of a few left features in the right image.
-- `depth_points_figure`: Figure 6, sparse points coloured by depth over the left image.
+
+(Figure 6, the sparse points coloured by depth, is the sparse stage's: `pipeline.sparse.figures`.)
 """
 
 from __future__ import annotations
@@ -11,30 +12,22 @@ import cv2
 import numpy as np
 
 from pipeline.calibrate import gating
+from pipeline.vision.figures import scaled_point, upscale
 
 #: distinct colours (RGB) for the features of the gating figure
 PALETTE = ((255, 80, 40), (40, 200, 255), (255, 220, 0), (220, 60, 255))
 
 
-def _upscale(rgb: np.ndarray) -> tuple[np.ndarray, int]:
-    s = max(1, 640 // rgb.shape[1])
-    return cv2.resize(rgb, None, fx=s, fy=s, interpolation=cv2.INTER_NEAREST), s
-
-
-def _pt(p, s: int) -> tuple[int, int]:
-    return int(round(p[0] * s)), int(round(p[1] * s))
-
-
 def features_figure(rgb: dict, res, max_lines: int = 150) -> np.ndarray:
     """Left and right images side by side: keypoints, inlier (green) and outlier (red) matches."""
-    left, s = _upscale(rgb["left"])
-    right, _ = _upscale(rgb["right"])
+    left, s = upscale(rgb["left"])
+    right, _ = upscale(rgb["right"])
     canvas = np.concatenate([left, right], axis=1).copy()
     w = left.shape[1]
     pl, pr = res.keypoints
     for pts, dx in ((pl, 0), (pr, w)):
         for p in pts:
-            x, y = _pt(p, s)
+            x, y = scaled_point(p, s)
             cv2.circle(canvas, (x + dx, y), 2, (0, 255, 255), -1, cv2.LINE_AA)
     rng = np.random.default_rng(0)
     for flag, colour in ((False, (255, 40, 40)), (True, (40, 255, 40))):
@@ -42,7 +35,7 @@ def features_figure(rgb: dict, res, max_lines: int = 150) -> np.ndarray:
         if len(idx) > max_lines:
             idx = rng.choice(idx, max_lines, replace=False)
         for i, j in res.matches[idx]:
-            a, b = _pt(pl[i], s), _pt(pr[j], s)
+            a, b = scaled_point(pl[i], s), scaled_point(pr[j], s)
             cv2.line(canvas, a, (b[0] + w, b[1]), colour, 1, cv2.LINE_AA)
     return canvas
 
@@ -66,8 +59,8 @@ def gating_figure(rgb: dict, res, K, prior, up, bounds, num: int = 4) -> np.ndar
     matched = dict(zip(res.matches[:, 0].tolist(), res.matches[:, 1].tolist(), strict=True))
     pool = np.array(sorted(matched)) if len(matched) >= num else np.arange(len(pl))
     chosen = pool[_spread_features(pl[pool], num, (h, w))] if len(pool) else pool
-    left, s = _upscale(rgb["left"])
-    right, _ = _upscale(rgb["right"])
+    left, s = upscale(rgb["left"])
+    right, _ = upscale(rgb["right"])
     right = (0.6 * right).astype(np.uint8)
     stride = max(1, w // 160)
     colours = [PALETTE[k % len(PALETTE)] for k in range(len(chosen))]
@@ -84,30 +77,8 @@ def gating_figure(rgb: dict, res, K, prior, up, bounds, num: int = 4) -> np.ndar
         if abs(b) > 1e-9:
             p0 = (-1.0, -(a * -1.0 + c) / b)
             p1 = (float(w), -(a * w + c) / b)
-            cv2.line(right, _pt(p0, s), _pt(p1, s), col, 1, cv2.LINE_AA)
-        cv2.circle(left, _pt(pl[i], s), 7, col, 2, cv2.LINE_AA)
+            cv2.line(right, scaled_point(p0, s), scaled_point(p1, s), col, 1, cv2.LINE_AA)
+        cv2.circle(left, scaled_point(pl[i], s), 7, col, 2, cv2.LINE_AA)
         if int(i) in matched:
-            cv2.circle(right, _pt(pr[matched[int(i)]], s), 7, col, 2, cv2.LINE_AA)
+            cv2.circle(right, scaled_point(pr[matched[int(i)]], s), 7, col, 2, cv2.LINE_AA)
     return np.concatenate([left, right], axis=1)
-
-
-def colour_range(z: np.ndarray) -> tuple[float, float]:
-    """Depth range a colour map spans: the 2nd to 98th percentile (0-1 m when empty)."""
-    z = np.asarray(z)
-    return (float(np.percentile(z, 2)), float(np.percentile(z, 98))) if len(z) else (0.0, 1.0)
-
-
-def depth_colours(z: np.ndarray, z_min: float, z_max: float) -> np.ndarray:
-    """(N, 3) uint8 RGB turbo colours of depths over ``[z_min, z_max]``."""
-    t = np.clip((np.asarray(z) - z_min) / max(z_max - z_min, 1e-9), 0, 1)
-    lut = cv2.applyColorMap(np.arange(256, dtype=np.uint8)[:, None], cv2.COLORMAP_TURBO)
-    return lut[(t * 255).astype(int), 0, ::-1]
-
-
-def depth_points_figure(rgb_left: np.ndarray, uv: np.ndarray, z: np.ndarray, z_range) -> np.ndarray:
-    """Sparse points coloured by depth (turbo, near = blue) over the dimmed left image."""
-    img, s = _upscale(rgb_left)
-    img = (0.45 * img).astype(np.uint8)
-    for p, c in zip(uv, depth_colours(z, *z_range), strict=True):
-        cv2.circle(img, _pt(p, s), 3, tuple(int(v) for v in c), -1, cv2.LINE_AA)
-    return img

@@ -107,8 +107,3 @@ def epipolar_line(m_left: np.ndarray, K: np.ndarray, T_left_right: np.ndarray) -
     F = Kinv.T @ cv.skew(t) @ R @ Kinv
     line = F @ np.array([m_left[0], m_left[1], 1.0])
     return line / np.hypot(line[0], line[1])
-
-
-def up_in_camera(T_world_cam: np.ndarray) -> np.ndarray:
-    """World up (+z) expressed in a camera's frame."""
-    return np.asarray(T_world_cam, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])

@@ -1,7 +1,8 @@
 """Relative pose of a robot pair from matches (paper §4.1).
 
-1. Essential matrix with OpenCV's USAC MAGSAC++, cheirality by ``recoverPose``:
-   rotation and translation direction, and the inliers.
+1. Essential matrix with OpenCV's USAC MAGSAC++, cheirality by ``recoverPose``
+   (`pipeline.vision.epipolar.essential`): rotation and translation direction,
+   and the inliers.
 2. Planar refinement: both cameras sit on robots on one floor with known mount
    height and pitch, so the pair has three degrees of freedom — the right
    robot's planar offset and heading in the left robot's frame. Least squares
@@ -19,42 +20,8 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from pipeline import conventions as cv
-
-
-def essential(m_left: np.ndarray, m_right: np.ndarray, K: np.ndarray, threshold_px: float = 1.0):
-    """Robust essential matrix and the pose it implies.
-
-    Returns:
-        (R (3, 3), t (3,) unit, inlier mask (N,) bool) for ``T_left_right`` —
-        or None when there are too few matches or the estimate fails.
-    """
-    m_left = np.asarray(m_left, dtype=np.float64).reshape(-1, 2)
-    m_right = np.asarray(m_right, dtype=np.float64).reshape(-1, 2)
-    if len(m_left) < 8:
-        return None
-    cv2.setRNGSeed(0)  # RANSAC draws from OpenCV's global generator: same input, same answer
-    try:
-        E, mask = cv2.findEssentialMat(
-            m_left,
-            m_right,
-            K,
-            method=cv2.USAC_MAGSAC,
-            prob=0.9999,
-            threshold=threshold_px,
-            maxIters=10000,
-        )
-    except cv2.error:  # the five-point solver meets a degenerate sample
-        return None
-    if E is None or E.shape != (3, 3):
-        return None
-    _, R_rl, t_rl, mask2 = cv2.recoverPose(E, m_left, m_right, K, mask=mask.copy())
-    inliers = (mask2.ravel() > 0) & (mask.ravel() > 0)
-    # recoverPose gives the left camera in the right frame (x_r = R x_l + t); invert
-    T_rl = np.eye(4)
-    T_rl[:3, :3], T_rl[:3, 3] = R_rl, t_rl.ravel()
-    T_lr = cv.invert_pose(T_rl)
-    t = T_lr[:3, 3] / max(np.linalg.norm(T_lr[:3, 3]), 1e-12)
-    return T_lr[:3, :3], t, inliers
+from pipeline.vision.epipolar import sampson
+from pipeline.vision.floor import floor_region, floor_zncc
 
 
 def planar_relative_pose(
@@ -78,18 +45,6 @@ def robot_offset(
     T = left @ T_left_right
     axis = T[:3, 2]
     return float(T[0, 3]), float(T[1, 3]), float(math.atan2(axis[1], axis[0]))
-
-
-def sampson(T_left_right: np.ndarray, xl: np.ndarray, xr: np.ndarray) -> np.ndarray:
-    """Sampson distances (in normalised image units) of ray pairs for a pose."""
-    T_rl = cv.invert_pose(T_left_right)
-    R, t = T_rl[:3, :3], T_rl[:3, 3]
-    E = cv.skew(t) @ R
-    Ex = xl @ E.T
-    Etx = xr @ E
-    num = (xr * Ex).sum(1)
-    den = Ex[:, 0] ** 2 + Ex[:, 1] ** 2 + Etx[:, 0] ** 2 + Etx[:, 1] ** 2
-    return num / np.sqrt(np.maximum(den, 1e-18))
 
 
 def refine_planar(
@@ -146,61 +101,6 @@ def refine_planar(
     )
     phi, dyaw = sol.x
     return (baseline * math.cos(phi), baseline * math.sin(phi), float(dyaw)), sol.fun
-
-
-def floor_homography(K: np.ndarray, T_left_right: np.ndarray, up_left: np.ndarray, height: float):
-    """Homography taking left pixels of floor points to right pixels.
-
-    The floor is ``up · X = -height`` in the left camera frame, so for floor
-    points ``X_right = (R - t up^T / height) X`` with ``(R, t)`` the left-to-right
-    motion (``x_right = R x_left + t``).
-    """
-    T_rl = cv.invert_pose(T_left_right)
-    R, t = T_rl[:3, :3], T_rl[:3, 3]
-    Hm = K @ (R - np.outer(t, up_left) / height) @ np.linalg.inv(K)
-    return Hm / Hm[2, 2]
-
-
-def floor_z(K: np.ndarray, shape, up_left: np.ndarray, height: float) -> np.ndarray:
-    """(H, W) z-depth at which each left pixel's ray meets the floor (inf: it never does)."""
-    h, w = shape
-    rays = cv.pixel_rays(K, w, h)
-    down = -(rays @ up_left)  # height drop per unit z
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(down > 1e-6, height / down, np.inf)
-
-
-def floor_region(K: np.ndarray, shape, up_left: np.ndarray, height: float, max_range: float = 6.0):
-    """(H, W) bool: left pixels whose ray meets the floor within ``max_range`` metres."""
-    h, w = shape
-    dist = floor_z(K, shape, up_left, height) * np.linalg.norm(cv.pixel_rays(K, w, h), axis=2)
-    return np.isfinite(dist) & (dist < max_range)
-
-
-def floor_zncc(a, b, K, T_left_right, up_left, height, region, win) -> np.ndarray:
-    """ZNCC map of left image ``a`` and right image ``b`` warped onto it by the floor homography.
-
-    NaN outside ``region``, where the warp leaves the right image, or on flat windows.
-    """
-    h, w = a.shape
-    Hm = floor_homography(K, T_left_right, up_left, height)
-    inverse = cv2.WARP_INVERSE_MAP
-    warped = cv2.warpPerspective(b, Hm, (w, h), flags=cv2.INTER_LINEAR | inverse, borderValue=0)
-    ones = np.ones_like(b)
-    inside = cv2.warpPerspective(ones, Hm, (w, h), flags=cv2.INTER_NEAREST | inverse) > 0.5
-    return zncc_map(a, warped, region & inside, win)
-
-
-def zncc_map(a: np.ndarray, b: np.ndarray, valid: np.ndarray, win: int) -> np.ndarray:
-    """Windowed zero-mean normalised cross-correlation of two float images."""
-    k = (win, win)
-    mean = lambda x: cv2.boxFilter(x, cv2.CV_64F, k, normalize=True)  # noqa: E731
-    ma, mb = mean(a), mean(b)
-    cov = mean(a * b) - ma * mb
-    va = mean(a * a) - ma**2
-    vb = mean(b * b) - mb**2
-    ok = valid & (mean(valid.astype(np.float64)) > 0.999) & (va > 1e-6) & (vb > 1e-6)
-    return np.where(ok, cov / np.sqrt(np.maximum(va * vb, 1e-18)), np.nan)
 
 
 def scale_from_floor_sweep(

@@ -34,6 +34,9 @@ import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.calibrate import pose
+from pipeline.vision.rectify import rectify, rectify_images
+from pipeline.vision.stereo import disparity, search_range
+from pipeline.vision.zncc import zncc_map
 
 #: side of the window the vertical offset is measured over, px
 WINDOW = 11
@@ -82,7 +85,7 @@ def vertical_offsets(rect_left: np.ndarray, rect_right: np.ndarray, disp: np.nda
     a0, b0, g0 = a - mean(a), warped - mean(warped), g - mean(g)
     gg, ge = mean(g0 * g0), mean(g0 * (a0 - b0))
     v = ge / np.maximum(gg, 1e-6)
-    zncc = pose.zncc_map(a.astype(np.float64), warped.astype(np.float64), ok, WINDOW)
+    zncc = zncc_map(a.astype(np.float64), warped.astype(np.float64), ok, WINDOW)
     # zncc is NaN unless the window is fully matched
     alike = np.nan_to_num(zncc, nan=-1.0) >= MIN_ZNCC
     planar = _plane_residual(np.where(ok, disp, 0.0)) <= MAX_PLANE_RESIDUAL_PX
@@ -119,8 +122,6 @@ def _feature_range(K, rect, m_left, m_right, stereo):
     refinement needs many good matches, not every surface, and a few wrong inliers
     would stretch the range (ambiguity) and cost time.
     """
-    from pipeline.dense import search_range
-
     ul = cv.pixels_to_rectified(m_left, K, rect.R1, rect.P1)[:, 0]
     ur = cv.pixels_to_rectified(m_right, K, rect.R2, rect.P2)[:, 0]
     return search_range(np.percentile(ul - ur, [5, 95]), np.zeros(0), stereo)
@@ -158,9 +159,6 @@ def refine_dense(
         ``(T, record)``: the refined pose (``T_left_right`` itself when the
         refinement cannot run, with the reason in the record).
     """
-    from pipeline.dense.rectify import rectify, rectify_images
-    from pipeline.dense.stereo import disparity
-
     h, w = grey_left.shape
     height, pitch = mount
     start = pose.robot_offset(T_left_right, height, pitch)

@@ -35,12 +35,9 @@ import cv2
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.calibrate.figures import colour_range, depth_colours
-from pipeline.calibrate.gating import up_in_camera
 from pipeline.config import Config, DenseConfig
 from pipeline.dense.floor import floor_depth
-from pipeline.dense.rectify import depth_in_left, rectify, rectify_images
-from pipeline.dense.stereo import dense_disparity, fill_background, num_disparities_for
+from pipeline.dense.stereo import dense_disparity, fill_background
 from pipeline.io import (
     InputError,
     read_image,
@@ -51,11 +48,15 @@ from pipeline.io import (
     write_json,
     write_ply,
 )
+from pipeline.vision.colour import colour_range, depth_colours
+from pipeline.vision.floor import floor_region, floor_z, up_in_camera
+from pipeline.vision.rectify import depth_in_left, rectify, rectify_images
+from pipeline.vision.stereo import search_range
 
 log = logging.getLogger(__name__)
 
 #: The stand-alone mode's defaults where they differ from the mission's (``dense:`` in
-#: ``configs/schema.yaml``): a user's own rectified pair is judged the way stereo benchmarks
+#: ``pipeline/config.schema.yaml``): a user's own rectified pair is judged the way stereo benchmarks
 #: judge it, a missing pixel counting as a wrong one, so rejected pixels are filled.
 #: Chosen on two real Middlebury scenes, checked on a third (``python -m bench.real_stereo``).
 STANDALONE = {
@@ -73,20 +74,6 @@ STANDALONE = {
 FLOOR_MASK_VALUE = 128
 #: stereo nearer than the floor plane by more than this disparity (px) sees an object on it
 FLOOR_AGREEMENT_PX = 1.0
-
-
-def search_range(sparse: np.ndarray, floor: np.ndarray, params: DenseConfig) -> tuple[int, int]:
-    """(min disparity, number of disparities) covering the scene with a margin.
-
-    The scene is the sparse points (1st to 99th percentile: a stray wrong point does
-    not stretch the range) and the floor both cameras see.
-    """
-    lo, hi = np.percentile(sparse, [1, 99]) if len(sparse) else (np.inf, -np.inf)
-    if len(floor):
-        lo, hi = min(lo, floor.min()), max(hi, floor.max())
-    pad = max(16.0, params.disparity_margin * (hi - lo))
-    lo, hi = np.floor(lo - pad), np.ceil(hi + pad)
-    return int(lo), num_disparities_for(hi - lo)
 
 
 def depth_preview(depth: np.ndarray, mask: np.ndarray, z_range) -> np.ndarray:
@@ -119,8 +106,6 @@ def floor_disparities(rect, K, width, height, T_left_right, up_left, cam_height)
     The floor near the robots is the closest surface in view and is rarely among
     the sparse points, so the search range must reach it explicitly.
     """
-    from pipeline.calibrate.pose import floor_region, floor_z
-
     region = floor_region(K, (height, width), up_left, cam_height, max_range=15.0)
     sample = np.zeros((height, width), np.float32)  # every 4th pixel of the floor
     z_floor = floor_z(K, (height, width), up_left, cam_height)

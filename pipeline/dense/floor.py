@@ -15,7 +15,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from pipeline.calibrate.pose import floor_region, floor_z, floor_zncc
+from pipeline.vision.floor import floor_region, floor_z, floor_zncc
 
 
 def floor_depth(

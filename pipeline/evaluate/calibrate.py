@@ -31,12 +31,14 @@ import time
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.calibrate import baselines, calibrate_loaded, load_pair, pose, prior_of
+from pipeline.calibrate import baselines, calibrate_loaded, load_pair, prior_of
 from pipeline.calibrate.core import CalibResult
 from pipeline.config import Config
 from pipeline.evaluate.render import correct_matches
-from pipeline.io import read_depth, read_json
+from pipeline.io import gt_depth_path, read_cameras, read_depth, read_json, read_stations
 from pipeline.sparse import read_matches
+from pipeline.vision.epipolar import essential
+from pipeline.vision.features import sift_matches
 
 log = logging.getLogger(__name__)
 
@@ -147,7 +149,7 @@ def five_point(stage: CalibResult, K: np.ndarray, prior: np.ndarray, params) -> 
 
     if len(m) < params.min_inliers:
         return failed(f"too few matches ({len(m)})", np.zeros(len(m), bool))
-    est = pose.essential(pl[m[:, 0]], pr[m[:, 1]], K, params.threshold_px)
+    est = essential(pl[m[:, 0]], pr[m[:, 1]], K, params.threshold_px)
     if est is None:
         return failed("essential matrix estimation failed", np.zeros(len(m), bool))
     R, t, inl = est
@@ -184,10 +186,11 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
     pair = load_pair(cfg, station_id)
     cams = pair["cameras"]
     K = pair["K"]
-    T_l, T_r = (np.array(cams[s]["T_world_cam"]) for s in ("left", "right"))
+    truth = read_cameras(cfg.renders_dir / station_id, truth=True)
+    T_l, T_r = (np.array(truth[s]["T_world_cam"]) for s in ("left", "right"))
     T_gt = cv.relative_pose(T_l, T_r)
     prior, _ = prior_of(cams)
-    depth_l = read_depth(cfg.renders_dir / station_id / "left_depth.npy")
+    depth_l = read_depth(gt_depth_path(cfg.renders_dir / station_id, "left"))
     res, secs = _stored_result(cfg, station_id)
     methods = {OURS: method_metrics(res, T_gt, depth_l, K, T_l, T_r, secs)}
     if res.status == "ok" and res.extra["T_features"] is not None:
@@ -210,7 +213,7 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
         if uses_sift and sift is None:  # both SIFT methods share one set of matches
             t0 = time.perf_counter()
             grey = pair["grey"]
-            sift = baselines.sift_matches(grey["left"], grey["right"], cfg.calibrate.ratio)
+            sift = sift_matches(grey["left"], grey["right"], cfg.calibrate.ratio)
             sift_seconds = time.perf_counter() - t0
         t0 = time.perf_counter()
         r = run_method(name, cfg, pair, sift if uses_sift else None, stage_features)
@@ -287,7 +290,7 @@ def summarise(stations: list[dict]) -> dict:
 
 def calibrate_metrics(cfg: Config, jobs: int = 1) -> dict:
     """Metrics of every station of the plan, ``jobs`` stations at a time (processes)."""
-    plan = read_json(cfg.plan_dir / "stations.json")
+    plan = read_stations(cfg.plan_dir, truth=True)
     ids = [st["id"] for st in plan["stations"]]
     if jobs > 1 and len(ids) > 1:
         import multiprocessing

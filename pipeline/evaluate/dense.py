@@ -41,8 +41,15 @@ import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.config import Config
-from pipeline.dense.rectify import depth_in_left, rectify, rectify_images
-from pipeline.io import read_depth, read_image, read_json
+from pipeline.io import (
+    gt_depth_path,
+    read_cameras,
+    read_depth,
+    read_image,
+    read_json,
+    read_stations,
+)
+from pipeline.vision.rectify import depth_in_left, rectify, rectify_images
 
 log = logging.getLogger(__name__)
 
@@ -214,7 +221,7 @@ def opencv_default(cfg: Config, station_id: str, info: dict):
         (left z-depth (H, W), seconds of matching).
     """
     sdir = cfg.renders_dir / station_id
-    cams = read_json(sdir / "cameras.json")
+    cams = read_cameras(sdir, truth=True)
     K = np.array(cams["left"]["K"])
     w, h = cams["left"]["width"], cams["left"]["height"]
     calib = read_json(cfg.pairs_dir / station_id / "calib.json")
@@ -250,10 +257,10 @@ def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
         "preview": str(pdir / "dense_preview.png"),
         "cloud": str(pdir / "dense.ply"),
     }
-    cams = read_json(sdir / "cameras.json")
+    cams = read_cameras(sdir, truth=True)
     K = np.array(cams["left"]["K"])
     T_l, T_r = (np.array(cams[s]["T_world_cam"]) for s in ("left", "right"))
-    gt_l, gt_r = (read_depth(sdir / f"{s}_depth.npy") for s in ("left", "right"))
+    gt_l, gt_r = (read_depth(gt_depth_path(sdir, s)) for s in ("left", "right"))
     visible = visible_in_both(gt_l, gt_r, K, T_l, T_r)
     z = surface_height(gt_l, K, T_l)
     floor = visible & floor_surface(z)
@@ -329,7 +336,7 @@ def matcher_summary(ok: list[dict], pooled: list[dict], key: str, focal, baselin
 
 def dense_metrics(cfg: Config) -> dict:
     """Metrics of every station, and the mission's pooled figures per matcher."""
-    plan = read_json(cfg.plan_dir / "stations.json")
+    plan = read_stations(cfg.plan_dir, truth=True)
     stations, pooled = [], []
     for st in plan["stations"]:
         rec, pix = station_metrics(cfg, st["id"])

@@ -22,7 +22,15 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.config import Config
 from pipeline.evaluate.render import MeshDistance
-from pipeline.io import read_depth, read_json, read_ply_mesh, read_ply_points
+from pipeline.io import (
+    gt_depth_path,
+    read_cameras,
+    read_depth,
+    read_json,
+    read_ply_mesh,
+    read_ply_points,
+    read_stations,
+)
 
 log = logging.getLogger(__name__)
 
@@ -69,11 +77,11 @@ def observed_surface(cfg: Config, voxel: float) -> np.ndarray:
     import open3d as o3d
 
     pts = []
-    for st in read_json(cfg.plan_dir / "stations.json")["stations"]:
+    for st in read_stations(cfg.plan_dir, truth=True)["stations"]:
         sdir = cfg.renders_dir / st["id"]
-        cams = read_json(sdir / "cameras.json")
+        cams = read_cameras(sdir, truth=True)
         for side in ("left", "right"):
-            depth = read_depth(sdir / f"{side}_depth.npy")
+            depth = read_depth(gt_depth_path(sdir, side))
             sub = np.zeros_like(depth)
             sub[::GT_STRIDE, ::GT_STRIDE] = depth[::GT_STRIDE, ::GT_STRIDE]
             p, _ = cv.backproject_depth(
@@ -122,7 +130,7 @@ def integrate_metrics(cfg: Config) -> dict:
     if info["status"] == "skipped":  # a planning-only mission: no map, nothing to score
         return {"status": "skipped", "reason": info["reason"]}
     poses = read_json(cfg.map_dir / "poses.json")["views"]
-    stations = {s["id"]: s for s in read_json(cfg.plan_dir / "stations.json")["stations"]}
+    stations = {s["id"]: s for s in read_stations(cfg.plan_dir, truth=True)["stations"]}
     names = sorted(poses)
     T_est = [np.array(poses[n]) for n in names]
     T_gt, T_odo = [], []

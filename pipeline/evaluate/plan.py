@@ -5,13 +5,13 @@ from __future__ import annotations
 from collections import Counter
 
 from pipeline.config import Config
-from pipeline.io import read_json
+from pipeline.io import read_json, read_stations
 
 
 def plan_metrics(cfg: Config) -> dict:
     """Metrics of ``results/<run>/plan``."""
     rec = read_json(cfg.plan_dir / "plan.json")
-    stations = read_json(cfg.plan_dir / "stations.json")["stations"]
+    stations = read_stations(cfg.plan_dir, truth=True)["stations"]
     tasks = rec["tasks"]
     deals = [e for e in rec["log"] if e["kind"] == "deal"]
     base = rec["baselines"]

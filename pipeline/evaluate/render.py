@@ -12,9 +12,16 @@ import cv2
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.calibrate.baselines import sift_matches
 from pipeline.config import Config
-from pipeline.io import read_depth, read_image, read_json, read_ply_mesh
+from pipeline.io import (
+    gt_depth_path,
+    read_cameras,
+    read_depth,
+    read_image,
+    read_ply_mesh,
+    read_stations,
+)
+from pipeline.vision.features import sift_matches
 
 log = logging.getLogger(__name__)
 
@@ -145,19 +152,19 @@ def match_precision(pl, pr, matches, depth_l, K, T_l, T_r) -> tuple[float | None
 def station_metrics(cfg: Config, station: dict, distance, rng: np.random.Generator) -> dict:
     """All render metrics of one station."""
     sdir = cfg.renders_dir / station["id"]
-    cams = read_json(sdir / "cameras.json")
+    cams = read_cameras(sdir, truth=True)
     ecfg = cfg.evaluate
     views, depth, grey = {}, {}, {}
     K = np.array(cams["left"]["K"])
     T = {s: np.array(cams[s]["T_world_cam"]) for s in ("left", "right")}
     for side in ("left", "right"):
         rgb = read_image(sdir / f"{side}.png")
-        depth[side] = read_depth(sdir / f"{side}_depth.npy")
+        depth[side] = read_depth(gt_depth_path(sdir, side))
         grey[side] = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
         valid = depth[side][depth[side] > 0]
         views[side] = {
             "image": str(sdir / f"{side}.png"),
-            "depth": str(sdir / f"{side}_depth.npy"),
+            "depth": str(gt_depth_path(sdir, side)),
             "robot": cams[side]["robot"],
             **image_stats(rgb),
             "depth_min_m": float(valid.min()) if len(valid) else None,
@@ -202,7 +209,7 @@ def station_metrics(cfg: Config, station: dict, distance, rng: np.random.Generat
 
 def render_metrics(cfg: Config) -> dict:
     """Metrics of every rendered station of the plan."""
-    plan = read_json(cfg.plan_dir / "stations.json")
+    plan = read_stations(cfg.plan_dir, truth=True)
     vertices, faces = read_ply_mesh(cfg.world_dir / "mesh.ply")
     distance = MeshDistance(vertices, faces)
     rng = np.random.default_rng(0)

@@ -14,7 +14,14 @@ import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.config import Config
-from pipeline.io import InputError, read_depth, read_json
+from pipeline.io import (
+    InputError,
+    gt_depth_path,
+    read_cameras,
+    read_depth,
+    read_json,
+    read_stations,
+)
 
 log = logging.getLogger(__name__)
 
@@ -69,8 +76,8 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
         raise InputError(f"{path}: sparse points not found (run the sparse stage first)")
     with np.load(path, allow_pickle=False) as z:
         pts, uv, sigma = z["points"], z["uv_left"], z["sigma_z"]
-    cams = read_json(cfg.renders_dir / station_id / "cameras.json")
-    depth = read_depth(cfg.renders_dir / station_id / "left_depth.npy")
+    cams = read_cameras(cfg.renders_dir / station_id, truth=True)
+    depth = read_depth(gt_depth_path(cfg.renders_dir / station_id, "left"))
     K = np.array(cams["left"]["K"])
     baseline = float(
         np.linalg.norm(
@@ -104,7 +111,7 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
 
 def sparse_metrics(cfg: Config) -> dict:
     """Metrics of every station of the plan, and the pooled error-vs-Z curve."""
-    plan = read_json(cfg.plan_dir / "stations.json")
+    plan = read_stations(cfg.plan_dir, truth=True)
     stations = [station_metrics(cfg, st["id"]) for st in plan["stations"]]
     ok = [s for s in stations if s["status"] == "ok"]
     z = np.concatenate([s["points"]["z_gt"] for s in ok]) if ok else np.zeros(0)

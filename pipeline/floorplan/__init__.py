@@ -3,7 +3,7 @@
 ``colony floorplan --config F`` reads ``results/<run>/map/global.ply`` and writes
 ``results/<run>/floorplan/``:
 
-- ``floorplan.json``: DESIGN.md's form, shared with ``floorplan_gt.json``
+- ``floorplan.json``: docs/DESIGN.md's form, shared with ``floorplan_gt.json``
   (``walls`` and ``doors`` as ``[x1, y1, x2, y2]`` wall faces and openings, metres,
   world x-y; ``rooms`` with polygons), plus ``status``, ``reason`` and what the
   extraction found (dominant orientation, band, counts);

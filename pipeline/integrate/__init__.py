@@ -6,7 +6,7 @@ every station's ``calib.json`` and dense cloud, and writes ``results/<run>/map/`
 - ``posegraph.g2o``: the graph's between factors and the optimised poses (g2o ids
   in ``poses.json``);
 - ``poses.json``: ``{"schema": 1, "views": {"<station>/left": 4x4 T_world_cam, ...}}``,
-  optimised, views of failed stations absent (DESIGN.md), plus the robots' starts
+  optimised, views of failed stations absent (docs/DESIGN.md), plus the robots' starts
   and the g2o ids;
 - ``global.ply``: every pair cloud moved into the world by its optimised left pose,
   merged and voxel-downsampled with normals and colours;

@@ -1,6 +1,6 @@
 """The pose graph (paper §7): factors with their noise, robust optimisation, g2o files.
 
-Poses are 4x4 ``T_world_cam`` (OpenCV camera frame, DESIGN.md). A between
+Poses are 4x4 ``T_world_cam`` (OpenCV camera frame, docs/DESIGN.md). A between
 factor's measurement is ``T_i_j = T_world_i^-1 T_world_j``, and every
 covariance is in GTSAM's Pose3 tangent order ``(rotation, translation)``,
 perturbing on the right (in frame ``j``), the convention of

@@ -23,8 +23,12 @@ import cv2
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.calibrate.pose import sampson
+from pipeline.vision import features
+from pipeline.vision.epipolar import sampson
+from pipeline.vision.features import ViewFeatures, ratio_matches
 
+#: SIFT keypoints kept per image, the strongest
+NUM_FEATURES = 4000
 #: epipolar distance a left-right SIFT match may have under the calibrated pose, px
 EPIPOLAR_PX = 1.5
 #: triangulated points farther than this are too uncertain to anchor a pose, m
@@ -41,50 +45,16 @@ class StationMap:
     descriptors: np.ndarray  #: (N, 128) float32
 
 
-@dataclass
-class ViewFeatures:
-    """SIFT keypoints (N, 2) and descriptors (N, 128) of one image."""
-
-    keypoints: np.ndarray
-    descriptors: np.ndarray
-
-
 def sift(grey: np.ndarray) -> ViewFeatures:
-    """OpenCV SIFT of a grey image."""
-    kp, desc = cv2.SIFT_create(nfeatures=4000).detectAndCompute(grey, None)
-    pts = np.array([k.pt for k in kp], np.float64).reshape(-1, 2)
-    return ViewFeatures(pts, desc if desc is not None else np.zeros((0, 128), np.float32))
-
-
-def ratio_matches(d1: np.ndarray, d2: np.ndarray, ratio: float) -> np.ndarray:
-    """(M, 2) index pairs passing Lowe's ratio test from ``d1`` to ``d2``, one to one.
-
-    Where several of ``d1`` pick the same ``d2`` (a bland descriptor), only the
-    closest keeps it: the others are wrong, and repeated image points make a
-    degenerate PnP sample.
-    """
-    if len(d1) == 0 or len(d2) < 2:
-        return np.zeros((0, 2), np.int64)
-    knn = cv2.BFMatcher(cv2.NORM_L2).knnMatch(d1, d2, k=2)
-    good = sorted(
-        (m.distance, m.queryIdx, m.trainIdx)
-        for m, n in (p for p in knn if len(p) == 2)
-        if m.distance < ratio * n.distance
-    )
-    taken: set[int] = set()
-    pairs = []
-    for _, q, t in good:
-        if t not in taken:
-            taken.add(t)
-            pairs.append((q, t))
-    return np.array(sorted(pairs), np.int64).reshape(-1, 2)
+    """SIFT of a grey image, its strongest ``NUM_FEATURES`` keypoints."""
+    return features.sift(grey, NUM_FEATURES)
 
 
 def station_map(
     left: ViewFeatures, right: ViewFeatures, K, T_left_right, ratio: float
 ) -> StationMap:
     """The station's metric SIFT map from its two views and its calibration."""
-    m = ratio_matches(left.descriptors, right.descriptors, ratio)
+    m = ratio_matches(left.descriptors, right.descriptors, ratio, one_to_one=True)
     if len(m) == 0:
         return StationMap(np.zeros((0, 3)), np.zeros((0, 128), np.float32))
     Kinv = np.linalg.inv(K)
@@ -130,7 +100,7 @@ def pnp_factor(map_i: StationMap, view_j: ViewFeatures, K, ratio, threshold_px, 
         dict with ``ok``, ``reason``, ``matches``, ``inliers``, ``rmse_px`` and, when ok,
         ``T`` and ``cov`` (6x6, GTSAM convention).
     """
-    m = ratio_matches(map_i.descriptors, view_j.descriptors, ratio)
+    m = ratio_matches(map_i.descriptors, view_j.descriptors, ratio, one_to_one=True)
     out = {"matches": int(len(m)), "inliers": 0, "rmse_px": None}
     if len(m) < min_inliers:
         return {**out, "ok": False, "reason": f"{len(m)} matches < {min_inliers}"}

@@ -3,7 +3,8 @@
 ``plan.mode: manual`` takes the stations listed in the config. Each viewpoint gets
 its ground-truth camera pose and the robot's belief of it (GT plus seeded noise);
 each station gets the prior bounds ``dtheta_max`` and ``dT_max`` (paper §4.1.2).
-Writes ``results/<run>/plan/stations.json`` and ``plan.json``.
+Writes ``results/<run>/plan/stations.json`` (what the robots know: prior poses and
+bounds), ``stations_gt.json`` (where they really stand) and ``plan.json``.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.config import Config, ConfigError, StationConfig
-from pipeline.io import InputError, read_json, staged_outputs, write_json
+from pipeline.io import InputError, read_json, staged_outputs, write_json, write_stations
 
 log = logging.getLogger(__name__)
 
@@ -177,7 +178,7 @@ def run(cfg: Config) -> dict[str, Path]:
         "mount_pitch": cfg.camera.pitch,
     }
     with staged_outputs(cfg.plan_dir) as tmp:
-        write_json(tmp / "stations.json", {"camera": camera, "stations": stations})
+        write_stations(tmp, camera, stations)
         write_json(tmp / "plan.json", plan_rec)
     log.info("plan: %d stations (%s mode)", len(stations), cfg.plan.mode)
     return {"stations": cfg.plan_dir / "stations.json", "plan": cfg.plan_dir / "plan.json"}

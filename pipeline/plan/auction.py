@@ -62,7 +62,7 @@ def cost_matrix(instance: dict, points: np.ndarray, path: str) -> np.ndarray:
 
 
 def solve_instance(instance: dict, path: str = "instance") -> dict:
-    """Run the market on an instance; the result has the form DESIGN.md gives.
+    """Run the market on an instance; the result has the form docs/DESIGN.md gives.
 
     Raises:
         InputError: the instance is malformed, or a task no robot can reach.

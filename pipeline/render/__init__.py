@@ -1,8 +1,10 @@
 """Render stage: one station's left and right images and GT z-depth with Mitsuba.
 
-Writes ``renders/<run>/<station>/left.png``, ``right.png``, ``left_depth.npy``,
-``right_depth.npy`` and ``cameras.json`` (DESIGN.md). Cameras sit at the GT
-poses; ``cameras.json`` also carries the robots' prior poses and the bounds.
+Writes ``renders/<run>/<station>/left.png``, ``right.png``, ``cameras.json`` (the
+intrinsics, the robots' prior poses and the bounds: what the estimators read), and the
+ground truth apart: ``cameras_gt.json`` (the GT poses the cameras sit at),
+``left_depth_gt.npy`` and ``right_depth_gt.npy`` (docs/DESIGN.md). Render is the
+simulator: it reads the GT poses of ``stations_gt.json``.
 """
 
 from __future__ import annotations
@@ -15,7 +17,16 @@ import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.config import Config
-from pipeline.io import InputError, read_json, staged_outputs, write_image, write_json
+from pipeline.io import (
+    InputError,
+    gt_depth_path,
+    read_json,
+    read_stations,
+    staged_outputs,
+    write_cameras,
+    write_depth,
+    write_image,
+)
 from pipeline.render import sensor
 from pipeline.render.mitsuba_backend import (
     Renderer,
@@ -31,12 +42,12 @@ SIDES = ("left", "right")
 
 
 def load_station(cfg: Config, station_id: str) -> tuple[dict, dict]:
-    """The camera record and the station record of ``station_id`` from ``stations.json``.
+    """The camera record and the station record (GT poses included) of ``station_id``.
 
     Raises:
         InputError: the plan has no such station.
     """
-    plan = read_json(cfg.plan_dir / "stations.json")
+    plan = read_stations(cfg.plan_dir, truth=True)
     for st in plan["stations"]:
         if st["id"] == station_id:
             return plan["camera"], st
@@ -47,7 +58,7 @@ def load_station(cfg: Config, station_id: str) -> tuple[dict, dict]:
 
 
 def cameras_record(camera: dict, station: dict, render_info: dict) -> dict:
-    """``cameras.json`` of a station (DESIGN.md, "Interfaces")."""
+    """A station's camera record, GT poses included (`write_cameras` splits it)."""
     rec = {"station": station["id"]}
     for side in SIDES:
         vp = station[side]
@@ -103,7 +114,7 @@ def run(cfg: Config, station_id: str, threads: int | None = None) -> Path:
                 img = sensor.degrade_8bit(linear_to_srgb8(rgb, rcfg.exposure), fault, seed)
                 degraded[side] = sensor.describe(fault, t_capture)
             write_image(tmp / f"{side}.png", img)
-            np.save(tmp / f"{side}_depth.npy", depth)
+            write_depth(gt_depth_path(tmp, side), depth)
             seconds[side] = time.perf_counter() - t1
             done = i + 1
             left = (len(SIDES) - done) * (sum(seconds.values()) / done)
@@ -128,5 +139,5 @@ def run(cfg: Config, station_id: str, threads: int | None = None) -> Path:
             "seconds": seconds,
             "degraded": degraded,  # per side: the camera faults applied (failures.cameras)
         }
-        write_json(tmp / "cameras.json", cameras_record(camera, station, info))
+        write_cameras(tmp, cameras_record(camera, station, info))
     return out_dir

@@ -32,8 +32,8 @@ from pipeline.io import (  # noqa: E402
     staged_outputs,
     write_image,
 )
-from pipeline.world.groundtruth import draw_floorplan  # noqa: E402
-from pipeline.world.layout import footprint_corners  # noqa: E402
+from pipeline.vision.colour import depth_colours  # noqa: E402
+from pipeline.vision.topview import draw_floorplan, footprint_corners  # noqa: E402
 
 log = logging.getLogger(__name__)
 
@@ -265,10 +265,13 @@ def scorecard(m: dict) -> list[dict]:
 
 
 def depth_to_colour(depth: np.ndarray, vmax: float | None = None) -> np.ndarray:
-    """Colour-code a z-depth map (turbo, near = blue), invalid pixels black."""
+    """Colour-code a z-depth map (turbo, near = blue) from 0 to ``vmax``, invalid pixels black.
+
+    ``vmax`` defaults to the 99th percentile of the valid depths.
+    """
     valid = depth > 0
     vmax = vmax or (float(np.percentile(depth[valid], 99)) if valid.any() else 1.0)
-    rgb = (plt.get_cmap("turbo")(np.clip(depth / vmax, 0, 1))[..., :3] * 255).astype(np.uint8)
+    rgb = depth_colours(np.where(valid, depth, 0.0), 0.0, vmax)
     rgb[~valid] = 0
     return rgb
 
@@ -720,7 +723,7 @@ def _metrics(cfg: Config, stage: str) -> dict:
     return read_json(path)
 
 
-def run(cfg: Config) -> Path:
+def run(cfg: Config, effective: str | Path | None = None) -> Path:
     """Render the HTML report of ``cfg.run``."""
     world = _metrics(cfg, "world")
     plan = _metrics(cfg, "plan")
@@ -830,8 +833,8 @@ def run(cfg: Config) -> Path:
             casualties=casualties(metrics),
             wall_clock_s=mission_wall_clock(benchmarks),
             run=cfg.run,
-            config_text=Path(cfg.path).read_text(),
-            config_path=cfg.path,
+            config_text=Path(effective or cfg.path).read_text(),
+            config_path=str(effective or cfg.path),
             versions=_versions(),
             world=world,
             plan=plan,

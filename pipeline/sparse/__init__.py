@@ -25,7 +25,6 @@ from pathlib import Path
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.calibrate.figures import colour_range, depth_points_figure
 from pipeline.config import Config, SparseConfig
 from pipeline.io import (
     InputError,
@@ -37,6 +36,8 @@ from pipeline.io import (
     write_ply,
 )
 from pipeline.sparse import triangulation as tri
+from pipeline.sparse.figures import depth_points_figure
+from pipeline.vision.colour import colour_range
 
 log = logging.getLogger(__name__)
 

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 import shapely  # noqa: E402
 
 from pipeline.config import Config  # noqa: E402
+from pipeline.vision.topview import draw_floorplan  # noqa: E402
 from pipeline.world.layout import Layout  # noqa: E402
 
 OCCUPANCY_MARGIN = 0.5  # grid border around the building, m
@@ -62,7 +63,7 @@ def door_segments(layout: Layout) -> list[list[float]]:
 
 
 def floorplan(layout: Layout) -> dict:
-    """Content of ``floorplan_gt.json`` (the form DESIGN.md gives for floor plans)."""
+    """Content of ``floorplan_gt.json`` (the form docs/DESIGN.md gives for floor plans)."""
     return {
         "walls": [[*w.p0, *w.p1] for w in layout.walls],
         "doors": door_segments(layout),
@@ -97,14 +98,6 @@ def occupancy(
     gx, gy = np.meshgrid(xs, ys)
     free = shapely.contains_xy(reachable, gx, gy)
     return (~free).astype(np.uint8), origin
-
-
-def draw_floorplan(ax, plan: dict, color="k", lw=1.5, label=None) -> None:
-    """Draw a floor-plan record (walls, doors) onto a matplotlib axis."""
-    for i, (x1, y1, x2, y2) in enumerate(plan["walls"]):
-        ax.plot([x1, x2], [y1, y2], color=color, lw=lw, label=label if i == 0 else None, zorder=2)
-    for x1, y1, x2, y2 in plan.get("doors", []):
-        ax.plot([x1, x2], [y1, y2], color="tab:orange", lw=lw, ls=":", zorder=2)
 
 
 def draw_preview(layout: Layout, path: Path) -> None:

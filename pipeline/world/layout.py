@@ -16,6 +16,7 @@ from shapely.geometry import Polygon, box
 from shapely.geometry.polygon import orient
 
 from pipeline.config import WorldConfig
+from pipeline.vision.topview import footprint_corners
 
 # Furniture catalogue: kind -> (width range, depth range, height range), metres.
 FURNITURE = {
@@ -56,15 +57,6 @@ class Room:
     rect: Rect
     side: str  # "north" | "south" | "corridor"
     door: Rect | None  # the opening through the wall, floor footprint
-
-
-def footprint_corners(center, size, yaw: float) -> np.ndarray:
-    """(4, 2) floor corners of a piece of ``size`` (width, depth[, height]) turned by ``yaw``."""
-    w, d = size[0], size[1]
-    u = np.array([math.cos(yaw), math.sin(yaw)])
-    n = np.array([-math.sin(yaw), math.cos(yaw)])
-    signs = ((-1, -1), (1, -1), (1, 1), (-1, 1))
-    return np.array([np.asarray(center) + a * u * w / 2 + b * n * d / 2 for a, b in signs])
 
 
 @dataclass(frozen=True)

@@ -51,28 +51,19 @@ def stage_config(stage):
     return f"{STAGE_CONFIGS}/{stage}.yaml"
 
 
-wildcard_constraints:
-    station=r"[A-Za-z0-9_.-]+",
-    stage="|".join(["effective", *colony_config.STAGE_SECTIONS]),
-
-
 def stage_config_text(stage):
     """The text of a stage's config file (``effective``: the whole config)."""
     part = EFFECTIVE if stage == "effective" else colony_config.stage_config(EFFECTIVE, stage)
     return colony_config.dump(part)
 
 
-# One job per stage config. The digest of its text is a param, so Snakemake reruns it (and
-# so the stage reading it) when, and only when, that stage's sections change.
-rule stage_config:
-    output:
-        f"{STAGE_CONFIGS}/{{stage}}.yaml",
-    params:
-        sha1=lambda wildcards: hashlib.sha1(stage_config_text(wildcards.stage).encode()).hexdigest(),
-    localrule: True
-    run:
-        with open(output[0], "w") as f:
-            f.write(stage_config_text(wildcards.stage))
+def write_stage_config(stage, path, log):
+    """Write a stage's config file, and its digest to the job's log."""
+    text = stage_config_text(stage)
+    with open(path, "w") as f:
+        f.write(text)
+    with open(log, "w") as f:
+        f.write(f"{path}: sha1 {hashlib.sha1(text.encode()).hexdigest()}\n")
 
 
 def planned_stations(wildcards):
@@ -88,3 +79,15 @@ def station_files(pattern):
         return expand(pattern, station=planned_stations(wildcards))
 
     return files
+
+
+STAGES = ["world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan"]
+PER_STATION = ["render", "calibrate", "sparse", "dense"]
+
+
+def benchmark_files(wildcards):
+    """Every job's benchmark file (the report's runtime table)."""
+    stations = planned_stations(wildcards)
+    files = [f"{BENCH}/{s}.tsv" for s in STAGES if s not in PER_STATION]
+    files += [f"{BENCH}/{s}/{station}.tsv" for s in PER_STATION for station in stations]
+    return files + [f"{BENCH}/evaluate_{s}.tsv" for s in STAGES]

@@ -25,6 +25,7 @@ rule evaluate_plan:
         config=stage_config("evaluate_plan"),
         plan=rules.plan.output.plan,
         stations=rules.plan.output.stations,
+        stations_gt=rules.plan.output.stations_gt,
     output:
         f"{RESULTS}/metrics/plan.json",
     log:
@@ -43,12 +44,14 @@ rule evaluate_render:
     input:
         config=stage_config("evaluate_render"),
         stations=rules.plan.output.stations,
+        stations_gt=rules.plan.output.stations_gt,
         mesh=rules.world.output.mesh,
         left=station_files(rules.render.output.left),
         right=station_files(rules.render.output.right),
-        depth=station_files(rules.render.output.left_depth),
-        right_depth=station_files(rules.render.output.right_depth),
+        depth=station_files(rules.render.output.left_depth_gt),
+        right_depth=station_files(rules.render.output.right_depth_gt),
         cameras=station_files(rules.render.output.cameras),
+        cameras_gt=station_files(rules.render.output.cameras_gt),
     output:
         f"{RESULTS}/metrics/render.json",
     log:
@@ -67,12 +70,14 @@ rule evaluate_calibrate:
     input:
         config=stage_config("evaluate_calibrate"),
         stations=rules.plan.output.stations,
+        stations_gt=rules.plan.output.stations_gt,
         calib=station_files(rules.calibrate.output.calib),
         matches=station_files(rules.calibrate.output.matches),
         left=station_files(rules.render.output.left),
         right=station_files(rules.render.output.right),
-        depth=station_files(rules.render.output.left_depth),
+        depth=station_files(rules.render.output.left_depth_gt),
         cameras=station_files(rules.render.output.cameras),
+        cameras_gt=station_files(rules.render.output.cameras_gt),
     output:
         f"{RESULTS}/metrics/calibrate.json",
     log:
@@ -91,10 +96,12 @@ rule evaluate_sparse:
     input:
         config=stage_config("evaluate_sparse"),
         stations=rules.plan.output.stations,
+        stations_gt=rules.plan.output.stations_gt,
         info=station_files(rules.sparse.output.info),
         points=station_files(rules.sparse.output.points),
-        depth=station_files(rules.render.output.left_depth),
+        depth=station_files(rules.render.output.left_depth_gt),
         cameras=station_files(rules.render.output.cameras),
+        cameras_gt=station_files(rules.render.output.cameras_gt),
     output:
         f"{RESULTS}/metrics/sparse.json",
     log:
@@ -113,15 +120,17 @@ rule evaluate_dense:
     input:
         config=stage_config("evaluate_dense"),
         stations=rules.plan.output.stations,
+        stations_gt=rules.plan.output.stations_gt,
         world=rules.world.output.world,
         calib=station_files(rules.calibrate.output.calib),
         info=station_files(rules.dense.output.info),
         depth=station_files(rules.dense.output.depth),
         left=station_files(rules.render.output.left),
         right=station_files(rules.render.output.right),
-        left_gt=station_files(rules.render.output.left_depth),
-        right_gt=station_files(rules.render.output.right_depth),
+        left_gt=station_files(rules.render.output.left_depth_gt),
+        right_gt=station_files(rules.render.output.right_depth_gt),
         cameras=station_files(rules.render.output.cameras),
+        cameras_gt=station_files(rules.render.output.cameras_gt),
     output:
         f"{RESULTS}/metrics/dense.json",
     log:
@@ -140,11 +149,13 @@ rule evaluate_integrate:
     input:
         config=stage_config("evaluate_integrate"),
         stations=rules.plan.output.stations,
+        stations_gt=rules.plan.output.stations_gt,
         poses=rules.integrate.output.poses,
         cloud=rules.integrate.output.cloud,
         info=rules.integrate.output.info,
         mesh=rules.world.output.mesh,
         cameras=station_files(rules.render.output.cameras),
+        cameras_gt=station_files(rules.render.output.cameras_gt),
     output:
         f"{RESULTS}/metrics/integrate.json",
     log:

@@ -6,6 +6,10 @@ rule integrate:
         calib=station_files(f"{RESULTS}/pairs/{{station}}/calib.json"),
         clouds=station_files(f"{RESULTS}/pairs/{{station}}/dense.ply"),
         dense=station_files(f"{RESULTS}/pairs/{{station}}/dense.json"),
+        # the visual (PnP) factors match the stations' images
+        left=station_files(f"{RENDERS}/{{station}}/left.png"),
+        right=station_files(f"{RENDERS}/{{station}}/right.png"),
+        cameras=station_files(f"{RENDERS}/{{station}}/cameras.json"),
     output:
         graph=f"{RESULTS}/map/posegraph.g2o",
         poses=f"{RESULTS}/map/poses.json",

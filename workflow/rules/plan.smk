@@ -6,6 +6,7 @@ checkpoint plan:
         occupancy=rules.world.output.occupancy,
     output:
         stations=f"{RESULTS}/plan/stations.json",
+        stations_gt=f"{RESULTS}/plan/stations_gt.json",
         plan=f"{RESULTS}/plan/plan.json",
     log:
         f"{LOGS}/plan.log",

@@ -5,12 +5,15 @@ rule render:
         parts=rules.world.output.parts,
         textures=rules.world.output.textures,
         stations=rules.plan.output.stations,
+        stations_gt=rules.plan.output.stations_gt,
     output:
         left=f"{RENDERS}/{{station}}/left.png",
         right=f"{RENDERS}/{{station}}/right.png",
-        left_depth=f"{RENDERS}/{{station}}/left_depth.npy",
-        right_depth=f"{RENDERS}/{{station}}/right_depth.npy",
         cameras=f"{RENDERS}/{{station}}/cameras.json",
+        # ground truth: only evaluation reads these
+        cameras_gt=f"{RENDERS}/{{station}}/cameras_gt.json",
+        left_depth_gt=f"{RENDERS}/{{station}}/left_depth_gt.npy",
+        right_depth_gt=f"{RENDERS}/{{station}}/right_depth_gt.npy",
     log:
         f"{LOGS}/render/{{station}}.log",
     benchmark:

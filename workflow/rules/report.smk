@@ -1,15 +1,3 @@
-STAGES = ["world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan"]
-PER_STATION = ["render", "calibrate", "sparse", "dense"]
-
-
-def benchmark_files(wildcards):
-    """Every job's benchmark file (the report's runtime table)."""
-    stations = planned_stations(wildcards)
-    files = [f"{BENCH}/{s}.tsv" for s in STAGES if s not in PER_STATION]
-    files += [f"{BENCH}/{s}/{station}.tsv" for s in PER_STATION for station in stations]
-    return files + [f"{BENCH}/evaluate_{s}.tsv" for s in STAGES]
-
-
 rule report:
     input:
         config=stage_config("report"),
@@ -23,8 +11,8 @@ rule report:
         floorplan=rules.floorplan.output.svg,
         left=station_files(rules.render.output.left),
         right=station_files(rules.render.output.right),
-        left_gt=station_files(rules.render.output.left_depth),
-        right_gt=station_files(rules.render.output.right_depth),
+        left_gt=station_files(rules.render.output.left_depth_gt),
+        right_gt=station_files(rules.render.output.right_depth_gt),
         features=station_files(rules.calibrate.output.features),
         gating=station_files(rules.calibrate.output.gating),
         depth=station_files(rules.dense.output.depth),
