@@ -21,7 +21,7 @@ from pathlib import Path
 from pipeline import calibrate, dense, plan, render, sparse, world
 from pipeline import config as config_mod
 from pipeline.calibrate import load_pair
-from pipeline.evaluate.calibrate import run_method
+from pipeline.calibrate.compare import run_method
 from pipeline.evaluate.dense import opencv_default
 from pipeline.io import read_json
 

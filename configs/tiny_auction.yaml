@@ -33,3 +33,16 @@ dense:
   # textured windows, and refusing those pairs would leave the tiny missions without dense
   # maps to test: their poses are the features' alone.
   require_refined_pose: false
+# What this small mission (160x120 images, 4 spp) is judged by in its report's scorecard,
+# in place of the default mission's targets; the end-to-end tests hold it to them.
+targets:
+  calibrate_rotation_deg: 0.5
+  calibrate_direction_deg: 1.0
+  calibrate_scale_pct: 2.0
+  dense_completeness: 0.6
+  dense_rms_over_theory_max: 15.0
+  dense_rms_over_theory_median: 5.0
+  integrate_ate_ratio: 0.9
+  integrate_map_f1: 0.6
+  runtime_min: 5.0
+  floorplan_wall_f1: 0.5

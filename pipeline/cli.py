@@ -47,6 +47,12 @@ def _calibrate(args, cfg):
     calibrate.run(cfg, args.station)
 
 
+def _compare(args, cfg):
+    from pipeline.calibrate import compare
+
+    compare.run(cfg, args.station)
+
+
 def _sparse(args, cfg):
     from pipeline import sparse
 
@@ -107,9 +113,7 @@ def _sweep(args, cfg):
 def _evaluate(args, cfg):
     from pipeline import evaluate
 
-    if args.jobs < 1:
-        raise InputError(f"--jobs: expected a positive number of processes, got {args.jobs}")
-    evaluate.run(cfg, args.stage, args.jobs)
+    evaluate.run(cfg, args.stage)
 
 
 def _report(args, cfg):
@@ -129,6 +133,10 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "plan": ("place the stereo stations and the robots' prior poses", _plan),
     "render": ("render one station's stereo pair and GT depth with Mitsuba", _render),
     "calibrate": ("recover one station's relative pose from prior-gated features", _calibrate),
+    "compare": (
+        "the comparison calibrations of one station (evaluate.calibration_methods)",
+        _compare,
+    ),
     "sparse": ("triangulate one calibrated station's inlier matches", _sparse),
     "dense": ("dense stereo of one station, or of any rectified pair (stand-alone)", _dense),
     "integrate": ("pose-graph integration of the pair maps, or of any g2o file", _integrate),
@@ -159,6 +167,10 @@ FILES = {
         "renders/<run>/<station>/: left.png, right.png, cameras.json (render)",
         "R/pairs/<station>/: calib.json, matches.npz, features.png, gating.png",
     ),
+    "compare": (
+        "renders/<run>/<station>/ (render), R/pairs/<station>/calib.json, matches.npz (calibrate)",
+        "R/pairs/<station>/: compare.json, compare.npz",
+    ),
     "sparse": (
         "R/pairs/<station>/calib.json, matches.npz (calibrate), the station's render",
         "R/pairs/<station>/: sparse.npz, sparse.ply, sparse.json, sparse_depth.png",
@@ -179,10 +191,10 @@ FILES = {
     ),
     "evaluate": (
         "the stage's outputs and the ground truth (world, GT poses and depth)",
-        "R/metrics/<stage>.json",
+        "R/metrics/<stage>.json (summary: the scorecard against targets:, casualties, runtimes)",
     ),
     "report": (
-        "R/metrics/*.json (evaluate), the figures they name, R/benchmarks/",
+        "R/metrics/*.json (evaluate, summary included), the figures they name",
         "reports/<run>/index.html",
     ),
     "auction": ("an instance JSON", "a result JSON"),
@@ -249,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
         if name == "auction":
             p.add_argument("--instance", required=True, metavar="IN", help="instance JSON")
             p.add_argument("--out", required=True, metavar="OUT", help="result JSON")
-        if name in ("render", "calibrate", "sparse"):
+        if name in ("render", "calibrate", "compare", "sparse"):
             p.add_argument(
                 "--station", required=True, metavar="ID", help="station id from stations.json"
             )
@@ -265,13 +277,6 @@ def build_parser() -> argparse.ArgumentParser:
 
             p.add_argument(
                 "--stage", required=True, choices=EVAL_STAGES, help="which stage to score"
-            )
-            p.add_argument(
-                "--jobs",
-                type=int,
-                default=1,
-                metavar="N",
-                help="processes for per-station scoring (calibrate)",
             )
     return parser
 

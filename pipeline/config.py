@@ -29,6 +29,7 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "plan": ("camera", "plan", "failures"),
     "render": ("render", "failures"),
     "calibrate": ("camera", "calibrate", "dense"),
+    "compare": ("camera", "calibrate", "dense", "evaluate"),
     "sparse": ("sparse",),
     "dense": ("camera", "dense"),
     "integrate": ("camera", "plan", "integrate"),
@@ -36,11 +37,12 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "evaluate_world": (),
     "evaluate_plan": (),
     "evaluate_render": ("evaluate",),
-    "evaluate_calibrate": ("camera", "calibrate", "dense", "evaluate"),
+    "evaluate_calibrate": (),
     "evaluate_sparse": ("sparse",),
     "evaluate_dense": ("camera", "dense"),
     "evaluate_integrate": ("integrate",),
     "evaluate_floorplan": (),
+    "evaluate_summary": ("targets",),
     "report": (),
 }
 
@@ -320,6 +322,24 @@ class EvaluateConfig:
 
 
 @dataclass(frozen=True)
+class TargetsConfig:
+    """The scorecard's targets (`pipeline.evaluate.summary`)."""
+
+    render_within_tolerance_min: float  #: least share of GT depth within tolerance
+    plan_all_tasks_done: bool  #: every task that appeared is done
+    calibrate_rotation_deg: float  #: largest median rotation error, deg
+    calibrate_direction_deg: float  #: largest median direction error, deg
+    calibrate_scale_pct: float  #: largest median scale error, %
+    dense_completeness: float  #: least completeness on stereo surfaces
+    dense_rms_over_theory_max: float  #: largest judged bin's trimmed RMS / theory
+    dense_rms_over_theory_median: float  #: largest median of the bins' trimmed RMS / theory
+    integrate_ate_ratio: float  #: largest ATE over odometry's
+    integrate_map_f1: float  #: least map F1 at 10 cm
+    floorplan_wall_f1: float  #: least wall-face F1 at 10 cm
+    runtime_min: float  #: longest mission runtime, min
+
+
+@dataclass(frozen=True)
 class Config:
     """A whole run."""
 
@@ -336,6 +356,7 @@ class Config:
     failures: FailuresConfig
     sweep: SweepConfig
     evaluate: EvaluateConfig
+    targets: TargetsConfig
     path: str = ""  #: file the config was read from
 
     # Where each stage writes (docs/DESIGN.md, "Artifacts").

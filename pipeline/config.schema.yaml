@@ -17,7 +17,7 @@ properties:
     type: array
     items:
       enum: [world, camera, plan, render, calibrate, sparse, dense, integrate, floorplan,
-             failures, sweep, evaluate]
+             failures, sweep, evaluate, targets]
     uniqueItems: true
     description: >
       Written by the workflow into each stage's config (results/<run>/config/<stage>.yaml):
@@ -788,6 +788,27 @@ properties:
         uniqueItems: true
         default: [ungated, five_point, opencv_sift, pycolmap_sift]
         description: "Methods run beside the configured calibration on the same pairs: ours without gating; ours without the mount (the stage's gated matches, five-point essential matrix alone, scale from the prior baseline); OpenCV SIFT + ratio test + RANSAC; pycolmap's two-view geometry on SIFT. Each is reported over its own successes and over the pairs every method calibrated."
+
+  targets:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      The scorecard's targets (evaluate's summary marks each met or missed; the report shows
+      them). The defaults are the default mission's; a mission of another size sets its own.
+    properties:
+      render_within_tolerance_min: {type: number, minimum: 0, maximum: 1, default: 0.99, description: "GT depth self-check: least share of an image's pixels within evaluate.mesh_tolerance of the mesh."}
+      plan_all_tasks_done: {type: boolean, default: true, description: Every task that appeared is done.}
+      calibrate_rotation_deg: {type: number, exclusiveMinimum: 0, default: 0.05, description: Largest median rotation error, degrees.}
+      calibrate_direction_deg: {type: number, exclusiveMinimum: 0, default: 0.5, description: Largest median translation direction error, degrees.}
+      calibrate_scale_pct: {type: number, exclusiveMinimum: 0, default: 2.0, description: Largest median scale error, percent.}
+      dense_completeness: {type: number, minimum: 0, maximum: 1, default: 0.85, description: Least completeness on stereo surfaces (pooled over the pairs with depth).}
+      dense_rms_over_theory_max: {type: number, exclusiveMinimum: 0, default: 2.0, description: "Largest trimmed RMS / theory of a judged 1-m depth bin."}
+      dense_rms_over_theory_median: {type: number, exclusiveMinimum: 0, default: 1.2, description: "Largest median over the judged bins of the trimmed RMS / theory."}
+      integrate_ate_ratio: {type: number, exclusiveMinimum: 0, default: 0.2, description: Largest ATE of the optimised poses over the odometry's.}
+      integrate_map_f1: {type: number, minimum: 0, maximum: 1, default: 0.8, description: Least global map F1 at 10 cm.}
+      floorplan_wall_f1: {type: number, minimum: 0, maximum: 1, default: 0.85, description: Least wall-face F1 at 10 cm.}
+      runtime_min: {type: number, exclusiveMinimum: 0, default: 10.0, description: "Longest mission runtime, minutes (first job's start to last job's end)."}
 
 $defs:
   viewpoint:

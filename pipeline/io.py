@@ -384,8 +384,91 @@ def gt_depth_path(station_dir: str | Path, side: str) -> Path:
 
 def write_depth(path: str | Path, depth: np.ndarray) -> None:
     """Write a float32 (H, W) z-depth ``.npy`` (0 = invalid), read back by `read_depth`."""
-    depth = np.asarray(depth, dtype=np.float32)
-    if depth.ndim != 2:
-        raise ValueError(f"depth: expected (H, W), got {depth.shape}")
+    _write_map(path, depth, "depth")
+
+
+def write_disparity(path: str | Path, disparity: np.ndarray) -> None:
+    """Write a float32 (H, W) disparity ``.npy`` in pixels (NaN = invalid)."""
+    _write_map(path, disparity, "disparity")
+
+
+def _write_map(path: str | Path, values: np.ndarray, what: str) -> None:
+    values = np.asarray(values, dtype=np.float32)
+    if values.ndim != 2:
+        raise ValueError(f"{what}: expected (H, W), got {values.shape}")
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    np.save(path, depth)
+    np.save(path, values)
+
+
+# ---------------------------------------------------------------- arrays between stages
+
+MATCH_ARRAYS = ("keypoints_left", "keypoints_right", "matches", "inliers")
+
+
+def write_arrays(path: str | Path, arrays: dict[str, np.ndarray]) -> None:
+    """Write named arrays to a compressed ``.npz`` (read back by `read_arrays`)."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(path, **arrays)
+
+
+def read_arrays(path: str | Path, need: tuple[str, ...] = (), what: str = "arrays") -> dict:
+    """The named arrays of an ``.npz`` written by `write_arrays`.
+
+    Raises:
+        InputError: missing, unreadable, or without the arrays in ``need``.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: {what} file not found")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+    except (ValueError, OSError, EOFError) as exc:
+        raise InputError(f"{path}: cannot read {what}: {exc}") from exc
+    missing = sorted(set(need) - set(data))
+    if missing:
+        raise InputError(f"{path}: missing arrays {missing}")
+    return data
+
+
+def read_matches(path: str | Path) -> dict:
+    """The arrays of a ``matches.npz`` (calibrate's keypoints, matches and inliers).
+
+    Raises:
+        InputError: missing, unreadable, or without the expected arrays.
+    """
+    return read_arrays(path, MATCH_ARRAYS, "matches (run the calibrate stage first)")
+
+
+def read_station(station_dir: str | Path) -> dict:
+    """A station's render as the estimators see it: ``cameras.json``, the images, ``K``.
+
+    Returns ``cameras``, ``rgb`` and ``grey`` (per side) and ``K``.
+
+    Raises:
+        InputError: the renders are missing, corrupt, or not the size of their intrinsics.
+    """
+    cams = read_cameras(station_dir)
+    rgb = {s: read_view_image(station_dir, s, cams) for s in SIDES}
+    grey = {s: cv2.cvtColor(rgb[s], cv2.COLOR_RGB2GRAY) for s in rgb}
+    return {"cameras": cams, "rgb": rgb, "grey": grey, "K": np.array(cams["left"]["K"])}
+
+
+def write_occupancy(path: str | Path, grid: np.ndarray, origin, resolution: float) -> None:
+    """Write an occupancy grid ``.npz``: ``grid``, ``origin`` and ``resolution``.
+
+    ``grid`` has rows along y and columns along x, ``origin`` is the world x-y of cell
+    (0, 0), ``resolution`` the cell side in metres (`pipeline.conventions.world_to_grid`).
+    """
+    arrays = {"grid": grid, "origin": np.asarray(origin, np.float64)}
+    write_arrays(path, {**arrays, "resolution": np.float64(resolution)})
+
+
+def read_occupancy(path: str | Path) -> dict:
+    """An occupancy grid written by `write_occupancy`: ``grid``, ``origin``, ``resolution``.
+
+    Raises:
+        InputError: missing, unreadable, or not such a grid.
+    """
+    data = read_arrays(path, ("grid", "origin", "resolution"), "occupancy grid")
+    return {**data, "resolution": float(data["resolution"])}

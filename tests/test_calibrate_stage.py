@@ -97,13 +97,13 @@ def test_the_ungated_comparison_reuses_the_stage_features_to_the_same_result(
     tiny_run, tmp_path, monkeypatch
 ):
     from pipeline.calibrate import load_pair
-    from pipeline.evaluate.calibrate import run_method, stored_features
+    from pipeline.calibrate.compare import run_method, stored_features
 
     copy_run(tiny_run, tmp_path)
     monkeypatch.chdir(tmp_path)
     cfg = config_mod.load(TINY)
     assert cli.main(["calibrate", "--config", str(TINY), "--station", "s00"]) == 0
-    features, seconds = stored_features(cfg, "s00")
+    features, seconds = stored_features(cfg.pairs_dir / "s00")
     assert features is not None and seconds > 0
     pair = load_pair(cfg, "s00")
     fresh, reused = (
@@ -116,8 +116,8 @@ def test_the_ungated_comparison_reuses_the_stage_features_to_the_same_result(
 
 
 def test_the_five_point_row_takes_the_stage_matches_and_the_prior_baseline():
+    from pipeline.calibrate.compare import five_point
     from pipeline.calibrate.core import CalibResult
-    from pipeline.evaluate.calibrate import five_point
 
     rng = np.random.default_rng(5)
     T_lr, _, ml, mr, _, bad = _scene(rng, noise_px=0.3)

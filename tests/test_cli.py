@@ -1,6 +1,7 @@
 """The `colony` command as installed: non-editable, from another directory."""
 
 import os
+import shutil
 import subprocess
 import sys
 
@@ -17,9 +18,15 @@ from .conftest import REPO, TINY
 def installed(tmp_path_factory):
     """The package built and installed (not editable) into a folder of its own."""
     target = tmp_path_factory.mktemp("installed")
+    source = tmp_path_factory.mktemp("source")  # setuptools builds in the source tree
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(REPO / name, source / name)
+    shutil.copytree(
+        REPO / "pipeline", source / "pipeline", ignore=shutil.ignore_patterns("__pycache__")
+    )
     cmd = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation"]
     proc = subprocess.run(
-        [*cmd, "--target", str(target), str(REPO)], capture_output=True, text=True
+        [*cmd, "--target", str(target), str(source)], capture_output=True, text=True
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     return target

@@ -22,7 +22,10 @@ def test_the_baseline_sweep_is_drawn_only_for_two_or_more_baselines(tmp_path):
 
 
 def test_the_scorecard_marks_each_target_met_or_missed():
-    from pipeline.report import mission_wall_clock, scorecard
+    from pipeline import config as config_mod
+    from pipeline.evaluate.summary import mission_wall_clock, runtime_row, scorecard
+
+    targets = config_mod.from_dict({"run": "t"}).targets
 
     metrics = {
         "render": {"backprojection_within_tolerance_min": 0.999},
@@ -46,7 +49,7 @@ def test_the_scorecard_marks_each_target_met_or_missed():
         "integrate": {"status": "ok", "ate_ratio": 0.15, "map_f1_10cm": 0.7},
         "floorplan": {"wall_f1_10cm": 0.9},
     }
-    verdicts = [(r["stage"], r["ok"]) for r in scorecard(metrics)]
+    verdicts = [(r["stage"], r["ok"]) for r in scorecard(metrics, targets)]
     assert verdicts == [
         ("render", True),
         ("plan", False),
@@ -65,3 +68,11 @@ def test_the_scorecard_marks_each_target_met_or_missed():
     ]
     jobs = [{"seconds": 30.0, "end": 100.0}, {"seconds": 50.0, "end": 200.0}]
     assert mission_wall_clock(jobs) == 130.0 and mission_wall_clock([]) is None  # 70 -> 200
+    assert runtime_row(130.0, targets)["ok"] and not runtime_row(601.0, targets)["ok"]
+    # a mission's own targets: the same numbers judged by looser ones
+    loose = config_mod.from_dict(
+        {"run": "t", "targets": {"calibrate_direction_deg": 1.0, "integrate_map_f1": 0.6}}
+    ).targets
+    verdicts = dict(((r["stage"], r["quantity"]), r["ok"]) for r in scorecard(metrics, loose))
+    assert verdicts[("calibrate", "median translation direction error (deg)")] is True
+    assert verdicts[("integrate", "global map F1 at 10 cm")] is True

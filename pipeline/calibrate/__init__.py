@@ -21,30 +21,21 @@ import logging
 import time
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.calibrate import figures
 from pipeline.calibrate.core import CalibResult, calibrate_pair
 from pipeline.config import CalibrateConfig, Config
-from pipeline.io import read_json, read_view_image, staged_outputs, write_image, write_json
+from pipeline.io import read_station, staged_outputs, write_arrays, write_image, write_json
 from pipeline.vision.floor import up_in_camera
 
 log = logging.getLogger(__name__)
 
 
 def load_pair(cfg: Config, station_id: str) -> dict:
-    """A station's grey images, RGB images and camera record.
-
-    Raises:
-        InputError: the renders are missing or corrupt.
-    """
-    sdir = cfg.renders_dir / station_id
-    cams = read_json(sdir / "cameras.json")
-    rgb = {s: read_view_image(sdir, s, cams) for s in ("left", "right")}
-    grey = {s: cv2.cvtColor(rgb[s], cv2.COLOR_RGB2GRAY) for s in rgb}
-    return {"cameras": cams, "rgb": rgb, "grey": grey, "K": np.array(cams["left"]["K"])}
+    """A station's grey images, RGB images and camera record (`pipeline.io.read_station`)."""
+    return read_station(cfg.renders_dir / station_id)
 
 
 def prior_of(cams: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -114,14 +105,16 @@ def run(cfg: Config, station_id: str) -> Path:
         rec = calib_record(station_id, res, params, prior)
         rec["seconds"]["total"] = time.perf_counter() - t0
         write_json(tmp / "calib.json", rec)
-        np.savez_compressed(
+        write_arrays(
             tmp / "matches.npz",
-            keypoints_left=res.keypoints[0],
-            keypoints_right=res.keypoints[1],
-            matches=res.matches,
-            inliers=res.inliers,
-            descriptors_left=res.descriptors[0],
-            descriptors_right=res.descriptors[1],
+            {
+                "keypoints_left": res.keypoints[0],
+                "keypoints_right": res.keypoints[1],
+                "matches": res.matches,
+                "inliers": res.inliers,
+                "descriptors_left": res.descriptors[0],
+                "descriptors_right": res.descriptors[1],
+            },
         )
         write_image(tmp / "features.png", figures.features_figure(pair["rgb"], res))
         write_image(

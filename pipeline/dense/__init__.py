@@ -40,10 +40,13 @@ from pipeline.dense.floor import floor_depth
 from pipeline.dense.stereo import dense_disparity, fill_background
 from pipeline.io import (
     InputError,
+    read_arrays,
     read_image,
     read_json,
     read_view_image,
     staged_outputs,
+    write_depth,
+    write_disparity,
     write_image,
     write_json,
     write_ply,
@@ -138,11 +141,9 @@ def _pose_confirmed(calib: dict) -> bool:
 
 def _sparse_in_rectified(pdir: Path, rect) -> tuple[np.ndarray, np.ndarray]:
     """Rectified left x (N,) and disparity (N,) of the pair's sparse points."""
-    path = pdir / "sparse.npz"
-    if not path.is_file():
-        raise InputError(f"{path}: sparse points not found (run the sparse stage first)")
-    with np.load(path, allow_pickle=False) as z:
-        pts = z["points"]
+    pts = read_arrays(pdir / "sparse.npz", ("points",), "sparse points (run sparse first)")[
+        "points"
+    ]
     if not len(pts):
         return np.zeros(0), np.zeros(0)
     return cv.rectified_x(pts, rect.R1, rect.P1), cv.rectified_disparity(
@@ -246,7 +247,7 @@ def run(cfg: Config, station_id: str) -> Path:
     z_range = colour_range(z)
     rec["depth_range_m"] = list(z_range)
     with staged_outputs(pdir) as tmp:
-        np.save(tmp / "depth.npy", depth)
+        write_depth(tmp / "depth.npy", depth)
         write_image(tmp / "mask.png", mask_img)
         write_image(tmp / "dense_preview.png", depth_preview(depth, mask, z_range))
         pts, colours, normals = dense_cloud(depth, rgb["left"], K)
@@ -294,7 +295,7 @@ def run_standalone(
     disp = fill_background(matched) if params.fill == "background" else matched
     out_dir = Path(out)
     with staged_outputs(out_dir) as tmp:
-        np.save(tmp / "disparity.npy", disp)
+        write_disparity(tmp / "disparity.npy", disp)
         write_image(tmp / "matched.png", np.where(np.isfinite(matched), 255, 0).astype(np.uint8))
     log.info(
         "dense: %s + %s: %.0f%% of pixels matched, %.0f%% with a disparity -> %s",

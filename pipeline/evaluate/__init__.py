@@ -15,14 +15,21 @@ from pipeline.io import write_json
 
 log = logging.getLogger(__name__)
 
-STAGES = ("world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan")
+STAGES = (
+    "world",
+    "plan",
+    "render",
+    "calibrate",
+    "sparse",
+    "dense",
+    "integrate",
+    "floorplan",
+    "summary",
+)
 
 
-def run(cfg: Config, stage: str, jobs: int = 1) -> Path:
-    """Compute the metrics of one stage and write ``metrics/<stage>.json``.
-
-    ``jobs``: processes for the stages whose scoring runs per station (calibrate).
-    """
+def run(cfg: Config, stage: str) -> Path:
+    """Compute the metrics of one stage and write ``metrics/<stage>.json``."""
     if stage == "world":
         from pipeline.evaluate.world import world_metrics as compute
     elif stage == "plan":
@@ -39,9 +46,11 @@ def run(cfg: Config, stage: str, jobs: int = 1) -> Path:
         from pipeline.evaluate.integrate import integrate_metrics as compute
     elif stage == "floorplan":
         from pipeline.evaluate.floorplan import floorplan_metrics as compute
+    elif stage == "summary":
+        from pipeline.evaluate.summary import summary_metrics as compute
     else:
         raise ValueError(f"unknown stage {stage!r}; expected one of {STAGES}")
-    metrics = compute(cfg, jobs) if stage == "calibrate" else compute(cfg)
+    metrics = compute(cfg)
     out = cfg.metrics_dir / f"{stage}.json"
     write_json(out, {"stage": stage, "run": cfg.run, **metrics})
     log.info("evaluate %s: wrote %s", stage, out)

@@ -1,13 +1,11 @@
 """Calibration metrics: each method's relative pose and matches against ground truth.
 
-On every station the configured calibration (read from ``calib.json`` and
-``matches.npz``) is scored beside the methods of ``evaluate.calibration_methods``,
-run here on the same images: ours without gating (and without the dense
-refinement, so that it compares with the configured method's features-only
-estimate), ours without the mount (the stage's own gated matches through the
-five-point essential matrix alone, at the prior baseline: what the known camera
-height and planar motion buy), OpenCV SIFT + ratio test + RANSAC, and
-pycolmap's two-view geometry on the same SIFT matches.
+On every station the configured calibration (``calib.json`` and ``matches.npz``) is
+scored beside the comparison methods the compare rule ran on the same images
+(``compare.json`` and ``compare.npz``, `pipeline.calibrate.compare`): ours without
+gating, ours without the mount (five-point pose of the stage's gated matches at the
+prior baseline), OpenCV SIFT + ratio test + RANSAC, and pycolmap's two-view geometry
+on the same SIFT matches.
 
 Each method's medians are given twice: over the pairs it calibrated (beside its
 success count), and over the pairs *every* method calibrated, where the
@@ -23,22 +21,24 @@ matches within 2 px of their GT correspondence (`correct_matches`).
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 import math
-import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.calibrate import baselines, calibrate_loaded, load_pair, prior_of
-from pipeline.calibrate.core import CalibResult
 from pipeline.config import Config
 from pipeline.evaluate.render import correct_matches
-from pipeline.io import gt_depth_path, read_cameras, read_depth, read_json, read_stations
-from pipeline.sparse import read_matches
-from pipeline.vision.epipolar import essential
-from pipeline.vision.features import sift_matches
+from pipeline.io import (
+    gt_depth_path,
+    read_arrays,
+    read_cameras,
+    read_depth,
+    read_json,
+    read_matches,
+    read_stations,
+)
 
 log = logging.getLogger(__name__)
 
@@ -69,7 +69,21 @@ def pose_errors(T: np.ndarray, T_gt: np.ndarray) -> dict:
     }
 
 
-def method_metrics(res: CalibResult, T_gt, depth_l, K, T_l, T_r, seconds: float) -> dict:
+@dataclass(frozen=True)
+class Estimate:
+    """One method's stored result on one pair, as the evaluation reads it."""
+
+    status: str
+    reason: str | None
+    T_left_right: np.ndarray | None
+    keypoints: tuple[np.ndarray, np.ndarray]
+    matches: np.ndarray
+    inliers: np.ndarray
+    num_candidates: int
+    scale_source: str | None
+
+
+def method_metrics(res: Estimate, T_gt, depth_l, K, T_l, T_r, seconds: float) -> dict:
     """The numbers of one method on one pair."""
     pl, pr = res.keypoints
     judged, correct = correct_matches(pl, pr, res.matches, depth_l, K, T_l, T_r)
@@ -90,7 +104,7 @@ def method_metrics(res: CalibResult, T_gt, depth_l, K, T_l, T_r, seconds: float)
         "wrong_inlier_share": float(1 - (correct & inl).sum() / (judged & inl).sum())
         if (judged & inl).any()
         else None,
-        "scale_source": res.extra.get("scale_source") if res.T_left_right is not None else None,
+        "scale_source": res.scale_source if res.T_left_right is not None else None,
         "seconds": seconds,
     }
     if res.T_left_right is not None:
@@ -98,135 +112,53 @@ def method_metrics(res: CalibResult, T_gt, depth_l, K, T_l, T_r, seconds: float)
     return out
 
 
-def _stored_result(cfg: Config, station_id: str) -> tuple[CalibResult, float]:
-    pdir = cfg.pairs_dir / station_id
-    calib = read_json(pdir / "calib.json")
-    data = read_matches(pdir / "matches.npz")
-    T = np.array(calib["T_left_right"]) if calib["status"] == "ok" else None
-    res = CalibResult(
-        calib["status"],
-        calib["reason"],
-        T,
-        (data["keypoints_left"], data["keypoints_right"]),
-        data["matches"],
-        data["inliers"].astype(bool),
-        calib["num_candidates"],
-        {
-            "scale_source": calib.get("scale_source"),
-            "T_features": calib.get("T_left_right_features"),
-            "seconds_dense_refinement": calib["seconds"].get("dense_refinement", 0.0),
-        },
-    )
-    return res, float(calib["seconds"].get("total", 0.0))
-
-
-def stored_features(cfg: Config, station_id: str) -> tuple[tuple | None, float]:
-    """The calibrate stage's (points, descriptors) of both images and their seconds, if stored."""
-    pdir = cfg.pairs_dir / station_id
-    z = read_matches(pdir / "matches.npz")
-    if "descriptors_left" not in z:
-        return None, 0.0
-    features = (
-        (z["keypoints_left"], z["descriptors_left"]),
-        (z["keypoints_right"], z["descriptors_right"]),
-    )
-    seconds = read_json(pdir / "calib.json")["seconds"].get("features", 0.0)
-    return features, float(seconds)
-
-
-def five_point(stage: CalibResult, K: np.ndarray, prior: np.ndarray, params) -> CalibResult:
-    """The stage's gated matches through the essential matrix alone, at the prior baseline.
-
-    No planar refinement, no floor sweep, no dense refinement and no check against the
-    prior's bounds: the textbook five-point pose of the same matches, as a user without
-    the mount's height and pitch would get it.
-    """
-    (pl, pr), m = stage.keypoints, stage.matches
-    extra = {"scale_source": "prior"}
-
-    def failed(reason, inl):
-        return CalibResult("failed", reason, None, (pl, pr), m, inl, stage.num_candidates, extra)
-
-    if len(m) < params.min_inliers:
-        return failed(f"too few matches ({len(m)})", np.zeros(len(m), bool))
-    est = essential(pl[m[:, 0]], pr[m[:, 1]], K, params.threshold_px)
-    if est is None:
-        return failed("essential matrix estimation failed", np.zeros(len(m), bool))
-    R, t, inl = est
-    if inl.sum() < params.min_inliers:
-        return failed(f"too few inliers ({int(inl.sum())})", inl)
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, t * np.linalg.norm(prior[:3, 3])
-    return CalibResult("ok", None, T, (pl, pr), m, inl, stage.num_candidates, extra)
-
-
-def run_method(name: str, cfg: Config, pair: dict, sift=None, features=None) -> CalibResult:
-    """Run one comparison method on a loaded pair (``features``: the stage's, for ungated)."""
-    params = cfg.calibrate
-    prior, _ = prior_of(pair["cameras"])
-    if name == "ungated":
-        # beside the features-only row: the dense refinement would hide what gating does
-        ungated = dataclasses.replace(params, gated=False, dense_refine=False)
-        return calibrate_loaded(cfg, pair, ungated, features)
-    fn = {"opencv_sift": baselines.opencv_sift, "pycolmap_sift": baselines.pycolmap_sift}[name]
-    return fn(
-        pair["grey"]["left"],
-        pair["grey"]["right"],
-        pair["K"],
-        prior,
-        ratio=params.ratio,
-        threshold_px=params.threshold_px,
-        min_inliers=params.min_inliers,
-        sift=sift,
+def _estimate(record: dict, arrays: dict, prefix: str = "", T_key: str = "T_left_right"):
+    T = record.get(T_key)
+    return Estimate(
+        record["status"],
+        record["reason"],
+        np.array(T) if record["status"] == "ok" and T is not None else None,
+        (arrays[f"{prefix}keypoints_left"], arrays[f"{prefix}keypoints_right"]),
+        arrays[f"{prefix}matches"],
+        arrays[f"{prefix}inliers"].astype(bool),
+        record["num_candidates"],
+        record.get("scale_source"),
     )
 
 
 def station_metrics(cfg: Config, station_id: str) -> dict:
     """All methods' metrics on one station."""
-    pair = load_pair(cfg, station_id)
-    cams = pair["cameras"]
-    K = pair["K"]
-    truth = read_cameras(cfg.renders_dir / station_id, truth=True)
-    T_l, T_r = (np.array(truth[s]["T_world_cam"]) for s in ("left", "right"))
+    sdir, pdir = cfg.renders_dir / station_id, cfg.pairs_dir / station_id
+    cams = read_cameras(sdir, truth=True)
+    K = np.array(cams["left"]["K"])
+    T_l, T_r = (np.array(cams[s]["T_world_cam"]) for s in ("left", "right"))
     T_gt = cv.relative_pose(T_l, T_r)
-    prior, _ = prior_of(cams)
-    depth_l = read_depth(gt_depth_path(cfg.renders_dir / station_id, "left"))
-    res, secs = _stored_result(cfg, station_id)
-    methods = {OURS: method_metrics(res, T_gt, depth_l, K, T_l, T_r, secs)}
-    if res.status == "ok" and res.extra["T_features"] is not None:
-        before = dataclasses.replace(res, T_left_right=np.array(res.extra["T_features"]))
-        secs_before = secs - res.extra["seconds_dense_refinement"]
+    prior = cv.relative_pose(
+        np.array(cams["left"]["T_world_cam_prior"]), np.array(cams["right"]["T_world_cam_prior"])
+    )
+    depth_l = read_depth(gt_depth_path(sdir, "left"))
+    calib = read_json(pdir / "calib.json")
+    matches = read_matches(pdir / "matches.npz")
+    secs = float(calib["seconds"].get("total", 0.0))
+    ours = _estimate(calib, matches)
+    methods = {OURS: method_metrics(ours, T_gt, depth_l, K, T_l, T_r, secs)}
+    if ours.status == "ok" and calib.get("T_left_right_features") is not None:
+        before = _estimate(calib, matches, T_key="T_left_right_features")
+        secs_before = secs - calib["seconds"].get("dense_refinement", 0.0)
         methods[FEATURES_ONLY] = method_metrics(before, T_gt, depth_l, K, T_l, T_r, secs_before)
-    # ungated differs from the stage only after the features: reuse them, and count their time
-    stage_features, features_seconds = stored_features(cfg, station_id)
-    sift, sift_seconds = None, 0.0
-    for name in cfg.evaluate.calibration_methods:
-        if name == "ungated" and not cfg.calibrate.gated:
-            continue  # the configured method already is ungated
-        if name == "five_point":  # the stage's matches: no features to compute again
-            t0 = time.perf_counter()
-            r = five_point(res, K, prior, cfg.calibrate)
-            secs = time.perf_counter() - t0 + features_seconds
-            methods[name] = method_metrics(r, T_gt, depth_l, K, T_l, T_r, secs)
-            continue
-        uses_sift = name in ("opencv_sift", "pycolmap_sift")
-        if uses_sift and sift is None:  # both SIFT methods share one set of matches
-            t0 = time.perf_counter()
-            grey = pair["grey"]
-            sift = sift_matches(grey["left"], grey["right"], cfg.calibrate.ratio)
-            sift_seconds = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        r = run_method(name, cfg, pair, sift if uses_sift else None, stage_features)
-        secs = time.perf_counter() - t0 + (sift_seconds if uses_sift else features_seconds)
-        methods[name] = method_metrics(r, T_gt, depth_l, K, T_l, T_r, secs)
+    compared = read_json(pdir / "compare.json")["methods"]
+    arrays = read_arrays(pdir / "compare.npz", what="comparison matches")
+    for name, record in compared.items():
+        est = _estimate(record, arrays, prefix=f"{name}.")
+        methods[name] = method_metrics(est, T_gt, depth_l, K, T_l, T_r, record["seconds"])
     return {
         "id": station_id,
         "baseline_gt_m": float(np.linalg.norm(T_gt[:3, 3])),
         "prior": pose_errors(prior, T_gt),
         "prior_bounds": cams["prior_bounds"],
         "figures": {
-            "features": str(cfg.pairs_dir / station_id / "features.png"),
-            "gating": str(cfg.pairs_dir / station_id / "gating.png"),
+            "features": str(pdir / "features.png"),
+            "gating": str(pdir / "gating.png"),
         },
         "methods": methods,
     }
@@ -288,20 +220,10 @@ def summarise(stations: list[dict]) -> dict:
     return out
 
 
-def calibrate_metrics(cfg: Config, jobs: int = 1) -> dict:
-    """Metrics of every station of the plan, ``jobs`` stations at a time (processes)."""
-    plan = read_stations(cfg.plan_dir, truth=True)
-    ids = [st["id"] for st in plan["stations"]]
-    if jobs > 1 and len(ids) > 1:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-        from functools import partial
-
-        spawn = multiprocessing.get_context("spawn")  # no fork of torch's or OpenCV's threads
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=spawn) as pool:
-            stations = list(pool.map(partial(station_metrics, cfg), ids))
-    else:
-        stations = [station_metrics(cfg, sid) for sid in ids]
+def calibrate_metrics(cfg: Config) -> dict:
+    """Metrics of every station of the plan."""
+    plan = read_stations(cfg.plan_dir)
+    stations = [station_metrics(cfg, st["id"]) for st in plan["stations"]]
     for st in stations:
         m = st["methods"]
         log.info(

@@ -271,7 +271,7 @@ def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
     out["ceiling_pixels"] = int(ceiling.sum())
     if info["status"] != "ok":
         return out, {}
-    depth = np.load(pdir / "depth.npy")
+    depth = read_depth(pdir / "depth.npy")
     mask = cv2.imread(str(pdir / "mask.png"), cv2.IMREAD_GRAYSCALE)
     stereo, from_plane = mask == 255, (mask > 0) & (mask < 255)
     focal = info["rectification"]["focal_px"]

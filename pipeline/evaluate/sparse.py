@@ -15,8 +15,8 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.config import Config
 from pipeline.io import (
-    InputError,
     gt_depth_path,
+    read_arrays,
     read_cameras,
     read_depth,
     read_json,
@@ -71,11 +71,8 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
     }
     if info["status"] != "ok":
         return out
-    path = pdir / "sparse.npz"
-    if not path.is_file():
-        raise InputError(f"{path}: sparse points not found (run the sparse stage first)")
-    with np.load(path, allow_pickle=False) as z:
-        pts, uv, sigma = z["points"], z["uv_left"], z["sigma_z"]
+    z = read_arrays(pdir / "sparse.npz", ("points", "uv_left", "sigma_z"), "sparse points")
+    pts, uv, sigma = z["points"], z["uv_left"], z["sigma_z"]
     cams = read_cameras(cfg.renders_dir / station_id, truth=True)
     depth = read_depth(gt_depth_path(cfg.renders_dir / station_id, "left"))
     K = np.array(cams["left"]["K"])

@@ -7,7 +7,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from pipeline.config import Config
-from pipeline.io import read_image, read_json, read_ply_mesh
+from pipeline.io import read_image, read_json, read_occupancy, read_ply_mesh
 
 
 def texture_contrast(rgb: np.ndarray, window: int = 32) -> dict[str, float]:
@@ -29,8 +29,8 @@ def world_metrics(cfg: Config) -> dict:
     area = (
         0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
     )
-    with np.load(wdir / "occupancy.npz") as occ:
-        grid, res = occ["grid"], float(occ["resolution"])
+    occ = read_occupancy(wdir / "occupancy.npz")
+    grid, res = occ["grid"], occ["resolution"]
     rooms = [Polygon(r["polygon"]) for r in plan["rooms"]]
     walls = np.array(plan["walls"], dtype=np.float64)
     wall_length = float(np.hypot(walls[:, 2] - walls[:, 0], walls[:, 3] - walls[:, 1]).sum())

@@ -3,7 +3,7 @@
 ``colony floorplan --config F`` reads ``results/<run>/map/global.ply`` and writes
 ``results/<run>/floorplan/``:
 
-- ``floorplan.json``: docs/DESIGN.md's form, shared with ``floorplan_gt.json``
+- ``floorplan.json``: docs/DESIGN.md's form, the same as the world's GT floor plan
   (``walls`` and ``doors`` as ``[x1, y1, x2, y2]`` wall faces and openings, metres,
   world x-y; ``rooms`` with polygons), plus ``status``, ``reason`` and what the
   extraction found (dominant orientation, band, counts);
@@ -33,7 +33,7 @@ from pipeline.floorplan.walls import (
     refine_angle,
     rooms_from_walls,
 )
-from pipeline.io import read_json, staged_outputs, write_image, write_json
+from pipeline.io import read_json, staged_outputs, write_image, write_json, write_occupancy
 
 log = logging.getLogger(__name__)
 
@@ -168,9 +168,7 @@ def run(cfg: Config) -> Path:
     band = (points[:, 2] >= p.band_m[0]) & (points[:, 2] <= p.band_m[1])
     grid, origin = occupancy(points[band, :2], p.resolution_m)
     with staged_outputs(cfg.floorplan_dir) as tmp:
-        np.savez_compressed(
-            tmp / "occupancy.npz", grid=grid, origin=origin, resolution=p.resolution_m
-        )
+        write_occupancy(tmp / "occupancy.npz", grid, origin, p.resolution_m)
         img = (
             255
             - np.clip(

@@ -46,7 +46,7 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.config import Config, IntegrateConfig
 from pipeline.integrate.graph import Factor, PoseGraph, optimise, optimise_g2o
-from pipeline.io import InputError, read_json, staged_outputs, write_json, write_ply
+from pipeline.io import InputError, read_json, read_station, staged_outputs, write_json, write_ply
 
 log = logging.getLogger(__name__)
 
@@ -276,13 +276,12 @@ def pose_change(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
 
 def visual_factors(cfg: Config, graph: PoseGraph, keys, poses, calibs, stations_ok) -> list[dict]:
     """PnP map-to-map factors between stations whose SIFT maps the other's left camera sees."""
-    from pipeline.calibrate import load_pair
     from pipeline.integrate.visual import pnp_factor, sift, station_map, visible_share
 
     p = cfg.integrate
     maps, lefts, size = {}, {}, {}
     for sid in stations_ok:
-        pair = load_pair(cfg, sid)
+        pair = read_station(cfg.renders_dir / sid)
         cams, K = pair["cameras"], pair["K"]
         views = [sift(pair["grey"][s]) for s in ("left", "right")]
         lefts[sid] = views[0]

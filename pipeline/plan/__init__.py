@@ -17,7 +17,13 @@ import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.config import Config, ConfigError, StationConfig
-from pipeline.io import InputError, read_json, staged_outputs, write_json, write_stations
+from pipeline.io import (
+    read_json,
+    read_occupancy,
+    staged_outputs,
+    write_json,
+    write_stations,
+)
 
 log = logging.getLogger(__name__)
 
@@ -155,11 +161,7 @@ def run(cfg: Config) -> dict[str, Path]:
     """Plan the mission and write ``stations.json`` and ``plan.json``."""
     world_dir = cfg.world_dir
     world = read_json(world_dir / "world.json")  # the world stage must have run
-    occ_path = world_dir / "occupancy.npz"
-    if not occ_path.is_file():
-        raise InputError(f"{occ_path}: occupancy grid not found; run `colony world` first")
-    with np.load(occ_path) as occ:
-        occupancy = {k: occ[k] for k in occ.files}
+    occupancy = read_occupancy(world_dir / "occupancy.npz")  # the world stage's
     if cfg.plan.mode == "auction":
         from pipeline.plan import auction_plan
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.io import InputError, read_json_plain, write_json
+from pipeline.io import InputError, read_json_plain, read_occupancy, write_json
 from pipeline.plan import baselines
 from pipeline.plan import market as mk
 from pipeline.plan.costs import GridCosts, euclidean_matrix
@@ -50,13 +50,8 @@ def cost_matrix(instance: dict, points: np.ndarray, path: str) -> np.ndarray:
         )
         if not grid_file.is_file():
             raise InputError(f"{path}: grid: {grid_file} not found")
-        try:
-            with np.load(grid_file) as occ:
-                costs = GridCosts(occ["grid"], occ["origin"], float(occ["resolution"]))
-        except (KeyError, ValueError, OSError) as exc:
-            raise InputError(
-                f"{grid_file}: not an occupancy grid (grid, origin, resolution): {exc}"
-            ) from exc
+        occ = read_occupancy(grid_file)
+        costs = GridCosts(occ["grid"], occ["origin"], occ["resolution"])
         return costs.matrix(points)
     raise InputError(f'{path}: metric: expected "euclidean" or "grid", got {metric!r}')
 

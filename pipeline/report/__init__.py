@@ -7,7 +7,6 @@ copied images go to ``reports/<run>/assets/``, so the folder works offline.
 
 from __future__ import annotations
 
-import csv
 import importlib.metadata
 import logging
 import math
@@ -62,206 +61,6 @@ def _versions() -> dict[str, str]:
         except importlib.metadata.PackageNotFoundError:
             out[name] = "not installed"
     return out
-
-
-def read_benchmarks(bench_dir: Path) -> list[dict]:
-    """Rows of Snakemake ``benchmark:`` TSV files: job, seconds, max RSS (MB)."""
-    rows = []
-    for path in sorted(bench_dir.rglob("*.tsv")):
-        with open(path) as f:
-            records = list(csv.DictReader(f, delimiter="\t"))
-        if not records:
-            continue
-        rec = records[-1]
-        job = str(path.relative_to(bench_dir).with_suffix(""))
-
-        def _num(key, rec=rec):
-            try:
-                return float(rec.get(key, "nan"))
-            except ValueError:
-                return float("nan")
-
-        rows.append(
-            {
-                "job": job,
-                "seconds": _num("s"),
-                "max_rss_mb": _num("max_rss"),
-                "end": path.stat().st_mtime,
-            }
-        )
-    return rows
-
-
-def mission_wall_clock(benchmarks: list[dict]) -> float | None:
-    """Seconds from the first job's start to the last job's end (``read_benchmarks`` rows).
-
-    A benchmark file is written when its job ends, and its ``s`` is the job's length.
-    """
-    spans = [(b["end"] - b["seconds"], b["end"]) for b in benchmarks if np.isfinite(b["seconds"])]
-    if not spans:
-        return None
-    return max(e for _, e in spans) - min(s for s, _ in spans)
-
-
-def casualties(m: dict) -> dict:
-    """Every casualty of the mission and what became of the stations it touched."""
-    robots = [r for r in m["plan"].get("robots", []) if r.get("failed_at") is not None]
-    calib = {s["id"]: s["methods"]["colony"] for s in m["calibrate"]["stations"]}
-    dense = {s["id"]: s for s in m["dense"]["stations"]}
-    cameras = []
-    for st in m["render"]["stations"]:
-        for side, fault in (st.get("degraded") or {}).items():
-            c = calib.get(st["id"], {})
-            cameras.append(
-                {
-                    "station": st["id"],
-                    "side": side,
-                    "robot": st[side]["robot"],
-                    "fault": fault,
-                    "calibration": c.get("status"),
-                    "reason": c.get("reason"),
-                    "dense": dense.get(st["id"], {}).get("status"),
-                }
-            )
-    failed = [
-        {"station": sid, "stage": "calibrate", "reason": c["reason"]}
-        for sid, c in calib.items()
-        if c["status"] != "ok"
-    ] + [
-        {"station": sid, "stage": "dense", "reason": d["reason"]}
-        for sid, d in dense.items()
-        if d["status"] != "ok" and calib.get(sid, {}).get("status") == "ok"
-    ]
-    return {"robots": robots, "cameras": cameras, "failed_stations": failed}
-
-
-def scorecard(m: dict) -> list[dict]:
-    """One line per stage: its key error against GT, the issue's target, and whether it is met."""
-
-    def row(stage, quantity, value, target, ok, fmt=".3f"):
-        return {
-            "stage": stage,
-            "quantity": quantity,
-            "value": value,
-            "fmt": fmt,
-            "target": target,
-            "ok": None if value is None else ok,
-        }
-
-    r, c, d, i, f = (m[k] for k in ("render", "calibrate", "dense", "integrate", "floorplan"))
-    p = m["plan"]
-    plan_row = row(
-        "plan",
-        "tasks done of tasks appeared",
-        p["num_tasks_done"] / max(p["num_tasks_appeared"], 1),
-        "all",
-        p["num_tasks_done"] == p["num_tasks_appeared"],
-        ".2f",
-    )
-    if i["status"] == "skipped":  # a planning-only mission: no stereo rows
-        return [plan_row]
-    rows = [
-        row(
-            "render",
-            "GT depth self-check: worst image's share within 1 cm of the mesh",
-            r["backprojection_within_tolerance_min"],
-            "≥ 0.99",
-            (r["backprojection_within_tolerance_min"] or 0) >= 0.99,
-            ".4f",
-        ),
-        plan_row,
-        row(
-            "calibrate",
-            "median rotation error (deg)",
-            c["rotation_error_deg_median"],
-            "≤ 0.05",
-            (c["rotation_error_deg_median"] or 1e9) <= 0.05,
-        ),
-        row(
-            "calibrate",
-            "median translation direction error (deg)",
-            c["direction_error_deg_median"],
-            "≤ 0.5",
-            (c["direction_error_deg_median"] or 1e9) <= 0.5,
-        ),
-        row(
-            "calibrate",
-            "median scale error (%)",
-            c["scale_error_pct_median"],
-            "≤ 2",
-            (c["scale_error_pct_median"] or 1e9) <= 2.0,
-            ".2f",
-        ),
-        row(
-            "sparse",
-            "share of points within 5 % of GT depth",
-            m["sparse"]["within_5pct"],
-            "–",
-            None,
-        ),
-        row(
-            "dense",
-            "completeness on stereo surfaces (pooled over the pairs with depth; the floor apart)",
-            d["completeness"],
-            "≥ 0.85",
-            (d["completeness"] or 0) >= 0.85,
-        ),
-        row(
-            "dense",
-            f"RMS / theory at σd = {d['reference_sigma_d_px']} px, worst 1-m bin "
-            f"(≥ {d['min_bin_pixels']} px, worst {100 * d['trim_share']:.0f} % left out)",
-            d["rms_over_theory_trimmed_max"],
-            "≤ 2",
-            (d["rms_over_theory_trimmed_max"] or 1e9) <= 2.0,
-            ".2f",
-        ),
-        row(
-            "dense",
-            "RMS / theory, median of those bins",
-            d["rms_over_theory_trimmed_median"],
-            "≤ 1.2",
-            (d["rms_over_theory_trimmed_median"] or 1e9) <= 1.2,
-            ".2f",
-        ),
-        row(
-            "dense",
-            "RMS / theory, worst bin with every pixel (gross mismatches included)",
-            d["rms_over_theory_max"],
-            "–",
-            None,
-            ".2f",
-        ),
-        row(
-            "dense",
-            "floor pixels within 5 % of GT (median over pairs; mostly the floor-plane test)",
-            d["floor_within_5pct_median"],
-            "–",
-            None,
-        ),
-        row(
-            "integrate",
-            "ATE optimised / ATE odometry (rigidly aligned)",
-            i["ate_ratio"],
-            "≤ 0.2",
-            (i["ate_ratio"] or 1e9) <= 0.2,
-            ".2f",
-        ),
-        row(
-            "integrate",
-            "global map F1 at 10 cm",
-            i["map_f1_10cm"],
-            "≥ 0.8",
-            i["map_f1_10cm"] >= 0.8,
-        ),
-        row(
-            "floorplan",
-            "wall-face F1 at 10 cm",
-            f["wall_f1_10cm"],
-            "≥ 0.85",
-            f["wall_f1_10cm"] >= 0.85,
-        ),
-    ]
-    return rows
 
 
 def depth_to_colour(depth: np.ndarray, vmax: float | None = None) -> np.ndarray:
@@ -811,16 +610,7 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
             map_view = map_view_html(
                 str(cfg.map_dir / "global.ply"), str(cfg.world_dir / "mesh.ply")
             )
-        benchmarks = read_benchmarks(cfg.benchmarks_dir)
-        metrics = {
-            "render": render,
-            "plan": plan,
-            "calibrate": calibrate,
-            "sparse": sparse,
-            "dense": dense,
-            "integrate": integrate,
-            "floorplan": floorplan,
-        }
+        summary = _metrics(cfg, "summary")
         station_pages = (
             write_station_pages(env, tmp, cfg.run, gallery, pairs, calibrate, render, integrate)
             if stereo
@@ -829,9 +619,8 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
         html = env.get_template("index.html.j2").render(
             station_pages=station_pages,
             stereo=stereo,
-            scorecard=scorecard(metrics),
-            casualties=casualties(metrics),
-            wall_clock_s=mission_wall_clock(benchmarks),
+            scorecard=summary["scorecard"],
+            casualties=summary["casualties"],
             run=cfg.run,
             config_text=Path(effective or cfg.path).read_text(),
             config_path=str(effective or cfg.path),
@@ -848,7 +637,7 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
             integrate=integrate,
             map_view=map_view,
             floorplan=floorplan,
-            benchmarks=benchmarks,
+            benchmarks=summary["benchmarks"],
             metrics_dir=str(cfg.metrics_dir),
         )
         (tmp / "index.html").write_text(html)

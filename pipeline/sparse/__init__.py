@@ -27,10 +27,11 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.config import Config, SparseConfig
 from pipeline.io import (
-    InputError,
     read_json,
+    read_matches,
     read_view_image,
     staged_outputs,
+    write_arrays,
     write_image,
     write_json,
     write_ply,
@@ -40,25 +41,6 @@ from pipeline.sparse.figures import depth_points_figure
 from pipeline.vision.colour import colour_range
 
 log = logging.getLogger(__name__)
-
-
-def read_matches(path: Path) -> dict:
-    """The arrays of ``matches.npz``.
-
-    Raises:
-        InputError: missing, unreadable, or without the expected arrays.
-    """
-    if not path.is_file():
-        raise InputError(f"{path}: matches file not found (run the calibrate stage first)")
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-    except (ValueError, OSError) as exc:
-        raise InputError(f"{path}: cannot read matches: {exc}") from exc
-    need = {"keypoints_left", "keypoints_right", "matches", "inliers"}
-    if not need <= set(data):
-        raise InputError(f"{path}: missing arrays {sorted(need - set(data))}")
-    return data
 
 
 def sparse_points(
@@ -155,7 +137,7 @@ def run(cfg: Config, station_id: str) -> Path:
         iu, iv = cv.nearest_pixel(points["uv_left"], rgb.shape)
         colours = rgb[iv, iu]
         write_ply(tmp / "sparse.ply", points["points"], colors=colours)
-        np.savez_compressed(tmp / "sparse.npz", **points)
+        write_arrays(tmp / "sparse.npz", points)
         write_image(
             tmp / "sparse_depth.png", depth_points_figure(rgb, points["uv_left"], z, z_range)
         )

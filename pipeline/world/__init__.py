@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.config import Config, WorldConfig
-from pipeline.io import staged_outputs, write_image, write_json, write_ply
+from pipeline.io import staged_outputs, write_image, write_json, write_occupancy, write_ply
 from pipeline.world import groundtruth
 from pipeline.world.geometry import build_parts
 from pipeline.world.layout import Layout, generate
@@ -108,12 +108,7 @@ def run(cfg: Config) -> dict[str, Path]:
         write_json(tmp / "world.json", groundtruth.world_record(layout, cfg, materials, len(faces)))
         write_json(tmp / "floorplan_gt.json", groundtruth.floorplan(layout))
         grid, origin = groundtruth.occupancy(layout, wcfg.occupancy_resolution, wcfg.robot_radius)
-        np.savez_compressed(
-            tmp / "occupancy.npz",
-            grid=grid,
-            resolution=np.float64(wcfg.occupancy_resolution),
-            origin=origin,
-        )
+        write_occupancy(tmp / "occupancy.npz", grid, origin, wcfg.occupancy_resolution)
         groundtruth.draw_preview(layout, tmp / "preview.png")
     log.info(
         "world: %d rooms, %d furniture, %d posters, %d lights, %d triangles",

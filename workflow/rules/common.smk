@@ -82,7 +82,7 @@ def station_files(pattern):
 
 
 STAGES = ["world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan"]
-PER_STATION = ["render", "calibrate", "sparse", "dense"]
+PER_STATION = ["render", "calibrate", "compare", "sparse", "dense"]
 
 
 def benchmark_files(wildcards):

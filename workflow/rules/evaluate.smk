@@ -70,11 +70,10 @@ rule evaluate_calibrate:
     input:
         config=stage_config("evaluate_calibrate"),
         stations=rules.plan.output.stations,
-        stations_gt=rules.plan.output.stations_gt,
         calib=station_files(rules.calibrate.output.calib),
         matches=station_files(rules.calibrate.output.matches),
-        left=station_files(rules.render.output.left),
-        right=station_files(rules.render.output.right),
+        compared=station_files(rules.compare.output.info),
+        compared_matches=station_files(rules.compare.output.matches),
         depth=station_files(rules.render.output.left_depth_gt),
         cameras=station_files(rules.render.output.cameras),
         cameras_gt=station_files(rules.render.output.cameras_gt),
@@ -84,12 +83,12 @@ rule evaluate_calibrate:
         f"{LOGS}/evaluate_calibrate.log",
     benchmark:
         f"{BENCH}/evaluate_calibrate.tsv"
-    threads: workflow.cores  # the comparison methods run per station, in parallel
+    threads: 1
     resources:
-        mem_mb=3000,
-        runtime=30,
+        mem_mb=2000,
+        runtime=10,
     shell:
-        "colony evaluate --config {input.config} --stage calibrate --jobs {threads} > {log} 2>&1"
+        "colony evaluate --config {input.config} --stage calibrate > {log} 2>&1"
 
 
 rule evaluate_sparse:
@@ -188,3 +187,23 @@ rule evaluate_floorplan:
         runtime=10,
     shell:
         "colony evaluate --config {input.config} --stage floorplan > {log} 2>&1"
+
+
+# The scorecard against the run's targets, the casualties and the jobs' runtimes.
+rule evaluate_summary:
+    input:
+        config=stage_config("evaluate_summary"),
+        metrics=expand(f"{RESULTS}/metrics/{{stage}}.json", stage=STAGES),
+        benchmarks=benchmark_files,
+    output:
+        f"{RESULTS}/metrics/summary.json",
+    log:
+        f"{LOGS}/evaluate_summary.log",
+    benchmark:
+        f"{BENCH}/evaluate_summary.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    shell:
+        "colony evaluate --config {input.config} --stage summary > {log} 2>&1"

@@ -2,8 +2,7 @@ rule report:
     input:
         config=stage_config("report"),
         effective=stage_config("effective"),
-        metrics=expand(f"{RESULTS}/metrics/{{stage}}.json", stage=STAGES),
-        benchmarks=benchmark_files,
+        metrics=expand(f"{RESULTS}/metrics/{{stage}}.json", stage=[*STAGES, "summary"]),
         # the figures and files the report shows
         mesh=rules.world.output.mesh,
         world_preview=rules.world.output.preview,
