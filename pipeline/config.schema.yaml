@@ -151,7 +151,7 @@ properties:
         exclusiveMinimum: 10
         exclusiveMaximum: 170
         default: 60.0
-        description: Horizontal field of view, degrees (the paper's camera has 60).
+        description: Horizontal field of view, degrees.
       mount_height:
         type: number
         exclusiveMinimum: 0
@@ -234,7 +234,7 @@ properties:
         type: array
         items: {type: string}
         default: []
-        description: Rooms whose observation points appear only when a robot reaches their doorway; each gets a known point at its door.
+        description: Rooms whose observation points appear when a robot reaches their door; each gets a known point there.
       hidden_cities:
         type: integer
         minimum: 0
@@ -283,7 +283,7 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 3.0
-        description: Prior bounds dtheta_max and dT_max as this multiple of the relative prior error's standard deviation.
+        description: Prior bounds dtheta_max and dT_max, in standard deviations of the relative prior error.
       stations:
         type: array
         default: []
@@ -335,7 +335,7 @@ properties:
         type: integer
         minimum: 0
         default: 0
-        description: Seed of the render noise. Each image's sampler seed is a fixed hash of it, the station and the side, so the same seed gives the same pixels however the mission runs on a machine (threads, job order, processes); another seed is another draw of the noise.
+        description: Seed of the render noise; the same seed gives the same pixels, another seed another draw.
       near_clip:
         type: number
         exclusiveMinimum: 0
@@ -388,16 +388,16 @@ properties:
         minimum: -1
         maximum: 1
         default: 0.3
-        description: "Metric scale comes from the floor-plane sweep when the floor lines up with at least this mean ZNCC; else from the prior baseline."
+        description: Least mean ZNCC of the floor-plane sweep for the floor to give the metric scale; else the prior baseline.
       dense_refine:
         type: boolean
         default: true
-        description: "Refine heading and baseline direction by the vertical offsets of the dense matches (the dense section's matcher) before the floor sweep: the features alone pin the relative heading to about 0.03 deg."
+        description: "Refine heading and baseline direction by the vertical offsets of the dense section's matches."
       dense_refine_iterations:
         type: integer
         minimum: 1
         default: 2
-        description: Most rounds of rectify, match and refit in the dense refinement (it stops earlier once the pose moves less than 0.002 deg).
+        description: Most rounds of rectify, match and refit in the dense refinement; it stops once the pose settles.
 
   sparse:
     type: object
@@ -453,12 +453,12 @@ properties:
         minimum: 0
         maximum: 100
         default: 15
-        description: "Margin (percent) by which the best cost must beat the second best. When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: without hole rims, 10 -> 20 took the RMS/theory ratio at 0.25 px from 2.18 to 1.91 for 1 point of completeness (GT-pose rectification); with the hole rims dropped, 20 -> 15 gains 2 points of completeness for about 0.13 of the ratio."
+        description: Margin (percent) by which the best matching cost must beat the second best.
       speckle_window:
         type: integer
         minimum: 0
         default: 600
-        description: "Largest connected blob of disparities (pixels) removed as a speckle; 0 turns speckle filtering off. When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: 200 -> 600 takes the RMS/theory ratio at 0.25 px from 2.77 to 2.18 at no cost in completeness (the wrong blobs on dark ceilings are a few hundred pixels)."
+        description: Largest connected blob of disparities (pixels) removed as a speckle; 0 turns speckle filtering off.
       speckle_range:
         type: integer
         minimum: 0
@@ -473,40 +473,40 @@ properties:
         type: number
         minimum: 0
         default: 2.0
-        description: Disparity steps above this (px) between neighbours are depth edges; pixels within half a block of one are dropped (block-matching fattening). 0 keeps them.
+        description: Disparity step (px) that marks a depth edge; pixels within half a block of one are dropped. 0 keeps them.
       min_zncc:
         type: number
         minimum: -1
         maximum: 1
         default: -1
-        description: "A match is kept when the right image, warped onto the left by the window's mean disparity, agrees with the left in a 9x9 window by at least this ZNCC. It drops matches in render noise and flat areas, and also some correct low-contrast ones (When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: 0.3 -> RMS/theory 2.65 -> 2.37, completeness -1.3 points). -1 turns the check off."
+        description: "Least 9x9 ZNCC of the left image and the right warped by the window's mean disparity; -1 turns it off."
       hole_rim_px:
         type: array
         items: {type: integer, minimum: 0}
         minItems: 2
         maxItems: 2
         default: [2, 1]
-        description: "Matches within this many pixels [along, across the rectified rows] of a hole in the disparity map (hole_min_area or larger) are dropped: their blocks straddle the matched surface and what made the hole (an occlusion, a doorway whose far side lies outside the search range), and they hold most of the gross errors. When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: [0, 0] -> [1, 1] takes the RMS/theory ratio at 0.25 px from 2.20 to 1.48 for 2.1 points of completeness; [2, 1] with uniqueness_ratio 15 and floor_min_zncc 0.6 gives 1.36 at completeness 0.852 (0.861 with hole_min_area 100); [2, 2] gives 1.10 at 0.833. [0, 0] keeps them."
+        description: Drop matches within [along, across the rows] pixels of a hole of hole_min_area or more; [0, 0] keeps them.
       hole_min_area:
         type: integer
         minimum: 1
         default: 100
-        description: "Holes smaller than this (pixels; isolated rejections inside a surface) keep their rim. When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: 20 -> 100 gains 1 point of completeness at no cost in the RMS/theory ratio."
+        description: Holes smaller than this (pixels; isolated rejections inside a surface) keep their rim.
       stretch:
         type: array
         items: {type: number, exclusiveMinimum: 0.2, maximum: 5}
         default: [1.2, 1.45]
-        description: "Extra SGBM passes with the right image stretched along the rows by these factors, for surfaces foreshortened differently in the two views (a verged pair's walls): a surface whose disparity falls by 1 - k px per px looks fronto-parallel at factor k. Pixels the first pass left empty take the candidate whose warped right image agrees best with the left (9x9 ZNCC); the edge check runs again on the fused map, and the hole rims on what they add. [] turns them off."
+        description: Right-image row stretches k of extra SGBM passes (k fits a disparity slope of 1 - k px/px); [] is off.
       wide_block_size:
         type: integer
         minimum: 0
         default: 0
-        description: "Block side of one more SGBM pass, whose matches fill what the first pass left empty like the stretched passes' (weak, magnified texture on near walls needs a larger window). 0 turns it off."
+        description: Block side of one more SGBM pass that fills what the earlier passes left empty, pixels; 0 turns it off.
       fill:
         type: string
         enum: [none, background]
         default: none
-        description: "What becomes of the pixels the checks rejected. none: they stay invalid (a map wants no invented depth). background: each takes the smaller of the nearest kept disparities left and right of it on its row, the surface behind an occlusion (SGM's occlusion filling), then a 5x5 median; benchmarks count a missing pixel as wrong. The stand-alone mode fills by default."
+        description: "Rejected pixels: none keeps them invalid; background fills them from the surface behind (occlusion fill)."
       wls:
         type: boolean
         default: false
@@ -525,7 +525,7 @@ properties:
         type: number
         minimum: 0
         default: 0.2
-        description: The search range is the sparse points' disparity range widened by this share of its width on both sides (and at least 16 px).
+        description: "Share of the sparse points' disparity range added on both sides of the search range (at least 16 px)."
       max_num_disparities:
         type: integer
         minimum: 16
@@ -539,17 +539,17 @@ properties:
       require_refined_pose:
         type: boolean
         default: true
-        description: "Refuse a pair (status failed, with the reason) whose calibration ran the dense refinement and had to keep the feature pose (too few matched, textured windows): such a pose can be tenths of a degree off, a bias of pixels in every disparity. A calibration without the refinement (calibrate.dense_refine false) is not refused."
+        description: Refuse a pair whose calibration ran the dense refinement but had to keep the feature pose.
       floor_plane:
         type: boolean
         default: true
-        description: "Test the known floor plane (camera height, calibrated pose) and give its depth to the pixels that pass: where SGBM found nothing, and where SGBM's disparity is within 1 px of the plane's; stereo that sees something in front of the floor keeps its depth. The claim stops half a test window short of what failed the test."
+        description: "Give the known floor plane's depth to the pixels that pass the floor test (floor_min_zncc)."
       floor_min_zncc:
         type: number
         minimum: -1
         maximum: 1
         default: 0.6
-        description: "A pixel passes the floor test when the floor-warped right image agrees with the left in an 11x11 window by at least this ZNCC. When it was chosen (earlier metrics: all pixels both cameras see, the floor included, per-pair bins; the README has today's), on the default mission: 0.8 gives completeness 0.864, 0.7 gives 0.883 with no floor pixel off by more than 5 %, 0.6 gives 0.890 with 0.1 % of them off. On all 20 default pairs, with the hole rims: 0.7 -> 0.6 gains 1.4 points of completeness, and 99.85 % of the floor pixels (median over pairs) stay within 5 %."
+        description: Least 11x11 ZNCC of the left image and the floor-warped right for a pixel to pass the floor test.
       max_rectify_rotation_deg:
         type: number
         exclusiveMinimum: 0
@@ -560,13 +560,13 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: "Map integration (integrate stage): a GTSAM pose graph over every viewpoint of every calibrated station, and the fused map."
+    description: "Map integration (integrate stage): a GTSAM pose graph over every calibrated viewpoint, and the fused map."
     properties:
       robust:
         type: string
         enum: [gnc, huber, none]
         default: gnc
-        description: "How the pair and map-to-map factors are made robust: GTSAM's graduated non-convexity (truncated least squares; start priors and odometry are known inliers), a Huber kernel, or none. Levenberg-Marquardt underneath."
+        description: "How pair and map-to-map factors are made robust: gnc (GTSAM's graduated non-convexity), huber, none."
       huber_k:
         type: number
         exclusiveMinimum: 0
@@ -591,7 +591,7 @@ properties:
       visual:
         type: boolean
         default: true
-        description: "Add map-to-map factors from image correspondences: each station's SIFT points, triangulated with its calibration, located in another station's left image by PnP."
+        description: "Add map-to-map factors by locating each station's triangulated SIFT points in another's left image (PnP)."
       visual_ratio:
         type: number
         exclusiveMinimum: 0
@@ -613,12 +613,12 @@ properties:
         minimum: 0
         maximum: 1
         default: 0.2
-        description: Two stations are tried when this share of one's SIFT map projects into the other's left image under the poses optimised without map-to-map factors.
+        description: "Two stations are tried when this share of one's SIFT map projects into the other's left image."
       visual_max_correction_m:
         type: number
         exclusiveMinimum: 0
         default: 0.5
-        description: A PnP result further than this from the poses optimised without map-to-map factors is refused (repeated textures in other rooms give confident wrong poses), m.
+        description: A PnP result further than this from the poses optimised without map-to-map factors is refused, m.
       visual_max_correction_deg:
         type: number
         exclusiveMinimum: 0
@@ -637,29 +637,29 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.1
-        description: Largest correspondence distance of the first ICP round, m; later rounds halve it twice. It must cover the pose error left after the pair factors (a few cm on the default mission); larger lets ICP slide onto the wrong wall.
+        description: Largest correspondence distance of the first ICP round, m; later rounds halve it twice.
       icp_min_overlap:
         type: number
         minimum: 0
         maximum: 1
         default: 0.2
-        description: Share of either cloud within half icp_max_distance_m of the other under the current poses that makes two stations candidates.
+        description: Share of either cloud within half icp_max_distance_m of the other (current poses) for ICP to be tried.
       icp_min_fitness:
         type: number
         minimum: 0
         maximum: 1
         default: 0.3
-        description: An ICP result is kept when at least this share of the source has a correspondence in the last round, and
+        description: Least share of the source with a correspondence in the last ICP round for a result to be kept.
       icp_max_rmse_m:
         type: number
         exclusiveMinimum: 0
         default: 0.03
-        description: An ICP result is kept when, also, the inlier RMSE of the last round is at most this, m.
+        description: Largest inlier RMSE of the last ICP round for a result to be kept, m.
       icp_effective_points:
         type: number
         exclusiveMinimum: 0
         default: 200
-        description: "Independent constraints an ICP result is worth: Open3D's information matrix sums every correspondence as if independent, so it is scaled to this many points at the inlier RMSE."
+        description: "Independent constraints an ICP result is worth: its information matrix is scaled to this many points."
       fuse_voxel_m:
         type: number
         exclusiveMinimum: 0
@@ -678,7 +678,7 @@ properties:
         minItems: 2
         maxItems: 2
         default: [2.15, 2.6]
-        description: "Height band (m, above the floor) the walls are cut from: above the door tops and the tallest furniture, below the ceiling, so only walls reach it and lintels carry them across doors."
+        description: "Height band the walls are cut from, m above the floor: above door tops and furniture, below the ceiling."
       door_band_m:
         type: array
         items: {type: number}
@@ -705,7 +705,7 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.3
-        description: A face unseen for longer than this along its line is split there; collinear pieces closer than this are one face.
+        description: Gap along a wall line that splits a face, m; collinear pieces closer than this are one face.
       min_wall_length_m:
         type: number
         exclusiveMinimum: 0
@@ -721,7 +721,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: "The colony's casualties: robots that die during the mission (auction mode: the market re-bids their tasks) and robots whose cameras degrade (a sensor model applied to their renders, seeded by render.seed)."
+    description: "The colony's casualties: robots that die during the mission and robots whose cameras degrade."
     properties:
       robots:
         type: array
@@ -747,7 +747,7 @@ properties:
             noise_std: {type: number, minimum: 0, default: 0.0, description: "Extra Gaussian sensor noise, grey levels (0-255), independent per pixel and channel."}
             blur_sigma_px: {type: number, minimum: 0, default: 0.0, description: Defocus blur (Gaussian), pixels.}
             dead_pixels: {type: number, minimum: 0, maximum: 1, default: 0.0, description: Share of pixels stuck at black or white (the same pixels in every image of that camera).}
-            exposure_drift: {type: number, default: 0.0, description: "Exposure change in stops per minute of mission time (at capture time t the image is scaled by 2^(drift t / 60))."}
+            exposure_drift: {type: number, default: 0.0, description: "Exposure change in stops per minute of mission time: the image at time t (s) is scaled by 2^(drift t / 60)."}
 
   sweep:
     type: object
@@ -787,15 +787,13 @@ properties:
         items: {type: string, enum: [ungated, five_point, opencv_sift, pycolmap_sift]}
         uniqueItems: true
         default: [ungated, five_point, opencv_sift, pycolmap_sift]
-        description: "Methods run beside the configured calibration on the same pairs: ours without gating; ours without the mount (the stage's gated matches, five-point essential matrix alone, scale from the prior baseline); OpenCV SIFT + ratio test + RANSAC; pycolmap's two-view geometry on SIFT. Each is reported over its own successes and over the pairs every method calibrated."
+        description: "Methods run beside the configured one: ungated (no gating), five_point (no mount), OpenCV and pycolmap SIFT."
 
   targets:
     type: object
     additionalProperties: false
     default: {}
-    description: >
-      The scorecard's targets (evaluate's summary marks each met or missed; the report shows
-      them). The defaults are the default mission's; a mission of another size sets its own.
+    description: "The scorecard's targets: evaluate's summary marks each met or missed, and the report shows them."
     properties:
       render_within_tolerance_min: {type: number, minimum: 0, maximum: 1, default: 0.99, description: "GT depth self-check: least share of an image's pixels within evaluate.mesh_tolerance of the mesh."}
       plan_all_tasks_done: {type: boolean, default: true, description: Every task that appeared is done.}
