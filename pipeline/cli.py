@@ -200,6 +200,27 @@ FILES = {
     "auction": ("an instance JSON", "a result JSON"),
     "sweep": ("a run config with sweep.failed_robots", "one run per variant, and its report"),
 }
+_LAYOUT = {
+    "renders": "renders/<run>",
+    "report": "reports/<run>",
+    **{k: f"results/<run>/{k}" for k in config_mod.FOLDERS if k not in ("renders", "report")},
+}
+
+#: The artifact folders each stage reads or writes (``--world DIR`` ..., `Config.folder`).
+STAGE_FOLDERS = {
+    "world": ("world",),
+    "plan": ("world", "plan"),
+    "render": ("world", "plan", "renders"),
+    "calibrate": ("renders", "pairs"),
+    "compare": ("renders", "pairs"),
+    "sparse": ("renders", "pairs"),
+    "dense": ("renders", "pairs"),
+    "integrate": ("plan", "renders", "pairs", "map"),
+    "floorplan": ("map", "floorplan"),
+    "evaluate": ("world", "plan", "renders", "pairs", "map", "floorplan", "metrics", "benchmarks"),
+    "report": ("world", "renders", "pairs", "map", "floorplan", "metrics", "report"),
+}
+
 NEEDS_CONFIG = {name for name in STAGES if name not in ("auction", "dense", "integrate")}
 
 
@@ -236,6 +257,14 @@ def build_parser() -> argparse.ArgumentParser:
         )
         if name in NEEDS_CONFIG:
             p.add_argument("--config", required=True, metavar="FILE", help="run config (YAML)")
+        for kind in STAGE_FOLDERS.get(name, ()):
+            p.add_argument(
+                f"--{kind}",
+                metavar="DIR",
+                dest=f"folder_{kind}",
+                help=f"the {kind} folder (default: the run's, {_LAYOUT[kind]}; relative to "
+                "--workdir)",
+            )
         if name == "dense":
             p.add_argument("--config", metavar="FILE", help="run config (YAML)")
             p.add_argument("--station", metavar="ID", help="station id (with --config)")
@@ -317,6 +346,9 @@ def main(argv: list[str] | None = None) -> int:
         _enter(args)
         wants_config = args.command in NEEDS_CONFIG or getattr(args, "config", None)
         cfg = config_mod.load(args.config) if wants_config else None
+        if cfg is not None:
+            folders = {k: getattr(args, f"folder_{k}") for k in STAGE_FOLDERS.get(args.command, ())}
+            cfg = cfg.with_folders(**folders)
         STAGES[args.command][1](args, cfg)
     except (config_mod.ConfigError, InputError) as exc:
         print(f"colony {args.command}: error: {exc}", file=sys.stderr)

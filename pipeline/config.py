@@ -359,7 +359,37 @@ class Config:
     targets: TargetsConfig
     path: str = ""  #: file the config was read from
 
-    # Where each stage writes (docs/DESIGN.md, "Artifacts").
+    #: folders given on the command line in place of the run's layout (`with_folders`)
+    folders: tuple[tuple[str, str], ...] = ()
+
+    def folder(self, kind: str) -> Path:
+        """Where the artifacts of ``kind`` (one of `FOLDERS`) are: given, or the run's layout.
+
+        The layout (docs/DESIGN.md, "Artifacts"): ``results/<run>/<kind>`` for world, plan,
+        pairs (one folder per station), map, floorplan, metrics and benchmarks;
+        ``renders/<run>`` and ``reports/<run>``.
+        """
+        given = dict(self.folders)
+        if kind in given:
+            return Path(given[kind])
+        if kind not in FOLDERS:
+            raise KeyError(f"unknown artifact folder {kind!r}; expected one of {FOLDERS}")
+        if kind == "renders":
+            return Path("renders") / self.run
+        if kind == "report":
+            return Path("reports") / self.run
+        return self.results_dir / kind
+
+    def with_folders(self, **folders: str | Path | None) -> Config:
+        """This config with some artifact folders given explicitly (None: the layout's)."""
+        given = dict(self.folders)
+        for kind, path in folders.items():
+            if kind not in FOLDERS:
+                raise KeyError(f"unknown artifact folder {kind!r}; expected one of {FOLDERS}")
+            if path is not None:
+                given[kind] = str(path)
+        return dataclasses.replace(self, folders=tuple(sorted(given.items())))
+
     @property
     def results_dir(self) -> Path:
         """``results/<run>``."""
@@ -367,52 +397,67 @@ class Config:
 
     @property
     def world_dir(self) -> Path:
-        """``results/<run>/world``."""
-        return self.results_dir / "world"
+        """The world stage's folder (``results/<run>/world``)."""
+        return self.folder("world")
 
     @property
     def plan_dir(self) -> Path:
-        """``results/<run>/plan``."""
-        return self.results_dir / "plan"
+        """The plan stage's folder (``results/<run>/plan``)."""
+        return self.folder("plan")
 
     @property
     def metrics_dir(self) -> Path:
-        """``results/<run>/metrics``."""
-        return self.results_dir / "metrics"
+        """The evaluation's folder (``results/<run>/metrics``)."""
+        return self.folder("metrics")
 
     @property
     def pairs_dir(self) -> Path:
-        """``results/<run>/pairs`` (one folder per station)."""
-        return self.results_dir / "pairs"
+        """One folder per station (``results/<run>/pairs``)."""
+        return self.folder("pairs")
 
     @property
     def map_dir(self) -> Path:
-        """``results/<run>/map`` (pose graph, optimised poses, global map)."""
-        return self.results_dir / "map"
+        """Pose graph, optimised poses, global map (``results/<run>/map``)."""
+        return self.folder("map")
 
     @property
     def floorplan_dir(self) -> Path:
-        """``results/<run>/floorplan``."""
-        return self.results_dir / "floorplan"
+        """The floor plan's folder (``results/<run>/floorplan``)."""
+        return self.folder("floorplan")
 
     @property
     def renders_dir(self) -> Path:
-        """``renders/<run>``."""
-        return Path("renders") / self.run
+        """One folder per station's render (``renders/<run>``)."""
+        return self.folder("renders")
 
     @property
     def report_dir(self) -> Path:
-        """``reports/<run>``."""
-        return Path("reports") / self.run
+        """The report's folder (``reports/<run>``)."""
+        return self.folder("report")
 
     @property
     def benchmarks_dir(self) -> Path:
-        """``results/<run>/benchmarks`` (Snakemake ``benchmark:`` files)."""
-        return self.results_dir / "benchmarks"
+        """Snakemake's ``benchmark:`` files (``results/<run>/benchmarks``)."""
+        return self.folder("benchmarks")
 
+
+#: The artifact folders a stage's command line may give (``--world DIR`` ...).
+FOLDERS = (
+    "world",
+    "plan",
+    "renders",
+    "pairs",
+    "map",
+    "floorplan",
+    "metrics",
+    "benchmarks",
+    "report",
+)
 
 #: The sections of a run config, in schema order.
-SECTIONS = tuple(f.name for f in dataclasses.fields(Config) if f.name not in ("run", "path"))
+SECTIONS = tuple(
+    f.name for f in dataclasses.fields(Config) if f.name not in ("run", "path", "folders")
+)
 
 # ---------------------------------------------------------------- loading
 

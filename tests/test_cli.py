@@ -101,3 +101,16 @@ def test_a_stage_config_holds_only_its_sections(tmp_path):
 def test_every_stage_reads_only_sections_that_exist():
     for stage, sections in config_mod.STAGE_SECTIONS.items():
         assert set(sections) <= set(config_mod.SECTIONS), stage
+
+
+def test_a_stage_reads_and_writes_the_folders_it_is_given(tiny_run, tmp_path, monkeypatch):
+    import shutil as sh
+
+    from pipeline import cli
+
+    sh.copytree(tiny_run / "renders" / "tiny", tmp_path / "my_renders")
+    monkeypatch.chdir(tmp_path)
+    argv = ["calibrate", "--config", str(TINY), "--station", "s00"]
+    assert cli.main([*argv, "--renders", "my_renders", "--pairs", "my_pairs"]) == 0
+    assert (tmp_path / "my_pairs" / "s00" / "calib.json").is_file()
+    assert not (tmp_path / "results").exists() and not (tmp_path / "renders").exists()

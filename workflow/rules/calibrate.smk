@@ -9,6 +9,8 @@ rule calibrate:
         matches=f"{RESULTS}/pairs/{{station}}/matches.npz",
         features=f"{RESULTS}/pairs/{{station}}/features.png",
         gating=f"{RESULTS}/pairs/{{station}}/gating.png",
+    params:
+        folders=folders(renders="input.left:2", pairs="output.calib:2"),
     log:
         f"{LOGS}/calibrate/{{station}}.log",
     benchmark:
@@ -18,4 +20,4 @@ rule calibrate:
         mem_mb=3000,
         runtime=10,
     shell:
-        "colony calibrate --config {input.config} --station {wildcards.station} > {log} 2>&1"
+        "colony calibrate --config {input.config} {params.folders} --station {wildcards.station} > {log} 2>&1"

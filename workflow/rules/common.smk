@@ -2,6 +2,7 @@
 # of the per-station rules.
 import hashlib
 import json
+import os
 import sys
 
 from pipeline import config as colony_config
@@ -44,6 +45,38 @@ RENDERS = f"renders/{RUN}"
 LOGS = f"{RESULTS}/logs"
 BENCH = f"{RESULTS}/benchmarks"
 STAGE_CONFIGS = f"{RESULTS}/config"
+
+
+#: The run's artifact folders (pipeline.config.Config.folder), where a rule has no file to
+#: name one by (a station list that is empty in a planning-only mission).
+LAYOUT = {
+    **{k: f"{RESULTS}/{k}" for k in colony_config.FOLDERS},
+    "renders": RENDERS,
+    "report": f"reports/{RUN}",
+}
+
+
+def folders(**spec):
+    """A params function: ``--<kind> DIR`` per kind, DIR the folder holding a declared file.
+
+    ``kind="input.left:2"``: two levels above ``input.left`` (a list's first file). So
+    each stage works on the files Snakemake gives it, wherever a storage plugin put them.
+    """
+
+    def flags(wildcards, input, output):
+        parts = []
+        for kind, where in spec.items():
+            source, levels = where.split(":")
+            which, name = source.split(".")
+            files = getattr({"input": input, "output": output}[which], name)
+            path = files if isinstance(files, str) else (files[0] if len(files) else None)
+            folder = LAYOUT[kind] if path is None else str(path)
+            for _ in range(int(levels) if path is not None else 0):
+                folder = os.path.dirname(folder)
+            parts.append(f"--{kind} {folder}")
+        return " ".join(parts)
+
+    return flags
 
 
 def stage_config(stage):

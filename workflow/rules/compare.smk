@@ -11,6 +11,8 @@ rule compare:
     output:
         info=f"{RESULTS}/pairs/{{station}}/compare.json",
         matches=f"{RESULTS}/pairs/{{station}}/compare.npz",
+    params:
+        folders=folders(renders="input.left:2", pairs="output.info:2"),
     log:
         f"{LOGS}/compare/{{station}}.log",
     benchmark:
@@ -20,4 +22,4 @@ rule compare:
         mem_mb=3000,
         runtime=10,
     shell:
-        "colony compare --config {input.config} --station {wildcards.station} > {log} 2>&1"
+        "colony compare --config {input.config} {params.folders} --station {wildcards.station} > {log} 2>&1"

@@ -13,6 +13,8 @@ rule dense:
         cloud=f"{RESULTS}/pairs/{{station}}/dense.ply",
         info=f"{RESULTS}/pairs/{{station}}/dense.json",
         preview=f"{RESULTS}/pairs/{{station}}/dense_preview.png",
+    params:
+        folders=folders(renders="input.left:2", pairs="output.info:2"),
     log:
         f"{LOGS}/dense/{{station}}.log",
     benchmark:
@@ -22,4 +24,4 @@ rule dense:
         mem_mb=3000,
         runtime=10,
     shell:
-        "colony dense --config {input.config} --station {wildcards.station} > {log} 2>&1"
+        "colony dense --config {input.config} {params.folders} --station {wildcards.station} > {log} 2>&1"

@@ -7,7 +7,9 @@ rule evaluate_world:
         occupancy=rules.world.output.occupancy,
         floorplan=rules.world.output.floorplan,
     output:
-        f"{RESULTS}/metrics/world.json",
+        metrics=f"{RESULTS}/metrics/world.json",
+    params:
+        folders=folders(world="input.world:1", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_world.log",
     benchmark:
@@ -17,7 +19,7 @@ rule evaluate_world:
         mem_mb=2000,
         runtime=10,
     shell:
-        "colony evaluate --config {input.config} --stage world > {log} 2>&1"
+        "colony evaluate --config {input.config} {params.folders} --stage world > {log} 2>&1"
 
 
 rule evaluate_plan:
@@ -27,7 +29,9 @@ rule evaluate_plan:
         stations=rules.plan.output.stations,
         stations_gt=rules.plan.output.stations_gt,
     output:
-        f"{RESULTS}/metrics/plan.json",
+        metrics=f"{RESULTS}/metrics/plan.json",
+    params:
+        folders=folders(plan="input.plan:1", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_plan.log",
     benchmark:
@@ -37,7 +41,7 @@ rule evaluate_plan:
         mem_mb=1000,
         runtime=10,
     shell:
-        "colony evaluate --config {input.config} --stage plan > {log} 2>&1"
+        "colony evaluate --config {input.config} {params.folders} --stage plan > {log} 2>&1"
 
 
 rule evaluate_render:
@@ -53,7 +57,9 @@ rule evaluate_render:
         cameras=station_files(rules.render.output.cameras),
         cameras_gt=station_files(rules.render.output.cameras_gt),
     output:
-        f"{RESULTS}/metrics/render.json",
+        metrics=f"{RESULTS}/metrics/render.json",
+    params:
+        folders=folders(world="input.mesh:1", plan="input.stations:1", renders="input.cameras:2", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_render.log",
     benchmark:
@@ -63,7 +69,7 @@ rule evaluate_render:
         mem_mb=4000,
         runtime=20,
     shell:
-        "colony evaluate --config {input.config} --stage render > {log} 2>&1"
+        "colony evaluate --config {input.config} {params.folders} --stage render > {log} 2>&1"
 
 
 rule evaluate_calibrate:
@@ -78,7 +84,9 @@ rule evaluate_calibrate:
         cameras=station_files(rules.render.output.cameras),
         cameras_gt=station_files(rules.render.output.cameras_gt),
     output:
-        f"{RESULTS}/metrics/calibrate.json",
+        metrics=f"{RESULTS}/metrics/calibrate.json",
+    params:
+        folders=folders(plan="input.stations:1", renders="input.cameras:2", pairs="input.calib:2", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_calibrate.log",
     benchmark:
@@ -88,7 +96,7 @@ rule evaluate_calibrate:
         mem_mb=2000,
         runtime=10,
     shell:
-        "colony evaluate --config {input.config} --stage calibrate > {log} 2>&1"
+        "colony evaluate --config {input.config} {params.folders} --stage calibrate > {log} 2>&1"
 
 
 rule evaluate_sparse:
@@ -102,7 +110,9 @@ rule evaluate_sparse:
         cameras=station_files(rules.render.output.cameras),
         cameras_gt=station_files(rules.render.output.cameras_gt),
     output:
-        f"{RESULTS}/metrics/sparse.json",
+        metrics=f"{RESULTS}/metrics/sparse.json",
+    params:
+        folders=folders(plan="input.stations:1", renders="input.cameras:2", pairs="input.info:2", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_sparse.log",
     benchmark:
@@ -112,7 +122,7 @@ rule evaluate_sparse:
         mem_mb=1000,
         runtime=10,
     shell:
-        "colony evaluate --config {input.config} --stage sparse > {log} 2>&1"
+        "colony evaluate --config {input.config} {params.folders} --stage sparse > {log} 2>&1"
 
 
 rule evaluate_dense:
@@ -131,7 +141,9 @@ rule evaluate_dense:
         cameras=station_files(rules.render.output.cameras),
         cameras_gt=station_files(rules.render.output.cameras_gt),
     output:
-        f"{RESULTS}/metrics/dense.json",
+        metrics=f"{RESULTS}/metrics/dense.json",
+    params:
+        folders=folders(world="input.world:1", plan="input.stations:1", renders="input.cameras:2", pairs="input.info:2", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_dense.log",
     benchmark:
@@ -141,7 +153,7 @@ rule evaluate_dense:
         mem_mb=3000,
         runtime=20,
     shell:
-        "colony evaluate --config {input.config} --stage dense > {log} 2>&1"
+        "colony evaluate --config {input.config} {params.folders} --stage dense > {log} 2>&1"
 
 
 rule evaluate_integrate:
@@ -156,7 +168,9 @@ rule evaluate_integrate:
         cameras=station_files(rules.render.output.cameras),
         cameras_gt=station_files(rules.render.output.cameras_gt),
     output:
-        f"{RESULTS}/metrics/integrate.json",
+        metrics=f"{RESULTS}/metrics/integrate.json",
+    params:
+        folders=folders(world="input.mesh:1", plan="input.stations:1", renders="input.cameras:2", map="input.info:1", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_integrate.log",
     benchmark:
@@ -166,7 +180,7 @@ rule evaluate_integrate:
         mem_mb=4000,
         runtime=20,
     shell:
-        "colony evaluate --config {input.config} --stage integrate > {log} 2>&1"
+        "colony evaluate --config {input.config} {params.folders} --stage integrate > {log} 2>&1"
 
 
 rule evaluate_floorplan:
@@ -176,7 +190,9 @@ rule evaluate_floorplan:
         svg=rules.floorplan.output.svg,
         gt=rules.world.output.floorplan,
     output:
-        f"{RESULTS}/metrics/floorplan.json",
+        metrics=f"{RESULTS}/metrics/floorplan.json",
+    params:
+        folders=folders(world="input.gt:1", floorplan="input.plan:1", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_floorplan.log",
     benchmark:
@@ -186,7 +202,7 @@ rule evaluate_floorplan:
         mem_mb=1000,
         runtime=10,
     shell:
-        "colony evaluate --config {input.config} --stage floorplan > {log} 2>&1"
+        "colony evaluate --config {input.config} {params.folders} --stage floorplan > {log} 2>&1"
 
 
 # The scorecard against the run's targets, the casualties and the jobs' runtimes.
@@ -196,7 +212,9 @@ rule evaluate_summary:
         metrics=expand(f"{RESULTS}/metrics/{{stage}}.json", stage=STAGES),
         benchmarks=benchmark_files,
     output:
-        f"{RESULTS}/metrics/summary.json",
+        metrics=f"{RESULTS}/metrics/summary.json",
+    params:
+        folders=folders(metrics="output.metrics:1", benchmarks="input.benchmarks:1"),
     log:
         f"{LOGS}/evaluate_summary.log",
     benchmark:
@@ -206,4 +224,4 @@ rule evaluate_summary:
         mem_mb=500,
         runtime=5,
     shell:
-        "colony evaluate --config {input.config} --stage summary > {log} 2>&1"
+        "colony evaluate --config {input.config} {params.folders} --stage summary > {log} 2>&1"

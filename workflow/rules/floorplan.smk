@@ -8,6 +8,8 @@ rule floorplan:
         svg=f"{RESULTS}/floorplan/floorplan.svg",
         occupancy=f"{RESULTS}/floorplan/occupancy.npz",
         image=f"{RESULTS}/floorplan/occupancy.png",
+    params:
+        folders=folders(map="input.info:1", floorplan="output.plan:1"),
     log:
         f"{LOGS}/floorplan.log",
     benchmark:
@@ -17,4 +19,4 @@ rule floorplan:
         mem_mb=2000,
         runtime=10,
     shell:
-        "colony floorplan --config {input.config} > {log} 2>&1"
+        "colony floorplan --config {input.config} {params.folders} > {log} 2>&1"

@@ -15,6 +15,8 @@ rule integrate:
         poses=f"{RESULTS}/map/poses.json",
         cloud=f"{RESULTS}/map/global.ply",
         info=f"{RESULTS}/map/integrate.json",
+    params:
+        folders=folders(plan="input.plan:1", renders="input.cameras:2", pairs="input.calib:2", map="output.info:1"),
     log:
         f"{LOGS}/integrate.log",
     benchmark:
@@ -24,4 +26,4 @@ rule integrate:
         mem_mb=4000,
         runtime=20,
     shell:
-        "colony integrate --config {input.config} > {log} 2>&1"
+        "colony integrate --config {input.config} {params.folders} > {log} 2>&1"

@@ -8,6 +8,8 @@ checkpoint plan:
         stations=f"{RESULTS}/plan/stations.json",
         stations_gt=f"{RESULTS}/plan/stations_gt.json",
         plan=f"{RESULTS}/plan/plan.json",
+    params:
+        folders=folders(world="input.world:1", plan="output.plan:1"),
     log:
         f"{LOGS}/plan.log",
     benchmark:
@@ -17,4 +19,4 @@ checkpoint plan:
         mem_mb=1000,
         runtime=10,
     shell:
-        "colony plan --config {input.config} > {log} 2>&1"
+        "colony plan --config {input.config} {params.folders} > {log} 2>&1"

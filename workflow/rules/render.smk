@@ -14,6 +14,8 @@ rule render:
         cameras_gt=f"{RENDERS}/{{station}}/cameras_gt.json",
         left_depth_gt=f"{RENDERS}/{{station}}/left_depth_gt.npy",
         right_depth_gt=f"{RENDERS}/{{station}}/right_depth_gt.npy",
+    params:
+        folders=folders(world="input.world:1", plan="input.stations:1", renders="output.left:2"),
     log:
         f"{LOGS}/render/{{station}}.log",
     benchmark:
@@ -25,5 +27,5 @@ rule render:
         mem_mb=4000,
         runtime=60,
     shell:
-        "colony render --config {input.config} --station {wildcards.station} --threads {threads} "
+        "colony render --config {input.config} {params.folders} --station {wildcards.station} --threads {threads} "
         "> {log} 2>&1"

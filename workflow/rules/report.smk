@@ -17,7 +17,9 @@ rule report:
         depth=station_files(rules.dense.output.depth),
         dense_preview=station_files(rules.dense.output.preview),
     output:
-        f"reports/{RUN}/index.html",
+        html=f"reports/{RUN}/index.html",
+    params:
+        folders=folders(world="input.mesh:1", renders="input.left:2", pairs="input.features:2", map="input.map:1", floorplan="input.floorplan:1", metrics="input.metrics:1", report="output.html:1"),
     log:
         f"{LOGS}/report.log",
     benchmark:
@@ -27,4 +29,4 @@ rule report:
         mem_mb=2000,
         runtime=10,
     shell:
-        "colony report --config {input.config} --effective {input.effective} > {log} 2>&1"
+        "colony report --config {input.config} {params.folders} --effective {input.effective} > {log} 2>&1"

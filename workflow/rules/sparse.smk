@@ -10,6 +10,8 @@ rule sparse:
         points=f"{RESULTS}/pairs/{{station}}/sparse.npz",
         info=f"{RESULTS}/pairs/{{station}}/sparse.json",
         figure=f"{RESULTS}/pairs/{{station}}/sparse_depth.png",
+    params:
+        folders=folders(renders="input.left:2", pairs="output.info:2"),
     log:
         f"{LOGS}/sparse/{{station}}.log",
     benchmark:
@@ -19,4 +21,4 @@ rule sparse:
         mem_mb=1000,
         runtime=5,
     shell:
-        "colony sparse --config {input.config} --station {wildcards.station} > {log} 2>&1"
+        "colony sparse --config {input.config} {params.folders} --station {wildcards.station} > {log} 2>&1"

@@ -9,6 +9,8 @@ rule world:
         preview=f"{RESULTS}/world/preview.png",
         parts=directory(f"{RESULTS}/world/parts"),
         textures=directory(f"{RESULTS}/world/textures"),
+    params:
+        folders=folders(world="output.world:1"),
     log:
         f"{LOGS}/world.log",
     benchmark:
@@ -18,4 +20,4 @@ rule world:
         mem_mb=2000,
         runtime=10,
     shell:
-        "colony world --config {input.config} > {log} 2>&1"
+        "colony world --config {input.config} {params.folders} > {log} 2>&1"
