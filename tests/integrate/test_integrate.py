@@ -18,7 +18,7 @@ from pipeline.integrate.registration import register, to_right_perturbation
 from pipeline.io import InputError
 from pipeline.plan.odometry import OdometryNoise, dead_reckon
 
-from .conftest import REPO
+from ..conftest import REPO
 
 CFG = config_mod.from_dict({"run": "t"})
 M = mount(CFG)

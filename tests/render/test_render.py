@@ -15,7 +15,7 @@ from pipeline.evaluate.render import MeshDistance, round_trip_errors
 from pipeline.io import gt_depth_path, read_cameras, read_image, read_json, read_ply_mesh
 from pipeline.render.mitsuba_backend import image_seed
 
-from .conftest import TINY
+from ..conftest import TINY
 
 
 @pytest.fixture(scope="module")

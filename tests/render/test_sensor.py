@@ -8,7 +8,7 @@ from pipeline import config as config_mod
 from pipeline.config import CameraFaultConfig
 from pipeline.render import sensor
 
-from .conftest import TINY
+from ..conftest import TINY
 
 
 def _fault(**kw):

@@ -13,7 +13,7 @@ from pipeline.calibrate import baselines, pose
 from pipeline.evaluate.calibrate import pose_errors
 from pipeline.io import read_json, write_image
 
-from .conftest import TINY, copy_run
+from ..conftest import TINY, copy_run
 from .test_pose import K, _scene
 
 

@@ -220,7 +220,7 @@ def test_points_below_the_floor_are_flagged():
 def test_dense_stage_writes_its_files_and_fails_after_a_failed_calibration(
     tiny_run, tmp_path, monkeypatch
 ):
-    from .conftest import TINY, copy_run
+    from ..conftest import TINY, copy_run
 
     copy_run(tiny_run, tmp_path)
     monkeypatch.chdir(tmp_path)

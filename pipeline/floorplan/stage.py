@@ -1,0 +1,182 @@
+"""The floorplan stage's driver (what it does: `pipeline.floorplan`)."""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.config import Config
+from pipeline.floorplan.walls import (
+    combine_bands,
+    dominant_angle,
+    doors_between,
+    find_doors,
+    find_faces,
+    merge_door_faces,
+    refine_angle,
+    rooms_from_walls,
+)
+from pipeline.io import read_json, staged_outputs, write_image, write_json, write_occupancy
+
+log = logging.getLogger(__name__)
+
+#: a wall seen only below the door tops must be at least this long, m
+MIN_LOW_BAND_WALL = 1.0
+
+
+def occupancy(xy: np.ndarray, resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """(grid of point counts (H, W), origin (x, y) of cell (0, 0)) of 2-D points."""
+    if len(xy) == 0:
+        return np.zeros((1, 1), np.int32), np.zeros(2)
+    origin = xy.min(axis=0) - resolution
+    ij = np.floor((xy - origin) / resolution).astype(int)
+    shape = ij.max(axis=0)[::-1] + 2
+    grid = np.zeros(shape, np.int32)
+    np.add.at(grid, (ij[:, 1], ij[:, 0]), 1)
+    return grid, origin
+
+
+def plan_svg(plan: dict, margin: float = 0.5, scale: float = 50.0) -> str:
+    """The floor plan as SVG (y up, 50 px per metre): rooms filled, walls black, doors orange."""
+    pts = [p for r in plan["rooms"] for p in r["polygon"]]
+    pts += [p for x1, y1, x2, y2 in plan["walls"] + plan["doors"] for p in ((x1, y1), (x2, y2))]
+    if not pts:
+        return '<svg xmlns="http://www.w3.org/2000/svg" width="10" height="10"/>\n'
+    arr = np.asarray(pts, float)
+    x0, y0 = arr.min(axis=0) - margin
+    x1, y1 = arr.max(axis=0) + margin
+    width, height = (x1 - x0) * scale, (y1 - y0) * scale
+
+    def px(x, y):
+        return (x - x0) * scale, (y1 - y) * scale
+
+    def line(seg, style):
+        (ax, ay), (bx, by) = px(*seg[:2]), px(*seg[2:])
+        return f'<line x1="{ax:.1f}" y1="{ay:.1f}" x2="{bx:.1f}" y2="{by:.1f}" {style}/>'
+
+    out = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0f}" height="{height:.0f}" '
+        f'viewBox="0 0 {width:.0f} {height:.0f}">',
+        f'<rect width="{width:.0f}" height="{height:.0f}" fill="white"/>',
+    ]
+    for r in plan["rooms"]:
+        poly = " ".join("{:.1f},{:.1f}".format(*px(*p)) for p in r["polygon"])
+        cx, cy = px(*np.mean(r["polygon"], axis=0))
+        out.append(f'<polygon points="{poly}" fill="#e3f2fd"><title>{r["id"]}</title></polygon>')
+        out.append(
+            f'<text x="{cx:.1f}" y="{cy:.1f}" font-size="12" text-anchor="middle" '
+            f'fill="#555">{r["id"]}</text>'
+        )
+    out += [line(w, 'stroke="black" stroke-width="3"') for w in plan["walls"]]
+    door = 'stroke="#ef6c00" stroke-width="3" stroke-dasharray="6,4"'
+    out += [line(d, door) for d in plan["doors"]]
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+def extract(points: np.ndarray, normals: np.ndarray, params) -> dict:
+    """Walls, doors and rooms of a world-frame map (points and normals (N, 3))."""
+    z = points[:, 2]
+    band = (z >= params.band_m[0]) & (z <= params.band_m[1])
+    low = (z >= params.door_band_m[0]) & (z <= params.door_band_m[1])
+    info = {"band_points": int(band.sum()), "door_band_points": int(low.sum())}
+    xy, nxy = points[band, :2], normals[band, :2]
+    if len(xy) < params.min_points:
+        return {
+            "walls": [],
+            "doors": [],
+            "rooms": [],
+            "status": "failed",
+            "reason": f"{len(xy)} map points in the wall band {list(params.band_m)} m "
+            f"(fewer than floorplan.min_points = {params.min_points})",
+            **info,
+        }
+    low_xy, low_n = points[low, :2], normals[low, :2]
+
+    def faces_at(theta):
+        args = (theta, params.min_points, params.max_gap_m, params.min_wall_length_m)
+        high = find_faces(xy, nxy, *args)
+        return high, find_faces(low_xy, low_n, *args)
+
+    theta = dominant_angle(nxy)
+    high, _ = faces_at(theta)
+    refined = refine_angle(xy, high)
+    if np.isfinite(refined):
+        theta = refined
+    high, low_faces = faces_at(theta)
+    faces = combine_bands(high, low_faces, params.max_gap_m, MIN_LOW_BAND_WALL)
+    walls, doors, closed = [], doors_between(faces, low_xy, params.door_behind_m), []
+    for f in faces:
+        closed.append(f.segment())
+        s = f.s0
+        for d0, d1 in find_doors(f, low_xy, params.door_behind_m):
+            doors.append(f.segment(d0, d1))
+            if d0 - s >= params.min_wall_length_m:
+                walls.append(f.segment(s, d0))
+            s = d1
+        if f.s1 - s >= params.min_wall_length_m:
+            walls.append(f.segment(s, f.s1))
+    closed += doors  # a door closes its room for the room raster
+    doors = merge_door_faces(doors)
+    polygons, raster = rooms_from_walls(closed, params.resolution_m, params.min_room_area_m2)
+    rooms = [{"id": f"room{i}", "polygon": p.round(4).tolist()} for i, p in enumerate(polygons)]
+    info.update(
+        dominant_angle_deg=math.degrees(theta),
+        num_faces=len(faces),
+        num_faces_high_band=len(high),
+        room_raster=raster,
+    )
+    return {"walls": walls, "doors": doors, "rooms": rooms, "status": "ok", "reason": None, **info}
+
+
+def run(cfg: Config) -> Path:
+    """Cut the floor plan from the global map; returns the floorplan directory."""
+    import open3d as o3d
+
+    t0 = time.perf_counter()
+    p = cfg.floorplan
+    integrate = read_json(cfg.map_dir / "integrate.json")
+    cloud = o3d.io.read_point_cloud(str(cfg.map_dir / "global.ply"))
+    points = np.asarray(cloud.points)
+    normals = np.asarray(cloud.normals) if cloud.has_normals() else np.zeros_like(points)
+    if integrate["status"] == "skipped":
+        plan = {"walls": [], "doors": [], "rooms": [], "status": "skipped"}
+        plan["reason"] = integrate["reason"]
+    elif integrate["status"] != "ok":
+        plan = {"walls": [], "doors": [], "rooms": [], "status": "failed"}
+        plan["reason"] = f"integration failed: {integrate['reason']}"
+    else:
+        plan = extract(points, normals, p)
+    plan = {"schema": 1, **plan, "band_m": list(p.band_m), "door_band_m": list(p.door_band_m)}
+    band = (points[:, 2] >= p.band_m[0]) & (points[:, 2] <= p.band_m[1])
+    grid, origin = occupancy(points[band, :2], p.resolution_m)
+    with staged_outputs(cfg.floorplan_dir) as tmp:
+        write_occupancy(tmp / "occupancy.npz", grid, origin, p.resolution_m)
+        img = (
+            255
+            - np.clip(
+                grid
+                * (255.0 / max(1, np.percentile(grid[grid > 0], 90) if (grid > 0).any() else 1)),
+                0,
+                255,
+            )
+        ).astype(np.uint8)
+        write_image(tmp / "occupancy.png", np.repeat(img[::-1, :, None], 3, axis=2))
+        (tmp / "floorplan.svg").write_text(plan_svg(plan))
+        plan["seconds"] = time.perf_counter() - t0
+        write_json(tmp / "floorplan.json", plan)
+    if plan["status"] == "ok":
+        log.info(
+            "floorplan: %d wall faces, %d doors, %d rooms (orientation %.1f deg)",
+            len(plan["walls"]),
+            len(plan["doors"]),
+            len(plan["rooms"]),
+            plan["dominant_angle_deg"],
+        )
+    else:
+        log.warning("floorplan: %s: %s", plan["status"], plan["reason"])
+    return cfg.floorplan_dir

@@ -1,0 +1,171 @@
+"""The pose graph's own factors: start priors, odometry chains and pair factors.
+
+Their covariances come from the mount's planar motion and each robot's dead reckoning.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import gtsam
+import numpy as np
+
+from pipeline import conventions as cv
+from pipeline.config import Config, IntegrateConfig
+from pipeline.integrate.graph import Factor, PoseGraph
+from pipeline.io import InputError, read_json
+
+log = logging.getLogger(__name__)
+
+PLANAR_SIGMA = 1e-3
+#: std of a robot's start pose, where its dead reckoning begins
+START_SIGMA = 1e-3
+#: the inlier count the pair sigmas are given at
+PAIR_REFERENCE_INLIERS = 200
+#: points this close to the floor are left out of ICP, m
+
+
+def mount(cfg: Config) -> np.ndarray:
+    """``T_base_cam``: the camera in the robot's base frame (x forward, z up)."""
+    return cv.robot_to_camera_pose(0.0, 0.0, 0.0, cfg.camera.mount_height, cfg.camera.pitch)
+
+
+def planar_covariance(
+    var_yaw: float, var_xy, T_base_cam: np.ndarray, direction: float = 0.0
+) -> np.ndarray:
+    """Camera-frame covariance of a base-frame planar error (yaw, x, y; the rest tight).
+
+    ``var_xy`` is one variance (isotropic) or ``(along, across)`` variances of the
+    displacement whose heading in the base frame is ``direction``.
+    """
+    p2 = PLANAR_SIGMA**2
+    along, across = (var_xy, var_xy) if np.isscalar(var_xy) else var_xy
+    c, s = math.cos(direction), math.sin(direction)
+    R = np.array([[c, -s], [s, c]])
+    xy = R @ np.diag([max(along, 1e-12), max(across, 1e-12)]) @ R.T
+    base = np.diag([p2, p2, max(var_yaw, 1e-12), 0.0, 0.0, p2])
+    base[3:5, 3:5] = xy
+    Ad = gtsam.Pose3(cv.invert_pose(T_base_cam)).AdjointMap()
+    return Ad @ base @ Ad.T
+
+
+def odometry_covariance(
+    ds: float, turned: float, odometry, T_base_cam, direction: float = 0.0
+) -> np.ndarray:
+    """Covariance of the believed motion over ``ds`` metres and ``turned`` radians.
+
+    The plan's dead-reckoning model (``pipeline.plan.odometry``): heading error
+    variance ``yaw_per_m^2 ds + yaw_per_rad^2 turned``; along the displacement
+    (heading ``direction`` in the first pose's base frame) the distance error
+    ``trans^2 ds``; across it, the heading error of the turns (made before the
+    straights) and half the drift of the straights, acting over the distance.
+    """
+    yaw_m = math.radians(odometry.yaw_std_per_m_deg)
+    yaw_r = math.radians(odometry.yaw_std_per_rad_deg)
+    var_turn, var_drift = yaw_r**2 * turned, yaw_m**2 * ds
+    along = odometry.trans_std**2 * ds
+    across = (var_turn + var_drift / 4.0) * ds**2
+    return planar_covariance(var_turn + var_drift, (along, across), T_base_cam, direction)
+
+
+def pair_covariance(num_inliers: int, params: IntegrateConfig) -> np.ndarray:
+    """Isotropic pair-factor covariance, growing as 1/sqrt(inliers) below the reference count."""
+    k = math.sqrt(PAIR_REFERENCE_INLIERS / max(num_inliers, 1))
+    rot = math.radians(params.pair_rot_sigma_deg) * k
+    trans = params.pair_trans_sigma_m * k
+    return np.diag([rot**2] * 3 + [trans**2] * 3)
+
+
+def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict]:
+    """The pose graph of the mission without map-to-map factors.
+
+    Returns:
+        (graph, key of each named variable, per-station calibration records).
+    """
+    plan = read_json(cfg.plan_dir / "plan.json")
+    stations = {s["id"]: s for s in read_json(cfg.plan_dir / "stations.json")["stations"]}
+    calibs = {}
+    for sid in stations:
+        path = cfg.pairs_dir / sid / "calib.json"
+        if not path.is_file():
+            raise InputError(f"{path}: not found (run the calibrate stage first)")
+        calibs[sid] = read_json(path)
+    ok = [sid for sid in stations if calibs[sid]["status"] == "ok"]
+    graph, keys = PoseGraph(), {}
+
+    def key(name: str, T: np.ndarray) -> int:
+        if name not in keys:
+            keys[name] = len(keys)
+            graph.initial[keys[name]] = np.asarray(T, float)
+        return keys[name]
+
+    M = mount(cfg)
+    for sid in ok:
+        for side in ("left", "right"):
+            key(f"{sid}/{side}", stations[sid][side]["T_world_cam_prior"])
+    if plan.get("mode") == "auction":
+        _odometry_chains(cfg, plan, stations, set(ok), graph, key, M)
+    else:
+        yaw = math.radians(cfg.plan.prior_yaw_std_deg)
+        cov = planar_covariance(yaw**2, cfg.plan.prior_xy_std**2, M)
+        for sid in ok:
+            for side in ("left", "right"):
+                name = f"{sid}/{side}"
+                T = np.asarray(stations[sid][side]["T_world_cam_prior"])
+                graph.add(Factor("prior", keys[name], None, T, cov, {"view": name}))
+    for sid in ok:
+        c = calibs[sid]
+        graph.add(
+            Factor(
+                "pair",
+                keys[f"{sid}/left"],
+                keys[f"{sid}/right"],
+                np.asarray(c["T_left_right"]),
+                pair_covariance(c["num_inliers"], cfg.integrate),
+                {"station": sid, "inliers": c["num_inliers"]},
+            )
+        )
+    return graph, keys, calibs
+
+
+def _odometry_chains(cfg, plan, stations, ok, graph, key, M) -> None:
+    """Start priors and the odometry factors of every robot's drive.
+
+    The chain follows each robot's odometer log leg by leg (``plan.json``'s
+    ``odometry``): legs cut short at a stop or spent waiting for a partner, cities, and
+    viewpoints of stations that were not captured or not calibrated all add their
+    distance and turn to the next factor. The noise grows with what the robot
+    *believes* it drove, its odometer's readings; the true path is not read.
+    """
+    starts = {r["id"]: r["start"] for r in plan["robots"]}
+    start_cov = np.diag([START_SIGMA**2] * 6)
+    for robot, legs in plan["odometry"].items():
+        x, y, yaw = starts[robot]
+        T_start = cv.robot_to_camera_pose(x, y, yaw, cfg.camera.mount_height, cfg.camera.pitch)
+        prev = key(f"start/{robot}", T_start)
+        graph.add(Factor("prior", prev, None, T_start, start_cov, {"view": f"start/{robot}"}))
+        prev_T, ds, turned = T_start, 0.0, 0.0
+        for leg in legs:
+            ds, turned = ds + leg["distance_m"], turned + leg["turned_rad"]
+            sid, side = leg["task"], leg["side"]
+            if side is None or sid not in ok:
+                continue  # a stop, a wait, a city or an unusable station: the chain runs on
+            view = f"{sid}/{side}"
+            T_prior = np.asarray(stations[sid][side]["T_world_cam_prior"])
+            cur = key(view, T_prior)
+            rel = cv.relative_pose(prev_T, T_prior)
+            step = (M @ rel @ cv.invert_pose(M))[:2, 3]  # in the first pose's base frame
+            graph.add(
+                Factor(
+                    "odometry",
+                    prev,
+                    cur,
+                    rel,
+                    odometry_covariance(
+                        ds, turned, cfg.plan.odometry, M, math.atan2(step[1], step[0])
+                    ),
+                    {"robot": robot, "view": view, "distance_m": ds, "turned_rad": turned},
+                )
+            )
+            prev, prev_T, ds, turned = cur, T_prior, 0.0, 0.0

@@ -1,0 +1,172 @@
+"""Map-to-map factors between stations, and the fusion of the pair clouds into one map.
+
+The factors come from PnP on SIFT maps and from ICP on the dense clouds.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+
+import numpy as np
+
+from pipeline import conventions as cv
+from pipeline.config import Config
+from pipeline.integrate.graph import Factor, PoseGraph
+from pipeline.io import read_json, read_station
+
+log = logging.getLogger(__name__)
+
+FLOOR_CLEARANCE = 0.05
+#: stations farther apart than this are not tested for overlap, m
+MAX_OVERLAP_DISTANCE = 15.0
+#: why a mission without stereo stations has no map
+
+
+def without_floor(cloud, T_world_cam: np.ndarray, clearance: float = FLOOR_CLEARANCE):
+    """The cloud less its points within ``clearance`` of the floor (z = 0 in the world).
+
+    The floor looks the same wherever ICP slides it: left in, it matches at any
+    horizontal offset, dominates the fitness and hides whether the walls agree.
+    It constrains only height, roll and pitch, which the robots know anyway.
+    """
+    z = np.asarray(cloud.points) @ T_world_cam[2, :3] + T_world_cam[2, 3]
+    return cloud.select_by_index(np.flatnonzero(z > clearance))
+
+
+def map_to_map_factors(cfg: Config, graph: PoseGraph, keys, poses, stations_ok) -> list[dict]:
+    """ICP between every two stations whose clouds overlap under ``poses``; adds the good ones."""
+    from pipeline.integrate.registration import load_cloud, overlap, register
+
+    p = cfg.integrate
+    clouds = {}
+    for sid in stations_ok:
+        path = cfg.pairs_dir / sid / "dense.ply"
+        if path.is_file():
+            c = without_floor(load_cloud(path, p.icp_voxel_m), poses[keys[f"{sid}/left"]])
+            if len(c.points) >= 100:
+                clouds[sid] = c
+    edges = []
+    for a, b in itertools.combinations(sorted(clouds), 2):
+        Ta, Tb = poses[keys[f"{a}/left"]], poses[keys[f"{b}/left"]]
+        if np.linalg.norm(Ta[:3, 3] - Tb[:3, 3]) > MAX_OVERLAP_DISTANCE:
+            continue
+        T_ab = cv.relative_pose(Ta, Tb)  # b's cloud into a's frame
+        near = 0.5 * p.icp_max_distance_m
+        share = max(
+            overlap(clouds[b], clouds[a], T_ab, near),
+            overlap(clouds[a], clouds[b], cv.invert_pose(T_ab), near),
+        )
+        if share < p.icp_min_overlap:
+            continue
+        res = register(clouds[b], clouds[a], T_ab, p.icp_max_distance_m, p)
+        edge = {
+            "from": a,
+            "to": b,
+            "overlap": share,
+            **{k: res[k] for k in ("fitness", "rmse_m", "correspondences", "moved_m")},
+            "turned_deg": res["turned_deg"],
+            "accepted": res["ok"],
+            "reason": res["reason"],
+        }
+        edges.append(edge)
+        if res["ok"]:
+            _add_map_to_map(graph, keys, "icp", a, b, res, fitness=res["fitness"])
+    return edges
+
+
+def _add_map_to_map(graph: PoseGraph, keys, kind: str, a: str, b: str, res: dict, **info):
+    """A between factor of stations ``a`` and ``b``'s left views from a registration result."""
+    factor = Factor(kind, keys[f"{a}/left"], keys[f"{b}/left"], res["T"], res["cov"])
+    factor.info = {"from": a, "to": b, **info}
+    graph.add(factor)
+
+
+def pose_change(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
+    """(translation m, rotation deg) between two poses."""
+    d = cv.invert_pose(T_a) @ T_b
+    return float(np.linalg.norm(d[:3, 3])), cv.rotation_angle_deg(d)
+
+
+def visual_factors(cfg: Config, graph: PoseGraph, keys, poses, calibs, stations_ok) -> list[dict]:
+    """PnP map-to-map factors between stations whose SIFT maps the other's left camera sees."""
+    from pipeline.integrate.visual import pnp_factor, sift, station_map, visible_share
+
+    p = cfg.integrate
+    maps, lefts, size = {}, {}, {}
+    for sid in stations_ok:
+        pair = read_station(cfg.renders_dir / sid)
+        cams, K = pair["cameras"], pair["K"]
+        views = [sift(pair["grey"][s]) for s in ("left", "right")]
+        lefts[sid] = views[0]
+        size[sid] = (K, cams["left"]["width"], cams["left"]["height"])
+        maps[sid] = station_map(*views, K, np.asarray(calibs[sid]["T_left_right"]), p.visual_ratio)
+    edges = []
+    for a, b in itertools.combinations(sorted(maps), 2):
+        T_ab = cv.relative_pose(poses[keys[f"{a}/left"]], poses[keys[f"{b}/left"]])
+        K, w, h = size[b]
+        share_ab = visible_share(maps[a], K, w, h, T_ab)
+        share_ba = visible_share(maps[b], K, w, h, cv.invert_pose(T_ab))
+        if max(share_ab, share_ba) < p.visual_min_visible:
+            continue
+        # the map the other camera sees more of, located in that camera
+        i, j = (a, b) if share_ab >= share_ba else (b, a)
+        res = pnp_factor(
+            maps[i],
+            lefts[j],
+            size[j][0],
+            p.visual_ratio,
+            p.visual_threshold_px,
+            p.visual_min_inliers,
+        )
+        edge = {
+            "from": i,
+            "to": j,
+            "visible": max(share_ab, share_ba),
+            "map_points": len(maps[i].points),
+        }
+        edge.update(
+            {k: res[k] for k in ("matches", "inliers", "rmse_px")},
+            accepted=res["ok"],
+            reason=res["reason"],
+        )
+        if res["ok"]:
+            T_ij = cv.relative_pose(poses[keys[f"{i}/left"]], poses[keys[f"{j}/left"]])
+            moved, turned = pose_change(T_ij, res["T"])
+            edge.update(moved_m=moved, turned_deg=turned)
+            if moved > p.visual_max_correction_m or turned > p.visual_max_correction_deg:
+                # the prior gates the correspondences' answer, as it gates the pair's matches:
+                # repeated posters and textures in other rooms give confident, wrong poses
+                edge.update(
+                    accepted=False,
+                    reason=f"contradicts the poses: {moved:.2f} m, {turned:.1f} deg from them",
+                )
+        edges.append(edge)
+        if edge["accepted"]:
+            _add_map_to_map(graph, keys, "visual", i, j, res, inliers=res["inliers"])
+    return edges
+
+
+def fuse(cfg: Config, poses_by_name: dict[str, np.ndarray], stations_ok) -> tuple:
+    """Every dense-ok station's cloud in the world, merged and voxel-downsampled."""
+    import open3d as o3d
+
+    merged = o3d.geometry.PointCloud()
+    used = []
+    for sid in stations_ok:
+        info_path = cfg.pairs_dir / sid / "dense.json"
+        if not info_path.is_file() or read_json(info_path)["status"] != "ok":
+            continue
+        pcd = o3d.io.read_point_cloud(str(cfg.pairs_dir / sid / "dense.ply"))
+        pcd.transform(poses_by_name[f"{sid}/left"])
+        merged += pcd
+        used.append(sid)
+    merged = merged.voxel_down_sample(cfg.integrate.fuse_voxel_m)
+    pts = np.asarray(merged.points)
+    normals = np.asarray(merged.normals) if merged.has_normals() else np.zeros_like(pts)
+    colours = (
+        np.clip(np.asarray(merged.colors) * 255 + 0.5, 0, 255).astype(np.uint8)
+        if merged.has_colors()
+        else np.zeros((len(pts), 3), np.uint8)
+    )
+    return pts, normals, colours, used

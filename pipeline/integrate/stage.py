@@ -1,0 +1,126 @@
+"""The integrate stage's driver: build the graph, add map-to-map factors, solve, fuse, write."""
+
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+
+import gtsam
+import numpy as np
+
+from pipeline.config import Config, IntegrateConfig
+from pipeline.integrate.factors import build_graph
+from pipeline.integrate.graph import PoseGraph, optimise, optimise_g2o
+from pipeline.integrate.maps import fuse, map_to_map_factors, visual_factors
+from pipeline.io import staged_outputs, write_json, write_ply
+
+log = logging.getLogger(__name__)
+
+PLANNING_ONLY = "the plan has no stereo stations (a planning-only mission): no map to build"
+
+
+def solve(cfg: Config, graph: PoseGraph, keys: dict, calibs: dict) -> tuple[dict, dict]:
+    """Optimise the graph, add the map-to-map factors under that estimate, optimise again.
+
+    Returns:
+        (poses ``{key: 4x4}``, record: the graph summary, the edges tried, timings).
+    """
+    p = cfg.integrate
+    ok = [sid for sid, c in calibs.items() if c["status"] == "ok"]
+    t1 = time.perf_counter()
+    poses, first = optimise(graph, p.robust, p.huber_k, p.gnc_inlier_probability)
+    rec = {"without_map_to_map": {k: first[k] for k in ("error_before", "error_after")}}
+    rec["visual_edges"], rec["icp_edges"] = [], []
+    if p.visual:
+        t2 = time.perf_counter()
+        rec["visual_edges"] = visual_factors(cfg, graph, keys, poses, calibs, ok)
+        rec["seconds_visual"] = time.perf_counter() - t2
+    if p.icp:
+        t2 = time.perf_counter()
+        rec["icp_edges"] = map_to_map_factors(cfg, graph, keys, poses, ok)
+        rec["seconds_icp"] = time.perf_counter() - t2
+    poses, summary = optimise(graph, p.robust, p.huber_k, p.gnc_inlier_probability)
+    spent = time.perf_counter() - t1
+    rec["seconds_optimise"] = spent - rec.get("seconds_icp", 0.0) - rec.get("seconds_visual", 0.0)
+    return poses, {**rec, **summary}
+
+
+def run(cfg: Config) -> Path:
+    """Build, optimise and fuse; returns the map directory."""
+    t0 = time.perf_counter()
+    graph, keys, calibs = build_graph(cfg)
+    ok = [sid for sid, c in calibs.items() if c["status"] == "ok"]
+    rec: dict = {"status": "ok", "reason": None, "stations_used": ok}
+    rec["stations_failed"] = {sid: c["reason"] for sid, c in calibs.items() if sid not in ok}
+    poses = {}
+    if not calibs:
+        rec.update(status="skipped", reason=PLANNING_ONLY)
+        rec["icp_edges"], rec["visual_edges"] = [], []
+    elif not ok:
+        rec.update(status="failed", reason="no station was calibrated: nothing to integrate")
+        rec["icp_edges"], rec["visual_edges"] = [], []
+    else:
+        poses, solved = solve(cfg, graph, keys, calibs)
+        rec.update(solved)
+    names = {k: n for n, k in keys.items()}
+    by_name = {names[k]: T for k, T in poses.items()}
+    t3 = time.perf_counter()
+    if poses:
+        pts, normals, colours, used = fuse(cfg, by_name, ok)
+    else:
+        pts = normals = np.zeros((0, 3))
+        colours, used = np.zeros((0, 3), np.uint8), []
+    rec["seconds_fuse"] = time.perf_counter() - t3
+    rec["stations_in_map"] = used
+    rec["num_points"] = int(len(pts))
+    views = {n: T for n, T in by_name.items() if not n.startswith("start/")}
+    starts = {n.split("/")[1]: T for n, T in by_name.items() if n.startswith("start/")}
+    with staged_outputs(cfg.map_dir) as tmp:
+        gtsam.writeG2o(graph.gtsam_graph("none"), graph.values(poses), str(tmp / "posegraph.g2o"))
+        write_json(
+            tmp / "poses.json",
+            {"schema": 1, "views": views, "starts": starts, "g2o_ids": keys},
+        )
+        write_ply(tmp / "global.ply", pts, normals=normals, colors=colours)
+        rec["seconds"] = time.perf_counter() - t0
+        write_json(tmp / "integrate.json", {"schema": 1, **rec})
+    if rec["status"] == "ok":
+        log.info(
+            "integrate: %d views, %s factors (%d of %d PnP and %d of %d ICP map-to-map edges "
+            "kept), graph error %.1f -> %.1f, %d outliers, %d map points",
+            len(views),
+            rec["factors"],
+            sum(e["accepted"] for e in rec["visual_edges"]),
+            len(rec["visual_edges"]),
+            sum(e["accepted"] for e in rec["icp_edges"]),
+            len(rec["icp_edges"]),
+            rec["error_before"],
+            rec["error_after"],
+            len(rec["outliers"]),
+            len(pts),
+        )
+    else:
+        log.warning("integrate: failed: %s", rec["reason"])
+    return cfg.map_dir
+
+
+def run_standalone(in_path: str, out_path: str, params: IntegrateConfig) -> Path:
+    """``colony integrate --g2o IN --out OUT``: robust optimisation of a g2o file."""
+    summary = optimise_g2o(
+        in_path, out_path, params.robust, params.huber_k, params.gnc_inlier_probability
+    )
+    log.info(
+        "integrate: %s: %d-D, %d vertices, %d edges (%d odometry), error %.3g -> %.3g, "
+        "%d edges rejected -> %s",
+        in_path,
+        summary["dimension"],
+        summary["vertices"],
+        summary["edges"],
+        summary["odometry_edges"],
+        summary["error_before"],
+        summary["error_after"],
+        len(summary["rejected_edges"]),
+        out_path,
+    )
+    return Path(out_path)
