@@ -57,7 +57,8 @@ $(STEREO)/$(ALOE)/aloeGT.png:
 
 lint: setup
 	.venv/bin/ruff check pipeline tests bench
-	source .venv/bin/activate && snakemake --lint --configfile configs/tiny.yaml
+	# snakemake --lint, clean apart from the conda/container notes (exit 1 on those alone)
+	.venv/bin/pytest -q tests/test_workflow.py -k lints_clean
 
 clean:
 	rm -rf results renders/*/ reports/*/ .snakemake

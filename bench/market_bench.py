@@ -4,8 +4,8 @@ import time
 
 import numpy as np
 
-from pipeline.plan import baselines
 from pipeline.plan import market as mk
+from pipeline.plan import references
 from pipeline.plan.costs import euclidean_matrix
 
 SIZES = ((20, 4), (20, 8), (50, 4), (50, 8), (100, 4), (100, 8))
@@ -25,7 +25,7 @@ def run() -> list[dict]:
             )
             res = mk.solve(m)
             seconds.append(time.perf_counter() - t0)
-            near = baselines.near_optimal(D, n_robots, time_limit_s=5.0)
+            near = references.near_optimal(D, n_robots, time_limit_s=5.0)
             ratios.append(res["market"] / near)
             greedy.append(res["greedy"] / near)
         rows.append(

@@ -22,7 +22,7 @@ from pipeline import calibrate, dense, plan, render, sparse, world
 from pipeline import config as config_mod
 from pipeline.calibrate import load_pair
 from pipeline.calibrate.compare import run_method
-from pipeline.evaluate.dense import opencv_default
+from pipeline.dense.compare import opencv_default
 from pipeline.io import read_json
 
 

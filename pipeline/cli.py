@@ -48,8 +48,10 @@ def _calibrate(args, cfg):
 
 
 def _compare(args, cfg):
-    from pipeline.calibrate import compare
-
+    if args.stage == "calibrate":
+        from pipeline.calibrate import compare
+    else:
+        from pipeline.dense import compare
     compare.run(cfg, args.station)
 
 
@@ -134,7 +136,8 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "render": ("render one station's stereo pair and GT depth with Mitsuba", _render),
     "calibrate": ("recover one station's relative pose from prior-gated features", _calibrate),
     "compare": (
-        "the comparison calibrations of one station (evaluate.calibration_methods)",
+        "the comparison methods of one station: calibrations (evaluate.calibration_methods) "
+        "or OpenCV SGBM defaults",
         _compare,
     ),
     "sparse": ("triangulate one calibrated station's inlier matches", _sparse),
@@ -168,8 +171,10 @@ FILES = {
         "R/pairs/<station>/: calib.json, matches.npz, features.png, gating.png",
     ),
     "compare": (
-        "renders/<run>/<station>/ (render), R/pairs/<station>/calib.json, matches.npz (calibrate)",
-        "R/pairs/<station>/: compare.json, compare.npz",
+        "renders/<run>/<station>/ (render); R/pairs/<station>/calib.json, matches.npz "
+        "(calibrate); --stage dense: dense.json (dense)",
+        "R/pairs/<station>/: compare.json, compare.npz; --stage dense: compare_dense.json, "
+        "compare_dense.npz",
     ),
     "sparse": (
         "R/pairs/<station>/calib.json, matches.npz (calibrate), the station's render",
@@ -300,6 +305,13 @@ def build_parser() -> argparse.ArgumentParser:
                 type=int,
                 metavar="N",
                 help="renderer threads (default: one per core); the pixels do not depend on it",
+            )
+        if name == "compare":
+            p.add_argument(
+                "--stage",
+                required=True,
+                choices=("calibrate", "dense"),
+                help="calibrate: evaluate.calibration_methods; dense: OpenCV SGBM defaults",
             )
         if name == "evaluate":
             from pipeline.evaluate import STAGES as EVAL_STAGES

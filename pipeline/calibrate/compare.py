@@ -12,7 +12,7 @@ sees: images, intrinsics, priors; never the ground truth) and writes
   features;
 - ``five_point``: the stage's gated matches through the five-point essential matrix
   alone, at the prior baseline (what the known camera height and planar motion buy);
-- ``opencv_sift``, ``pycolmap_sift``: `pipeline.calibrate.baselines`, on one set of
+- ``opencv_sift``, ``pycolmap_sift``: `pipeline.calibrate.references`, on one set of
   SIFT matches.
 """
 
@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.calibrate import baselines, calibrate_loaded, load_pair, prior_of
+from pipeline.calibrate import calibrate_loaded, load_pair, prior_of, references
 from pipeline.calibrate.core import CalibResult
 from pipeline.config import CalibrateConfig, Config
 from pipeline.io import (
@@ -110,7 +110,7 @@ def run_method(name: str, cfg: Config, pair: dict, sift=None, features=None) -> 
         # beside the features-only row: the dense refinement would hide what gating does
         ungated = dataclasses.replace(params, gated=False, dense_refine=False)
         return calibrate_loaded(cfg, pair, ungated, features)
-    fn = {"opencv_sift": baselines.opencv_sift, "pycolmap_sift": baselines.pycolmap_sift}[name]
+    fn = {"opencv_sift": references.opencv_sift, "pycolmap_sift": references.pycolmap_sift}[name]
     return fn(
         pair["grey"]["left"],
         pair["grey"]["right"],

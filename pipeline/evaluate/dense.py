@@ -34,7 +34,6 @@ same pixels.
 from __future__ import annotations
 
 import logging
-import time
 
 import cv2
 import numpy as np
@@ -43,13 +42,12 @@ from pipeline import conventions as cv
 from pipeline.config import Config
 from pipeline.io import (
     gt_depth_path,
+    read_arrays,
     read_cameras,
     read_depth,
-    read_image,
     read_json,
     read_stations,
 )
-from pipeline.vision.rectify import depth_in_left, rectify, rectify_images
 
 log = logging.getLogger(__name__)
 
@@ -214,37 +212,6 @@ def floor_metrics(depth, depth_gt, floor, from_plane) -> dict:
     }
 
 
-def opencv_default(cfg: Config, station_id: str, info: dict):
-    """OpenCV StereoSGBM with its default parameters on the dense stage's rectified pair and range.
-
-    Returns:
-        (left z-depth (H, W), seconds of matching).
-    """
-    sdir = cfg.renders_dir / station_id
-    cams = read_cameras(sdir, truth=True)
-    K = np.array(cams["left"]["K"])
-    w, h = cams["left"]["width"], cams["left"]["height"]
-    calib = read_json(cfg.pairs_dir / station_id / "calib.json")
-    rect, _ = rectify(
-        K,
-        w,
-        h,
-        np.array(calib["T_left_right"]),
-        cfg.dense.max_epipole_margin,
-        cfg.dense.max_rectify_rotation_deg,
-    )
-    grey = [
-        cv2.cvtColor(read_image(sdir / f"{s}.png"), cv2.COLOR_RGB2GRAY) for s in ("left", "right")
-    ]
-    rl, rr = rectify_images(rect, *grey)
-    lo, num = info["disparity_range_px"]["min"], info["disparity_range_px"]["num"]
-    t0 = time.perf_counter()
-    raw = cv2.StereoSGBM_create(minDisparity=lo, numDisparities=num).compute(rl, rr)
-    seconds = time.perf_counter() - t0
-    disp = np.where(raw > (lo - 1) * 16, raw.astype(np.float32) / 16.0, np.nan)
-    return depth_in_left(rect, disp, K, w, h), seconds
-
-
 def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
     """Both matchers' metrics on one station, and their pixel samples for pooling."""
     pdir = cfg.pairs_dir / station_id
@@ -283,7 +250,9 @@ def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
     out["colony"]["seconds"] = info.get("seconds_matching")
     out["colony"]["missing_on_ceiling"] = int((ceiling & ~within_tolerance(depth, gt_l)).sum())
     out["colony"]["floor_plane_on_other_surfaces"] = int((from_plane & surfaces).sum())
-    d_cv, secs = opencv_default(cfg, station_id, info)
+    compared = read_json(pdir / "compare_dense.json")
+    d_cv = read_arrays(pdir / "compare_dense.npz", ("depth",), "comparison depth")["depth"]
+    secs = compared["seconds"]
     out["opencv_default"], pooled["opencv_default"] = surface_metrics(
         d_cv, gt_l, surfaces, focal, baseline_gt
     )

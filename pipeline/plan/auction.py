@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.io import InputError, read_json_plain, read_occupancy, write_json
-from pipeline.plan import baselines
 from pipeline.plan import market as mk
+from pipeline.plan import references
 from pipeline.plan.costs import GridCosts, euclidean_matrix
 
 
@@ -84,7 +84,7 @@ def solve_instance(instance: dict, path: str = "instance") -> dict:
     market = mk.city_market(D, robots, tasks)
     result = mk.solve(market)
     plan_seconds = time.perf_counter() - t0
-    near = baselines.near_optimal(D, n, float(instance.get("near_optimal_seconds", 1.0)))
+    near = references.near_optimal(D, n, float(instance.get("near_optimal_seconds", 1.0)))
     costs = {r: market.cost(r) for r in robots}
     return {
         "tours": market.tour_labels(),

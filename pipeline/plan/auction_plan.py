@@ -14,7 +14,7 @@ import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.config import Config, ConfigError
-from pipeline.plan import baselines
+from pipeline.plan import references
 from pipeline.plan import stations as st
 from pipeline.plan.costs import GridCosts
 from pipeline.plan.mission import Mission, MissionResult, Oracle, TaskSpec
@@ -273,7 +273,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     near = None
     if known_cities and not stations:
         pts = np.array([starts[r][:2] for r in ids] + [t.points[0] for t in known_cities])
-        near = baselines.near_optimal(costs.matrix(pts), len(ids), time_limit_s=2.0)
+        near = references.near_optimal(costs.matrix(pts), len(ids), time_limit_s=2.0)
     failed_at = {f.robot: f.time for f in cfg.failures.robots if f.robot not in m.alive}
     plan_rec = {
         "mode": "auction",

@@ -9,7 +9,7 @@ import pytest
 from pipeline import cli
 from pipeline import config as config_mod
 from pipeline import conventions as cv
-from pipeline.calibrate import baselines, pose
+from pipeline.calibrate import pose, references
 from pipeline.evaluate.calibrate import pose_errors
 from pipeline.io import read_json, write_image
 
@@ -64,7 +64,7 @@ def test_missing_renders_are_bad_input_and_leave_nothing(tiny_run, tmp_path, mon
     assert cli.main(["sparse", "--config", str(TINY), "--station", "s00"]) == 2
 
 
-@pytest.mark.parametrize("method", [baselines.opencv_sift, baselines.pycolmap_sift])
+@pytest.mark.parametrize("method", [references.opencv_sift, references.pycolmap_sift])
 def test_comparison_methods_recover_a_known_pose(method):
     rng = np.random.default_rng(4)
     T_lr, _, ml, mr, _, bad = _scene(rng, noise_px=0.3)

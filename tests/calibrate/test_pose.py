@@ -128,7 +128,7 @@ def test_the_floor_region_is_below_the_horizon():
 
 def test_a_solver_error_is_a_failed_estimate_not_a_crash(monkeypatch):
     """OpenCV's five-point solver raises on some degenerate samples (seen on hard.yaml)."""
-    from pipeline.calibrate import baselines
+    from pipeline.calibrate import references
 
     def raising(*args, **kwargs):
         raise cv2.error("solvePoly: degenerate")
@@ -139,5 +139,5 @@ def test_a_solver_error_is_a_failed_estimate_not_a_crash(monkeypatch):
     assert essential(ml, mr, K) is None
     grey = np.zeros((480, 640), np.uint8)
     m = np.arange(len(ml))
-    res = baselines.opencv_sift(grey, grey, K, np.eye(4), sift=(ml, mr, np.c_[m, m]))
+    res = references.opencv_sift(grey, grey, K, np.eye(4), sift=(ml, mr, np.c_[m, m]))
     assert res.status == "failed" and "essential" in res.reason

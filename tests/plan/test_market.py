@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from pipeline.plan import baselines
 from pipeline.plan import market as mk
+from pipeline.plan import references
 from pipeline.plan.costs import GridCosts, euclidean_matrix
 
 
@@ -21,7 +21,7 @@ def _city_market(D, n_robots):
 def test_exact_solver_agrees_with_enumeration():
     for seed in range(3):
         D = _instance(seed, 2, 6)
-        assert baselines.optimal(D, 2) == pytest.approx(baselines.brute_force_tours(D, 2))
+        assert references.optimal(D, 2) == pytest.approx(references.brute_force_tours(D, 2))
 
 
 def test_market_never_worse_than_greedy_and_near_optimal_on_average():
@@ -32,7 +32,7 @@ def test_market_never_worse_than_greedy_and_near_optimal_on_average():
         res = mk.solve(m)
         assert res["market"] <= res["greedy"] + 1e-9
         assert res["market"] == pytest.approx(m.team_cost())
-        ratios.append(res["market"] / baselines.optimal(D, 3))
+        ratios.append(res["market"] / references.optimal(D, 3))
     assert min(ratios) >= 1.0 - 1e-9  # nobody beats the optimum
     assert np.mean(ratios) <= 1.10
 
@@ -101,7 +101,9 @@ def test_same_input_same_plan():
 def test_ortools_baseline_matches_the_optimum_on_small_instances():
     for seed in range(3):
         D = _instance(seed, 2, 7)
-        assert baselines.near_optimal(D, 2, 0.3) == pytest.approx(baselines.optimal(D, 2), rel=1e-3)
+        assert references.near_optimal(D, 2, 0.3) == pytest.approx(
+            references.optimal(D, 2), rel=1e-3
+        )
 
 
 def test_grid_costs_go_around_walls_without_cutting_corners():

@@ -115,7 +115,7 @@ def station_files(pattern):
 
 
 STAGES = ["world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan"]
-PER_STATION = ["render", "calibrate", "compare", "sparse", "dense"]
+PER_STATION = ["render", "calibrate", "compare_calibrate", "sparse", "dense", "compare_dense"]
 
 
 def benchmark_files(wildcards):

@@ -8,6 +8,7 @@ rule report:
         world_preview=rules.world.output.preview,
         map=rules.integrate.output.cloud,
         floorplan=rules.floorplan.output.svg,
+        floorplan_json=rules.floorplan.output.plan,
         left=station_files(rules.render.output.left),
         right=station_files(rules.render.output.right),
         left_gt=station_files(rules.render.output.left_depth_gt),
@@ -16,6 +17,7 @@ rule report:
         gating=station_files(rules.calibrate.output.gating),
         depth=station_files(rules.dense.output.depth),
         dense_preview=station_files(rules.dense.output.preview),
+        clouds=station_files(rules.dense.output.cloud),
     output:
         html=f"reports/{RUN}/index.html",
     params:

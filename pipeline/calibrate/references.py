@@ -1,4 +1,4 @@
-"""Reference calibrations the evaluation runs beside ours on the same pairs.
+"""Reference calibrations the compare rule runs beside ours on the same pairs.
 
 - ``opencv_sift``: OpenCV SIFT, Lowe's ratio test (brute force,
   `pipeline.vision.features.sift_matches`), essential matrix by RANSAC and
