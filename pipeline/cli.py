@@ -205,11 +205,7 @@ FILES = {
     "auction": ("an instance JSON", "a result JSON"),
     "sweep": ("a run config with sweep.failed_robots", "one run per variant, and its report"),
 }
-_LAYOUT = {
-    "renders": "renders/<run>",
-    "report": "reports/<run>",
-    **{k: f"results/<run>/{k}" for k in config_mod.FOLDERS if k not in ("renders", "report")},
-}
+_LAYOUT = config_mod.layout("<run>")
 
 #: The artifact folders each stage reads or writes (``--world DIR`` ..., `Config.folder`).
 STAGE_FOLDERS = {

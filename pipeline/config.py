@@ -375,11 +375,7 @@ class Config:
             return Path(given[kind])
         if kind not in FOLDERS:
             raise KeyError(f"unknown artifact folder {kind!r}; expected one of {FOLDERS}")
-        if kind == "renders":
-            return Path("renders") / self.run
-        if kind == "report":
-            return Path("reports") / self.run
-        return self.results_dir / kind
+        return layout(self.run)[kind]
 
     def with_folders(self, **folders: str | Path | None) -> Config:
         """This config with some artifact folders given explicitly (None: the layout's)."""
@@ -440,6 +436,12 @@ class Config:
     def benchmarks_dir(self) -> Path:
         """Snakemake's ``benchmark:`` files (``results/<run>/benchmarks``)."""
         return self.folder("benchmarks")
+
+
+def layout(run: str) -> dict[str, Path]:
+    """The artifact folders of a run, by kind (docs/DESIGN.md, "Artifacts")."""
+    folders = {kind: Path("results") / run / kind for kind in FOLDERS}
+    return {**folders, "renders": Path("renders") / run, "report": Path("reports") / run}
 
 
 #: The artifact folders a stage's command line may give (``--world DIR`` ...).

@@ -19,9 +19,8 @@ import numpy as np
 
 from pipeline.config import Config
 from pipeline.io import (
-    read_cameras,
     read_json,
-    read_view_image,
+    read_station,
     staged_outputs,
     write_arrays,
     write_json,
@@ -37,9 +36,8 @@ def opencv_default(cfg: Config, station_id: str, info: dict) -> tuple[np.ndarray
     Returns:
         (left z-depth (H, W), seconds of matching).
     """
-    sdir = cfg.renders_dir / station_id
-    cams = read_cameras(sdir)
-    K = np.array(cams["left"]["K"])
+    pair = read_station(cfg.renders_dir / station_id)
+    cams, K = pair["cameras"], pair["K"]
     w, h = cams["left"]["width"], cams["left"]["height"]
     calib = read_json(cfg.pairs_dir / station_id / "calib.json")
     rect, _ = rectify(
@@ -50,10 +48,7 @@ def opencv_default(cfg: Config, station_id: str, info: dict) -> tuple[np.ndarray
         cfg.dense.max_epipole_margin,
         cfg.dense.max_rectify_rotation_deg,
     )
-    grey = [
-        cv2.cvtColor(read_view_image(sdir, s, cams), cv2.COLOR_RGB2GRAY) for s in ("left", "right")
-    ]
-    rl, rr = rectify_images(rect, *grey)
+    rl, rr = rectify_images(rect, pair["grey"]["left"], pair["grey"]["right"])
     lo, num = info["disparity_range_px"]["min"], info["disparity_range_px"]["num"]
     t0 = time.perf_counter()
     raw = cv2.StereoSGBM_create(minDisparity=lo, numDisparities=num).compute(rl, rr)

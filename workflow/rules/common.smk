@@ -49,11 +49,7 @@ STAGE_CONFIGS = f"{RESULTS}/config"
 
 #: The run's artifact folders (pipeline.config.Config.folder), where a rule has no file to
 #: name one by (a station list that is empty in a planning-only mission).
-LAYOUT = {
-    **{k: f"{RESULTS}/{k}" for k in colony_config.FOLDERS},
-    "renders": RENDERS,
-    "report": f"reports/{RUN}",
-}
+LAYOUT = {kind: str(path) for kind, path in colony_config.layout(RUN).items()}
 
 
 def folders(**spec):
