@@ -243,6 +243,8 @@ class DenseConfig:
     floor_plane: bool  #: fill the floor by testing its known plane
     require_refined_pose: bool  #: refuse pairs whose pose the dense refinement kept
     floor_min_zncc: float  #: floor test threshold
+    plane_sweep: bool  #: sweep wall and ceiling planes over what is still empty
+    plane_min_zncc: float  #: plane sweep threshold
     max_rectify_rotation_deg: float  #: largest rectifying rotation, deg
 
 

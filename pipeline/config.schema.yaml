@@ -550,6 +550,16 @@ properties:
         maximum: 1
         default: 0.6
         description: Least 11x11 ZNCC of the left image and the floor-warped right for a pixel to pass the floor test.
+      plane_sweep:
+        type: boolean
+        default: true
+        description: "Sweep planes of the scene's wall and ceiling directions over the pixels SGBM and the floor test left empty (plane_min_zncc)."
+      plane_min_zncc:
+        type: number
+        minimum: -1
+        maximum: 1
+        default: 0.7
+        description: Least 11x11 ZNCC of the left image and the plane-warped right for a pixel to take a swept plane's depth.
       max_rectify_rotation_deg:
         type: number
         exclusiveMinimum: 0

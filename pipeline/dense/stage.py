@@ -13,6 +13,7 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.config import Config, DenseConfig
 from pipeline.dense.floor import floor_depth
+from pipeline.dense.planes import sweep_planes
 from pipeline.dense.stereo import dense_disparity, fill_background
 from pipeline.io import (
     InputError,
@@ -53,6 +54,9 @@ STANDALONE = {
 FLOOR_MASK_VALUE = 128
 #: stereo nearer than the floor plane by more than this disparity (px) sees an object on it
 FLOOR_AGREEMENT_PX = 1.0
+
+#: farthest depth the plane sweep claims, m (the floor test's range too)
+PLANE_MAX_RANGE = 15.0
 
 
 def depth_preview(depth: np.ndarray, mask: np.ndarray, z_range) -> np.ndarray:
@@ -213,6 +217,28 @@ def run(cfg: Config, station_id: str) -> Path:
                     on_floor = (z_floor > 0) & ((depth == 0) | (gap < FLOOR_AGREEMENT_PX))
                     depth[on_floor] = z_floor[on_floor]
                     rec["pixels_floor_plane"] = int(on_floor.sum())
+                if params.plane_sweep:
+                    # Walls and ceilings SGBM's windows could not match, matched with windows
+                    # laid on planes of the scene's own directions (pipeline.dense.planes).
+                    matched = depth if on_floor is None else np.where(on_floor, 0.0, depth)
+                    t2 = time.perf_counter()
+                    z_plane, rec["plane_sweep"] = sweep_planes(
+                        gl,
+                        gr,
+                        K,
+                        T,
+                        up,
+                        matched,
+                        depth == 0,
+                        params.plane_min_zncc,
+                        PLANE_MAX_RANGE,
+                    )
+                    claimed = z_plane > 0
+                    claimed &= ~below_floor(z_plane, K, up, cfg.camera.mount_height)
+                    depth[claimed] = z_plane[claimed]
+                    rec["pixels_plane_sweep"] = int(claimed.sum())
+                    rec["seconds_plane_sweep"] = time.perf_counter() - t2
+                # matched pixels, SGBM's and the plane sweep's (the floor test's are not)
                 rec["pixels_stereo"] = int((depth > 0).sum()) - rec.get("pixels_floor_plane", 0)
     mask = depth > 0
     rec["valid_fraction"] = float(mask.mean())

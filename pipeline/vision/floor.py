@@ -10,11 +10,10 @@ floor's depth.
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.vision.zncc import zncc_map
+from pipeline.vision.planes import plane_homography, plane_zncc
 
 
 def up_in_camera(T_world_cam: np.ndarray) -> np.ndarray:
@@ -25,14 +24,9 @@ def up_in_camera(T_world_cam: np.ndarray) -> np.ndarray:
 def floor_homography(K: np.ndarray, T_left_right: np.ndarray, up_left: np.ndarray, height: float):
     """Homography taking left pixels of floor points to right pixels.
 
-    The floor is ``up · X = -height`` in the left camera frame, so for floor
-    points ``X_right = (R - t up^T / height) X`` with ``(R, t)`` the left-to-right
-    motion (``x_right = R x_left + t``).
+    The floor is ``up · X = -height`` in the left camera frame (`plane_homography`).
     """
-    T_rl = cv.invert_pose(T_left_right)
-    R, t = T_rl[:3, :3], T_rl[:3, 3]
-    Hm = K @ (R - np.outer(t, up_left) / height) @ np.linalg.inv(K)
-    return Hm / Hm[2, 2]
+    return plane_homography(K, T_left_right, up_left, -height)
 
 
 def floor_z(K: np.ndarray, shape, up_left: np.ndarray, height: float) -> np.ndarray:
@@ -56,10 +50,4 @@ def floor_zncc(a, b, K, T_left_right, up_left, height, region, win) -> np.ndarra
 
     NaN outside ``region``, where the warp leaves the right image, or on flat windows.
     """
-    h, w = a.shape
-    Hm = floor_homography(K, T_left_right, up_left, height)
-    inverse = cv2.WARP_INVERSE_MAP
-    warped = cv2.warpPerspective(b, Hm, (w, h), flags=cv2.INTER_LINEAR | inverse, borderValue=0)
-    ones = np.ones_like(b)
-    inside = cv2.warpPerspective(ones, Hm, (w, h), flags=cv2.INTER_NEAREST | inverse) > 0.5
-    return zncc_map(a, warped, region & inside, win)
+    return plane_zncc(a, b, floor_homography(K, T_left_right, up_left, height), region, win)

@@ -11,8 +11,11 @@ from pipeline import cli
 from pipeline import config as config_mod
 from pipeline import conventions as cv
 from pipeline.calibrate import pose
+from pipeline.dense.planes import plane_scale, sweep_planes
 from pipeline.dense.stereo import fill_background
 from pipeline.io import write_image
+from pipeline.vision.floor import floor_homography
+from pipeline.vision.planes import plane_homography
 from pipeline.vision.rectify import depth_in_left, epipole_check, rectify, rectify_images
 from pipeline.vision.stereo import disparity
 
@@ -21,8 +24,8 @@ W, H = 320, 240
 K = cv.intrinsics_from_fov(W, H, math.radians(60))
 
 
-def _texture(rng, n=1024):
-    t = cv2.GaussianBlur(rng.uniform(0, 255, (n, n)).astype(np.float32), (0, 0), 1.2)
+def _texture(rng, n=1024, blur=1.2):
+    t = cv2.GaussianBlur(rng.uniform(0, 255, (n, n)).astype(np.float32), (0, 0), blur)
     return cv2.normalize(t, None, 0, 255, cv2.NORM_MINMAX)
 
 
@@ -282,3 +285,65 @@ def test_hole_rims_remove_the_foreground_smeared_past_a_depth_edge():
     assert gross(no_rim) > 0  # SGBM smears the near disparity past the edge
     assert gross(kept) < 0.35 * gross(no_rim)  # measured: 569 -> 137
     assert np.isfinite(kept[:, 60 : edge - 10]).mean() > 0.9  # the near plane stays
+
+
+def _wall_pair(seed=5):
+    """A 1-m pair beside a textured wall seen at a grazing angle (the corridor case)."""
+    rng = np.random.default_rng(seed)
+    tex = _texture(rng, 2048, blur=5.0)  # 3-cm grain: no aliasing down the wall
+    T = pose.planar_relative_pose(0.0, -1.0, math.radians(4), 0.4, 0.0)
+    normal = np.array([1.0, 0.0, 0.25])
+    normal /= np.linalg.norm(normal)
+    dist = 2.0  # the right camera 1 m from the wall, the left 2 m
+    left, z = _view_of_plane(tex, np.eye(4), normal, dist, extent=12.0)
+    right, _ = _view_of_plane(tex, T, normal, dist, extent=12.0)
+    on_wall = (z > 0.3) & (z < 12.0)
+    return left, right, T, normal, np.where(on_wall, z, 0.0), on_wall
+
+
+def test_plane_sweep_gives_the_depth_of_a_wall_seen_at_a_grazing_angle():
+    left, right, T, normal, z_true, on_wall = _wall_pair()
+    up = np.array([0.0, -1.0, 0.0])  # OpenCV camera: y down
+    # what SGBM matched: a strip of the wall, enough for its direction
+    matched = np.zeros_like(z_true)
+    matched[100:140, :] = z_true[100:140, :]
+    free = matched == 0
+    depth, info = sweep_planes(left, right, K, T, up, matched, free, 0.7, 15.0)
+    assert info["planes"] >= 1
+    wall = free & on_wall
+    claimed = wall & (depth > 0)
+    assert claimed.sum() > 0.4 * wall.sum()  # measured 0.51 (seeds 5 to 7)
+    rel = np.abs(depth[claimed] / z_true[claimed] - 1)
+    assert np.median(rel) < 0.002 and np.percentile(rel, 99) < 0.01  # 0.0005, 0.0036
+    assert np.mean(rel > 0.05) < 0.005
+    assert not (depth[~free] > 0).any()  # only free pixels are claimed
+
+
+def test_plane_sweep_claims_nothing_where_the_views_disagree():
+    left, _, T, _, z_true, _ = _wall_pair()
+    other = _texture(np.random.default_rng(99), 512)[:H, :W].astype(np.uint8)
+    matched = np.zeros_like(z_true)
+    matched[100:140, :] = z_true[100:140, :]
+    up = np.array([0.0, -1.0, 0.0])
+    depth, info = sweep_planes(left, other, K, T, up, matched, matched == 0, 0.7, 15.0)
+    assert (depth > 0).mean() < 0.002
+
+
+def test_plane_homography_maps_points_of_its_plane_and_gives_their_scale():
+    T = pose.planar_relative_pose(0.0, -1.0, math.radians(10), 0.4, 0.0)
+    normal = np.array([0.6, 0.0, 0.8])
+    offset = 3.0
+    Hm = plane_homography(K, T, normal, offset)
+    # points of the plane, seen by the left camera, projected into both
+    rays = cv.pixel_rays(K, W, H)[::40, ::40].reshape(-1, 3)
+    pts = rays * (offset / (rays @ normal))[:, None]
+    uv_l, _ = cv.project_points(pts, K, np.eye(4))
+    uv_r, _ = cv.project_points(pts, K, T)
+    mapped = np.c_[uv_l, np.ones(len(uv_l))] @ Hm.T
+    assert np.allclose(mapped[:, :2] / mapped[:, 2:], uv_r, atol=1e-6)
+    # the floor homography is the plane up . X = -height
+    up = np.array([0.0, -1.0, 0.0])
+    assert np.allclose(floor_homography(K, T, up, 0.4), plane_homography(K, T, up, -0.4))
+    # a pure zoom by 2 has scale 2 everywhere
+    zoom = np.diag([2.0, 2.0, 1.0])
+    assert plane_scale(zoom, (0, 0, W, H), np.ones((H, W), bool)) == pytest.approx(2.0)
