@@ -253,7 +253,26 @@ def sweep_planes(grey_left, grey_right, K, T_left_right, up, matched, free, min_
         max_range: farthest depth swept, m.
 
     Returns:
-        (depth, info): the depth map and a record of the directions and planes found.
+        (depth, info): the depth map and a record of the directions and planes found,
+        the pixels tested and passed, and what each rule dropped.
+    """
+    directions = [("ceiling", np.asarray(up, float))]
+    directions += [(f"wall {i}", n) for i, n in enumerate(wall_directions(matched, K, up))]
+    candidates, scored, info = _test_planes(
+        grey_left, grey_right, K, T_left_right, up, directions, free, min_zncc, max_range
+    )
+    claim, depth, counts = _claims(candidates, scored, matched, free, min_zncc)
+    info.update(counts)
+    return np.where(claim, depth, 0.0).astype(np.float32), info
+
+
+def _test_planes(grey_left, grey_right, K, T_left_right, up, directions, free, min_zncc, max_range):
+    """Steps 2 to 4 of the module doc, for every direction.
+
+    Returns:
+        (candidates, scored, info): per plane tested, (box slices, ZNCC (-1: no claim),
+        depth) over its box; the (H, W) pixels some plane scored; the directions and
+        the planes found along each.
     """
     h, w = grey_left.shape
     baseline = float(np.linalg.norm(T_left_right[:3, 3]))
@@ -264,22 +283,16 @@ def sweep_planes(grey_left, grey_right, K, T_left_right, up, matched, free, min_
     a_s, b_s = (cv2.resize(im, size, interpolation=cv2.INTER_AREA) for im in (a, b))
     K_s = _low_res(K, scale)
     free_s = cv2.resize(free.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST) > 0
-    directions = [("ceiling", np.asarray(up, float))]
-    directions += [(f"wall {i}", n) for i, n in enumerate(wall_directions(matched, K, up))]
     rays = cv.pixel_rays(K, w, h)
-    best_score = np.full((h, w), -1.0)
-    best_depth = np.zeros((h, w))
     scored = np.zeros((h, w), bool)
     info = {"directions": [], "planes": 0}
-    candidates = []  # (box slices, score, depth) of each plane's fine test
+    candidates = []
     for name, n in directions:
         inv = _offset_steps(K_s, size[::-1], n, baseline, max_range, 1.0)
         if name == "ceiling":
             inv = inv[inv > 0]  # above the camera
-        scores = coarse_sweep(a_s, b_s, K_s, T_left_right, n, inv)
-        win, top, rival = _winners(scores)
+        win, top, rival = _winners(coarse_sweep(a_s, b_s, K_s, T_left_right, n, inv))
         found, unique = _planes(win, top, rival, free_s, MIN_PLANE_VOTES)
-        del scores
         planes = []
         for k in found:
             if k == 0 or k == len(inv) - 1 or abs(inv[k]) < 3 * np.abs(inv).min():
@@ -322,6 +335,19 @@ def sweep_planes(grey_left, grey_right, K, T_left_right, up, matched, free, min_
             }
         )
         info["planes"] += len(planes)
+    return candidates, scored, info
+
+
+def _claims(candidates, scored, matched, free, min_zncc):
+    """Step 5 of the module doc: which pixels take their best plane's depth.
+
+    Returns:
+        (claim (H, W) bool, best depth (H, W), counts of what was tested, passed,
+        dropped by each rule and claimed).
+    """
+    h, w = free.shape
+    best_score = np.full((h, w), -1.0)
+    best_depth = np.zeros((h, w))
     for sub, s, z in candidates:
         take = s > best_score[sub]
         best_score[sub] = np.where(take, s, best_score[sub])
@@ -362,11 +388,13 @@ def sweep_planes(grey_left, grey_right, K, T_left_right, up, matched, free, min_
     small[0] = False
     dropped["small"] = int(small[labels].sum())
     claim &= ~small[labels]
-    info["tested"] = int((scored & free).sum())
-    info["passed"] = int((passed & free).sum())
-    info["dropped"] = dropped
-    info["pixels"] = int(claim.sum())
-    return np.where(claim, best_depth, 0.0).astype(np.float32), info
+    counts = {
+        "tested": int((scored & free).sum()),
+        "passed": int((passed & free).sum()),
+        "dropped": dropped,
+        "pixels": int(claim.sum()),
+    }
+    return claim, best_depth, counts
 
 
 def _box(mask: np.ndarray, window: int) -> tuple[int, int, int, int]:
