@@ -219,7 +219,7 @@ def test_a_rerun_from_scratch_reproduces_every_metric(tiny_workflow, tmp_path):
 def test_the_tiny_mission_keeps_its_quality(tiny_workflow):
     """Floors under the tiny mission's scores, so a change that breaks a stage's accuracy
     fails here rather than only in a full run (measured 2026-12-16: 4/4 calibrated, ATE
-    0.040 m = 0.64 of odometry's, map F1 0.75, wall F1 0.35, dense completeness 0.77).
+    0.040 m = 0.64 of odometry's, map F1 0.75, wall F1 0.35, dense completeness 0.79).
     Renders are a function of the config, so these move only when the code does."""
     metrics = tiny_workflow / "results" / "tiny" / "metrics"
     calib = read_json(metrics / "calibrate.json")
@@ -347,7 +347,7 @@ def test_auctioned_stations_fan_out_to_renders(tmp_path):
     assert info["factors"]["prior"] == len(read_json(run / "plan" / "plan.json")["robots"])
     assert info["factors"]["odometry"] >= 1
     # quality floors (measured 2026-12-16: 8/9 calibrated, ATE 0.75 of odometry's, map F1
-    # 0.73, wall F1 0.66, dense completeness 0.72)
+    # 0.73, wall F1 0.66, dense completeness 0.74)
     metrics = run / "metrics"
     assert read_json(metrics / "calibrate.json")["num_ok"] >= 6
     integ = read_json(metrics / "integrate.json")

@@ -15,20 +15,24 @@ that plane the warped windows agree. This is multi-direction plane sweeping
    the strongest's votes).
 2. **Coarse sweep** at about 160 px wide (a quarter of 640), every direction, offsets
    ``c`` stepped in ``1/c`` by one low-resolution pixel of disparity: each
-   pixel's best plane offset, its score, and its best score two steps or more
+   pixel's best plane offset, its score, and its best score three steps or more
    away (the uniqueness test).
 3. **Planes.** The offsets many unique pixels agree on, per direction: the
-   room's walls and ceiling as this pair sees them.
+   room's walls and ceiling as this pair sees them. Offsets at the ends of the
+   range are not planes, nor are those beyond a third of its farthest offset
+   (3 to 5 m at 640x480), where the far pixels of every plane vote alike.
 4. **Fine test** at full resolution, each plane's offset swept over its coarse
    steps by one pixel: a pixel SGBM and the floor test left empty takes the
    plane that scores best near its coarse winner, when the 11x11 ZNCC is at
    least ``dense.plane_min_zncc`` and the peak lies inside the swept offsets.
-   The depth is the plane's at the parabola-refined offset.
+   The depth is the plane's at the parabola-refined offset. Each plane is then
+   refitted once to the points that passed (a wall's normal kept at right
+   angles to up, a ceiling's normal up) and tested again.
 5. **What is dropped:** pixels another plane at another depth explains about
-   as well (far along a wall every plane warps alike); like the floor test,
-   half a window next to the pixels that failed; pixels beside a nearer
-   matched surface (the window straddles its occluding edge); claims under
-   50 px.
+   as well (far along a wall every plane warps alike); pixels 2 px from a
+   failed patch of 6x6 px or more and 5 px from one a window wide (a doorway);
+   pixels with a matched pixel within 5 px 5 % nearer or farther (the window
+   straddles a depth edge); claims under 50 px.
 
 The pixels are matched (their offset comes from the images, not from a known
 height), so they count as stereo in the evaluation; ``dense.json`` says how many.
@@ -296,7 +300,7 @@ def _test_planes(grey_left, grey_right, K, T_left_right, up, directions, free, m
         planes = []
         for k in found:
             if k == 0 or k == len(inv) - 1 or abs(inv[k]) < 3 * np.abs(inv).min():
-                continue  # the range's ends: the far pixels of every plane vote there
+                continue  # the range's ends, and beyond a third of its farthest offset
             # the pixels whose coarse winner is this plane, at full resolution
             mine_s = cv2.dilate((unique & (np.abs(win - k) <= 1)).astype(np.uint8), np.ones((3, 3)))
             mine = free & (cv2.resize(mine_s, (w, h), interpolation=cv2.INTER_NEAREST) > 0)

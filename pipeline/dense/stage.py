@@ -55,7 +55,7 @@ FLOOR_MASK_VALUE = 128
 #: stereo nearer than the floor plane by more than this disparity (px) sees an object on it
 FLOOR_AGREEMENT_PX = 1.0
 
-#: farthest depth the plane sweep claims, m (the floor test's range too)
+#: farthest z-depth the plane sweep claims, m
 PLANE_MAX_RANGE = 15.0
 
 

@@ -43,15 +43,3 @@ def plane_zncc(a, b, Hm, region, win) -> np.ndarray:
     """
     warped, inside = warp_to_left(b, Hm)
     return zncc_map(a, warped, region & inside, win)
-
-
-def plane_depth(K: np.ndarray, shape, normal: np.ndarray, offset) -> np.ndarray:
-    """(H, W) z-depth at which each left pixel's ray meets ``normal · X = offset`` (inf: never).
-
-    ``offset`` may be a scalar or an (H, W) array (one plane of the family per pixel).
-    """
-    h, w = shape
-    along = cv.pixel_rays(K, w, h) @ np.asarray(normal, dtype=np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        z = np.asarray(offset, dtype=np.float64) / along
-    return np.where(np.isfinite(z) & (z > 0), z, np.inf)
