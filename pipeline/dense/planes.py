@@ -44,7 +44,7 @@ import cv2
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.vision.planes import plane_homography
+from pipeline.vision.planes import plane_homography, warp_to_left
 
 BLUR_PX = 0.8  #: both images are blurred this much against render noise (as SGBM's checks)
 COARSE_WIDTH = 160  #: the coarse sweep works on images about this wide
@@ -170,12 +170,9 @@ class _Windows:
 
 
 def _warp(b: np.ndarray, M: np.ndarray, size) -> np.ndarray:
-    """``b`` sampled at ``M`` x (inverse map), `OUTSIDE` beyond it."""
-    flags = cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP
-    ones = cv2.warpPerspective(np.ones_like(b), M, size, flags=flags, borderValue=0)
-    flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
-    out = cv2.warpPerspective(b, M, size, flags=flags, borderValue=0)
-    out[ones < 0.5] = OUTSIDE
+    """`warp_to_left` with what lies outside the right view marked `OUTSIDE`."""
+    out, inside = warp_to_left(b, M, size)
+    out[~inside] = OUTSIDE
     return out
 
 

@@ -26,13 +26,17 @@ def plane_homography(K: np.ndarray, T_left_right: np.ndarray, normal: np.ndarray
     return Hm / Hm[2, 2]
 
 
-def warp_to_left(b: np.ndarray, Hm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Right image ``b`` warped onto the left by ``Hm``, and the (H, W) bool mask it covers."""
-    h, w = b.shape
+def warp_to_left(b: np.ndarray, Hm: np.ndarray, size=None) -> tuple[np.ndarray, np.ndarray]:
+    """Right image ``b`` warped onto the left by ``Hm``, and the bool mask it covers.
+
+    ``size`` (width, height) of the output: ``b``'s own by default; a crop of the left
+    image takes ``Hm`` composed with the crop's shift.
+    """
+    size = size or b.shape[::-1]
     inverse = cv2.WARP_INVERSE_MAP
-    warped = cv2.warpPerspective(b, Hm, (w, h), flags=cv2.INTER_LINEAR | inverse, borderValue=0)
+    warped = cv2.warpPerspective(b, Hm, size, flags=cv2.INTER_LINEAR | inverse, borderValue=0)
     ones = np.ones_like(b)
-    inside = cv2.warpPerspective(ones, Hm, (w, h), flags=cv2.INTER_NEAREST | inverse) > 0.5
+    inside = cv2.warpPerspective(ones, Hm, size, flags=cv2.INTER_NEAREST | inverse) > 0.5
     return warped, inside
 
 
