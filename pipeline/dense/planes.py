@@ -21,18 +21,24 @@ that plane the warped windows agree. This is multi-direction plane sweeping
    room's walls and ceiling as this pair sees them. Offsets at the ends of the
    range are not planes, nor are those beyond a third of its farthest offset
    (3 to 5 m at 640x480), where the far pixels of every plane vote alike.
-4. **Fine test** at full resolution, each plane's offset swept over its coarse
-   steps by one pixel: a pixel SGBM and the floor test left empty takes the
-   plane that scores best near its coarse winner, when the 11x11 ZNCC is at
-   least ``dense.plane_min_zncc`` and the peak lies inside the swept offsets.
-   The depth is the plane's at the parabola-refined offset. Each plane is then
-   refitted once to the points that passed (a wall's normal kept at right
-   angles to up, a ceiling's normal up) and tested again.
+4. **Fine test** at full resolution of each plane, over every free pixel whose
+   ray meets it in range and whose point of it the right camera sees, its
+   offset swept three coarse steps either side in steps of one full-resolution
+   pixel of disparity. A pixel SGBM and the floor test left empty takes the
+   plane that scores best, when the 11x11 ZNCC is at least
+   ``dense.plane_min_zncc`` and the peak lies inside the swept offsets. The
+   depth is the plane's at the parabola-refined offset. The directions of step 1
+   are a degree or two off (SGBM's normals of a grazing wall are few and noisy),
+   which down a corridor moves the wall by more than a step: so each plane is
+   refitted to the points that passed (a wall's normal turned about up by at most
+   5 degrees to where most points lie, then fitted to those; a ceiling's normal
+   stays up) and tested again over one step, twice.
 5. **What is dropped:** pixels another plane at another depth explains about
    as well (far along a wall every plane warps alike); pixels 2 px from a
    failed patch of 6x6 px or more and 5 px from one a window wide (a doorway);
-   pixels with a matched pixel within 5 px 5 % nearer or farther (the window
-   straddles a depth edge); claims under 50 px.
+   pixels with a matched pixel within 5 px that lies 5 % nearer or farther and
+   off their plane (the window straddles a depth edge: a table's rim, a door
+   jamb); claims under 50 px.
 
 The pixels are matched (their offset comes from the images, not from a known
 height), so they count as stereo in the evaluation; ``dense.json`` says how many.
@@ -57,12 +63,16 @@ MIN_PLANE_VOTES = 30  #: low-resolution pixels a plane needs
 MAX_PLANES = 4  #: planes kept per direction
 MIN_DIRECTION_SHARE = 0.5  #: a further wall direction needs this share of the strongest's votes
 FAILED_MARGIN_PX = 2  #: claims this near pixels that failed the test are dropped, px
-REFITS = 1  #: times a plane is refitted to what passed its test and tested again
+REFITS = 2  #: times a plane is refitted to what passed its test and tested again
+FIRST_SPAN_STEPS = 3  #: the first fine test sweeps this many coarse steps either side of a plane
+REFIT_TURN_DEG = 5.0  #: a wall's refit turns its normal by at most this
+REFIT_INLIER_M = 0.02  #: points this near the best turned plane are its inliers
 MIN_CLAIM_AREA = 50  #: smaller connected claims are dropped, px
 EDGE_MARGIN = 0.05  #: matched depth beside a claim this much nearer or farther marks a depth edge
 AMBIGUITY_MARGIN = 0.05  #: another plane scoring within this of the best makes a pixel ambiguous
 AMBIGUITY_DEPTH = 0.05  #: ... when its depth differs by more than this share
 OUTSIDE = -1e4  #: marks warped pixels outside the other view
+GREY_CENTRE = 128.0  #: subtracted from grey levels before the windows' sums
 HORIZONTAL_MAX_UP = 0.15  #: |n · up| below this is a wall's normal
 
 
@@ -133,6 +143,20 @@ def _offset_steps(K: np.ndarray, shape, normal, baseline: float, max_range: floa
     return np.concatenate([-pos[::-1], pos])
 
 
+def _support(K, T_left_right, normal, offset, rays, max_range) -> np.ndarray:
+    """(H, W) bool: where the plane ``normal · X = offset`` may be what a pixel shows.
+
+    The pixel's ray meets the plane in range, and the right camera sees that point.
+    """
+    h, w = rays.shape[:2]
+    with np.errstate(divide="ignore"):
+        z = offset / (rays @ normal)
+    _, inside = warp_to_left(
+        np.ones((h, w), np.float32), plane_homography(K, T_left_right, normal, offset), (w, h)
+    )
+    return inside & (z > MIN_OFFSET_M) & (z < max_range)
+
+
 def _low_res(K: np.ndarray, scale: int) -> np.ndarray:
     """Intrinsics of the image ``scale`` times smaller (pixel centres kept)."""
     Ks = K.astype(np.float64).copy()
@@ -146,12 +170,13 @@ class _Windows:
     """ZNCC of one fixed image's windows against many others (its statistics computed once).
 
     The other image marks what lies outside the warped view with `OUTSIDE`: windows
-    that touch it score NaN.
+    that touch it score NaN, as do flat ones (`pipeline.vision.zncc.zncc_map`'s
+    semantics, in float32 on grey levels centred on zero against cancellation).
     """
 
     def __init__(self, a: np.ndarray, window: int):
         self.k = (window, window)
-        self.a = a.astype(np.float32)
+        self.a = a.astype(np.float32) - GREY_CENTRE
         self.ma = self._mean(self.a)
         self.sa = np.sqrt(np.maximum(self._mean(self.a * self.a) - self.ma**2, 0))
 
@@ -160,7 +185,7 @@ class _Windows:
 
     def score(self, b: np.ndarray) -> np.ndarray:
         outside = self._mean((b == OUTSIDE).astype(np.float32)) > 0
-        b = np.where(b == OUTSIDE, 0, b)
+        b = np.where(b == OUTSIDE, 0, b - GREY_CENTRE)
         mb = self._mean(b)
         cov = self._mean(self.a * b) - self.ma * mb
         sb = np.sqrt(np.maximum(self._mean(b * b) - mb**2, 0))
@@ -216,6 +241,19 @@ def _refit(points: np.ndarray, normal, up, horizontal: bool):
         return normal, float(np.median(points @ normal))
     e1, e2 = _azimuth_basis(up)
     xy = np.stack([points @ e1, points @ e2], axis=1)
+    # The normal the points agree on (a Hough vote over turns of it): the most points in
+    # a 3-cm band, whose inliers then get the least-squares fit
+    a0 = np.arctan2(normal @ e2, normal @ e1)
+    best = -1.0
+    for turn in np.radians(np.arange(-REFIT_TURN_DEG, REFIT_TURN_DEG + 1e-9, 0.25)):
+        n_xy = np.array([np.cos(a0 + turn), np.sin(a0 + turn)])
+        d = xy @ n_xy
+        cells = np.bincount(np.floor((d - d.min()) / 0.01).astype(int))
+        band = np.convolve(cells, np.ones(3), "same")
+        if band.max() > best:
+            k = int(np.argmax(band))
+            best, best_n, best_d = band.max(), n_xy, d.min() + (k + 0.5) * 0.01
+    xy = xy[np.abs(xy @ best_n - best_d) < REFIT_INLIER_M]
     centre = np.median(xy, axis=0)
     _, _, vt = np.linalg.svd(xy - centre, full_matrices=False)
     nx, ny = vt[1]
@@ -262,7 +300,7 @@ def sweep_planes(grey_left, grey_right, K, T_left_right, up, matched, free, min_
     candidates, scored, info = _test_planes(
         grey_left, grey_right, K, T_left_right, up, directions, free, min_zncc, max_range
     )
-    claim, depth, counts = _claims(candidates, scored, matched, free, min_zncc)
+    claim, depth, counts = _claims(candidates, scored, matched, free, min_zncc, K)
     info.update(counts)
     return np.where(claim, depth, 0.0).astype(np.float32), info
 
@@ -281,9 +319,10 @@ def _test_planes(grey_left, grey_right, K, T_left_right, up, directions, free, m
     a, b = (cv2.GaussianBlur(im, (0, 0), BLUR_PX) for im in (gl, gr))
     scale = max(1, round(w / COARSE_WIDTH))
     size = (w // scale, h // scale)
-    a_s, b_s = (cv2.resize(im, size, interpolation=cv2.INTER_AREA) for im in (a, b))
+    crop = (slice(0, size[1] * scale), slice(0, size[0] * scale))  # whole low-res pixels
+    a_s, b_s = (cv2.resize(im[crop], size, interpolation=cv2.INTER_AREA) for im in (a, b))
     K_s = _low_res(K, scale)
-    free_s = cv2.resize(free.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST) > 0
+    free_s = cv2.resize(free[crop].astype(np.uint8), size, interpolation=cv2.INTER_NEAREST) > 0
     rays = cv.pixel_rays(K, w, h)
     scored = np.zeros((h, w), bool)
     info = {"directions": [], "planes": 0}
@@ -298,16 +337,17 @@ def _test_planes(grey_left, grey_right, K, T_left_right, up, directions, free, m
         for k in found:
             if k == 0 or k == len(inv) - 1 or abs(inv[k]) < 3 * np.abs(inv).min():
                 continue  # the range's ends, and beyond a third of its farthest offset
-            # the pixels whose coarse winner is this plane, at full resolution
-            mine_s = cv2.dilate((unique & (np.abs(win - k) <= 1)).astype(np.uint8), np.ones((3, 3)))
-            mine = free & (cv2.resize(mine_s, (w, h), interpolation=cv2.INTER_NEAREST) > 0)
-            if not mine.any():
-                continue
             half = 0.5 * abs(inv[min(k + 1, len(inv) - 1)] - inv[max(k - 1, 0)])
-            plane = (n, 1.0 / inv[k])
+            plane, tested = (n, 1.0 / inv[k]), None
             for refit in range(REFITS + 1):
                 pn, pc = plane
-                fine = np.linspace(1.0 / pc - half, 1.0 / pc + half, 2 * scale + 1)
+                mine = free & _support(K, T_left_right, pn, pc, rays, max_range)
+                if not mine.any():
+                    break
+                span = FIRST_SPAN_STEPS if refit == 0 else 1
+                fine = np.linspace(
+                    1.0 / pc - span * half, 1.0 / pc + span * half, 2 * span * scale + 1
+                )
                 box = _box(mine, FINE_WINDOW)
                 s, u_best, inside = fine_test(gl, gr, K, T_left_right, pn, fine, box, mine)
                 sub = (slice(box[1], box[3]), slice(box[0], box[2]))
@@ -316,30 +356,31 @@ def _test_planes(grey_left, grey_right, K, T_left_right, up, directions, free, m
                 z = np.where(z > 0, z, np.inf)
                 ok = mine[sub] & inside & np.isfinite(z) & (z < max_range)
                 good = ok & (s >= min_zncc)
+                tested = (pn, pc, mine, sub, s, ok, z)
                 if refit == REFITS or good.sum() < MIN_PLANE_VOTES:
                     break
-                # the plane through what passed: its normal (a wall's stays at right angles
-                # to up, a ceiling's is up) and offset, then the test again around it,
-                # over the pixels near those that voted for it
+                # the plane through what passed (a wall's normal stays at right angles to
+                # up, a ceiling's is up), then the test again around it
                 plane = _refit(rays[sub][good] * z[good][:, None], pn, up, name == "ceiling")
-                wide = cv2.dilate(mine_s, np.ones((5, 5), np.uint8))
-                mine = free & (cv2.resize(wide, (w, h), interpolation=cv2.INTER_NEAREST) > 0)
+            if tested is None:
+                continue
+            pn, pc, mine, sub, s, ok, z = tested  # the last plane tested
             scored[sub] |= mine[sub] & (s > -1)
-            candidates.append((sub, np.where(ok, s, -1.0), np.where(ok, z, 0.0)))
-            planes.append(float(plane[1]))
+            candidates.append((sub, np.where(ok, s, -1.0), np.where(ok, z, 0.0), pn))
+            planes.append({"normal": [round(float(x), 5) for x in pn], "offset_m": float(pc)})
         info["directions"].append(
             {
                 "name": name,
                 "normal": [float(x) for x in n],
                 "swept": int(len(inv)),
-                "plane_offsets_m": planes,
+                "planes": planes,
             }
         )
         info["planes"] += len(planes)
     return candidates, scored, info
 
 
-def _claims(candidates, scored, matched, free, min_zncc):
+def _claims(candidates, scored, matched, free, min_zncc, K):
     """Step 5 of the module doc: which pixels take their best plane's depth.
 
     Returns:
@@ -349,14 +390,16 @@ def _claims(candidates, scored, matched, free, min_zncc):
     h, w = free.shape
     best_score = np.full((h, w), -1.0)
     best_depth = np.zeros((h, w))
-    for sub, s, z in candidates:
+    best_plane = np.full((h, w), -1)
+    for i, (sub, s, z, _) in enumerate(candidates):
         take = s > best_score[sub]
         best_score[sub] = np.where(take, s, best_score[sub])
         best_depth[sub] = np.where(take, z, best_depth[sub])
+        best_plane[sub] = np.where(take, i, best_plane[sub])
     # A pixel that two planes at different depths explain about as well is ambiguous (far
     # along a wall, where every plane warps alike): it takes neither.
     ambiguous = np.zeros((h, w), bool)
-    for sub, s, z in candidates:
+    for sub, s, z, _ in candidates:
         close = (s > -1) & (s >= best_score[sub] - AMBIGUITY_MARGIN)
         with np.errstate(divide="ignore", invalid="ignore"):
             differ = np.abs(z / best_depth[sub] - 1) > AMBIGUITY_DEPTH
@@ -378,10 +421,7 @@ def _claims(candidates, scored, matched, free, min_zncc):
     # Beside a matched surface at another depth the window straddles a depth edge (a
     # table's rim before the wall, a bookcase's side): a plane wins there on pixels that
     # show the other surface, which is why SGBM's own checks left them empty.
-    box_r = np.ones((2 * r + 1, 2 * r + 1), np.uint8)
-    nearest = cv2.erode(np.where(matched > 0, matched, np.inf).astype(np.float32), box_r)
-    farthest = cv2.dilate(matched.astype(np.float32), box_r)
-    edge = (nearest < (1 - EDGE_MARGIN) * best_depth) | (farthest > (1 + EDGE_MARGIN) * best_depth)
+    edge = _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, K, r)
     dropped["beside_depth_edge"] = int((claim & edge).sum())
     claim &= ~edge
     _, labels, stats, _ = cv2.connectedComponentsWithStats(claim.astype(np.uint8), connectivity=4)
@@ -396,6 +436,38 @@ def _claims(candidates, scored, matched, free, min_zncc):
         "pixels": int(claim.sum()),
     }
     return claim, best_depth, counts
+
+
+def _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, K, r):
+    """(H, W) bool: the ``claim`` pixels beside a depth edge.
+
+    A claim is beside one when a matched pixel within ``r`` px lies at another depth
+    (`EDGE_MARGIN` nearer or farther) and off the claim's plane: the plane through
+    the claim with its plane's normal ``n``, which the matched point ``X`` lies on
+    when ``n · X`` is the claim's offset. Down a grazing wall the matched pixels
+    beside a claim differ in depth but lie on its plane; at a corner they lie on
+    another plane at about the same depth: neither is an edge.
+    """
+    h, w = matched.shape
+    ys, xs = np.nonzero(claim)
+    rays = cv.pixel_rays(K, w, h)
+    n = np.array([c[3] for c in candidates]).reshape(-1, 3)[best_plane[ys, xs]]
+    z = best_depth[ys, xs]
+    offset = z * np.einsum("ij,ij->i", rays[ys, xs], n)
+    points = rays * matched[..., None]
+    hit = np.zeros(len(ys), bool)
+    for dy in range(-r, r + 1):
+        qy = np.clip(ys + dy, 0, h - 1)
+        for dx in range(-r, r + 1):
+            qx = np.clip(xs + dx, 0, w - 1)
+            zq = matched[qy, qx]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                deeper = np.abs(zq / z - 1) > EDGE_MARGIN
+                off = np.abs(np.einsum("ij,ij->i", points[qy, qx], n) / offset - 1) > EDGE_MARGIN
+            hit |= (zq > 0) & deeper & off
+    edge = np.zeros((h, w), bool)
+    edge[ys[hit], xs[hit]] = True
+    return edge
 
 
 def _box(mask: np.ndarray, window: int) -> tuple[int, int, int, int]:

@@ -301,22 +301,83 @@ def _wall_pair(seed=5):
     return left, right, T, normal, np.where(on_wall, z, 0.0), on_wall
 
 
-def test_plane_sweep_gives_the_depth_of_a_wall_seen_at_a_grazing_angle():
+def _sweep_wall(matched_normal=None):
+    """The sweep of `_wall_pair`, SGBM having matched a strip of it (of another plane if
+    ``matched_normal``: a direction a little off, as SGBM's normals of a grazing wall are).
+    """
     left, right, T, normal, z_true, on_wall = _wall_pair()
     up = np.array([0.0, -1.0, 0.0])  # OpenCV camera: y down
-    # what SGBM matched: a strip of the wall, enough for its direction
+    strip = z_true.copy()
+    if matched_normal is not None:
+        rays = cv.pixel_rays(K, W, H)
+        strip = 2.0 / (rays @ matched_normal)
     matched = np.zeros_like(z_true)
-    matched[100:140, :] = z_true[100:140, :]
+    matched[100:140, :] = strip[100:140, :]
     free = matched == 0
     depth, info = sweep_planes(left, right, K, T, up, matched, free, 0.7, 15.0)
-    assert info["planes"] >= 1
+    assert not (depth[~free] > 0).any()  # only free pixels are claimed
     wall = free & on_wall
     claimed = wall & (depth > 0)
-    assert claimed.sum() > 0.4 * wall.sum()  # measured 0.51 (seeds 5 to 7)
     rel = np.abs(depth[claimed] / z_true[claimed] - 1)
-    assert np.median(rel) < 0.002 and np.percentile(rel, 99) < 0.01  # 0.0005, 0.0036
-    assert np.mean(rel > 0.05) < 0.005
-    assert not (depth[~free] > 0).any()  # only free pixels are claimed
+    # stereo's own limit: the relative error of a 0.25 px disparity error at that depth
+    theory = z_true[claimed] * 0.25 / (K[0, 0] * np.linalg.norm(T[:3, 3]))
+    walls = [p for d in info["directions"] if d["name"] != "ceiling" for p in d["planes"]]
+    return claimed.sum() / wall.sum(), rel, rel / theory, normal, walls
+
+
+def test_plane_sweep_gives_the_depth_of_a_wall_seen_at_a_grazing_angle():
+    share, rel, over_theory, _, _ = _sweep_wall()
+    assert share > 0.6  # measured 0.75 (seeds 5 to 7)
+    assert np.median(rel) < 0.002  # 0.0007
+    assert np.percentile(over_theory, 99) < 3  # 2.1: within stereo's limit
+    assert np.mean(rel > 0.05) < 0.005  # 0
+
+
+def test_plane_sweep_refits_a_wall_direction_that_is_a_little_off():
+    """SGBM's strip gives a direction 1.5 degrees off; the refit turns it back."""
+    _, _, _, normal, _ = _sweep_wall()
+    turn = math.radians(1.5)
+    c, s = math.cos(turn), math.sin(turn)
+    off = np.array([c * normal[0] + s * normal[2], 0.0, -s * normal[0] + c * normal[2]])
+    share, rel, over_theory, normal, walls = _sweep_wall(off)
+    assert share > 0.6  # measured 0.74
+    assert np.percentile(over_theory, 99) < 3  # 2.2
+    angles = [math.degrees(math.acos(min(1.0, abs(np.dot(p["normal"], normal))))) for p in walls]
+    assert min(angles) < 0.3  # measured 0.16; without the refits 3.5
+
+
+def test_depth_edges_are_matched_neighbours_off_the_plane_at_another_depth():
+    """Beside a claim on a wall: the same wall matched further down it (a grazing view),
+    a perpendicular wall at a corner, an object before the wall; only the last is an edge.
+    """
+    from pipeline.dense.planes import _beside_depth_edge
+
+    rays = cv.pixel_rays(K, W, H)
+    wall = np.array([1.0, 0.0, 0.25]) / np.linalg.norm([1.0, 0.0, 0.25])
+    z_wall = 2.0 / (rays @ wall)  # the wall n . X = 2 m
+    z_wall = np.where(z_wall > 0, z_wall, 0.0)
+    claim = np.zeros((H, W), bool)
+    best_depth = np.zeros((H, W))
+    y, x = 120, 100
+    claim[y, x] = True
+    best_depth[y, x] = z_wall[y, x]
+    best_plane = np.zeros((H, W), int)
+    candidates = [(None, None, None, wall)]
+
+    def edge(matched):
+        return _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, K, 5)[y, x]
+
+    along = np.zeros((H, W))
+    along[y, x + 5] = z_wall[y, x + 5]  # same wall, 5 px on: depth differs by > 5 %
+    assert abs(along[y, x + 5] / z_wall[y, x] - 1) > 0.05
+    assert not edge(along)
+    corner = np.zeros((H, W))
+    corner[y, x + 3] = z_wall[y, x] * 1.01  # another plane, about the claim's depth
+    assert not edge(corner)
+    before = np.zeros((H, W))
+    before[y + 4, x] = 0.8 * z_wall[y + 4, x]  # a table's rim before the wall
+    assert edge(before)
+    assert not edge(np.zeros((H, W)))
 
 
 def test_plane_sweep_claims_nothing_where_the_views_disagree():
