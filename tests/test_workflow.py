@@ -237,6 +237,42 @@ def test_the_tiny_mission_keeps_its_quality(tiny_workflow):
     assert summary["wall_clock_s"] > 0 and len(summary["benchmarks"]) > 20
 
 
+def test_the_dense_rerun_reproduces_the_run_and_leaves_it_alone(tiny_workflow):
+    """`python -m bench.dense_rerun` with the run's own settings gives the run's dense
+    metrics; another setting gives others; the run's files are untouched."""
+    depth = tiny_workflow / "results" / "tiny" / "pairs" / "s00" / "depth.npy"
+    before = depth.read_bytes()
+
+    def rerun(*args):
+        proc = subprocess.run(
+            [sys.executable, "-m", "bench.dense_rerun", "tiny", *args],
+            cwd=tiny_workflow,
+            capture_output=True,
+            text=True,
+            env={**ENV, "PYTHONPATH": str(REPO)},
+            timeout=600,
+        )
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        return yaml.safe_load(proc.stdout)
+
+    own = read_json(tiny_workflow / "results" / "tiny" / "metrics" / "dense.json")
+    same = rerun()
+    assert same["mission"]["completeness"] == pytest.approx(own["completeness"], rel=1e-9)
+    off = rerun("--set", "plane_sweep=false")
+    assert off["dense"]["plane_sweep"] is False
+    assert all(s["pixels_plane_sweep"] is None for s in off["stations"].values())
+    assert off["mission"]["completeness"] != same["mission"]["completeness"]
+    assert depth.read_bytes() == before
+    bad = subprocess.run(
+        [sys.executable, "-m", "bench.dense_rerun", "tiny", "--set", "nope=1"],
+        cwd=tiny_workflow,
+        capture_output=True,
+        text=True,
+        env={**ENV, "PYTHONPATH": str(REPO)},
+    )
+    assert bad.returncode != 0 and "nope" in bad.stderr
+
+
 def test_tiny_mission_through_snakemake(tiny_workflow):
     tmp_path = tiny_workflow
     html = (tmp_path / "reports" / "tiny" / "index.html").read_text()
