@@ -233,9 +233,11 @@ def _winners(scores: np.ndarray, guard: int = 2):
 def _refit(points: np.ndarray, normal, up, horizontal: bool):
     """(normal, offset) of the plane through ``points`` (N, 3) of a wall or a ceiling.
 
-    A ceiling keeps ``up`` as its normal and takes the median offset; a wall's normal
-    stays at right angles to ``up`` and is fitted by total least squares in the
-    horizontal plane. The normal keeps the side of ``normal``.
+    A ceiling keeps ``up`` as its normal and takes the median offset. A wall's normal
+    stays at right angles to ``up``: turned from ``normal`` by at most `REFIT_TURN_DEG`
+    to the turn whose 3-cm band holds the most points, then fitted by total least
+    squares in the horizontal plane to the points within `REFIT_INLIER_M` of it. The
+    normal keeps the side of ``normal``.
     """
     if horizontal:
         return normal, float(np.median(points @ normal))
@@ -297,21 +299,24 @@ def sweep_planes(grey_left, grey_right, K, T_left_right, up, matched, free, min_
     """
     directions = [("ceiling", np.asarray(up, float))]
     directions += [(f"wall {i}", n) for i, n in enumerate(wall_directions(matched, K, up))]
+    rays = cv.pixel_rays(K, *grey_left.shape[::-1])
     candidates, scored, info = _test_planes(
-        grey_left, grey_right, K, T_left_right, up, directions, free, min_zncc, max_range
+        grey_left, grey_right, K, T_left_right, up, directions, free, min_zncc, max_range, rays
     )
-    claim, depth, counts = _claims(candidates, scored, matched, free, min_zncc, K)
+    claim, depth, counts = _claims(candidates, scored, matched, free, min_zncc, rays)
     info.update(counts)
     return np.where(claim, depth, 0.0).astype(np.float32), info
 
 
-def _test_planes(grey_left, grey_right, K, T_left_right, up, directions, free, min_zncc, max_range):
+def _test_planes(
+    grey_left, grey_right, K, T_left_right, up, directions, free, min_zncc, max_range, rays
+):
     """Steps 2 to 4 of the module doc, for every direction.
 
     Returns:
         (candidates, scored, info): per plane tested, (box slices, ZNCC (-1: no claim),
-        depth) over its box; the (H, W) pixels some plane scored; the directions and
-        the planes found along each.
+        depth over its box, its normal); the (H, W) pixels some plane scored; the
+        directions and the planes found along each.
     """
     h, w = grey_left.shape
     baseline = float(np.linalg.norm(T_left_right[:3, 3]))
@@ -323,7 +328,6 @@ def _test_planes(grey_left, grey_right, K, T_left_right, up, directions, free, m
     a_s, b_s = (cv2.resize(im[crop], size, interpolation=cv2.INTER_AREA) for im in (a, b))
     K_s = _low_res(K, scale)
     free_s = cv2.resize(free[crop].astype(np.uint8), size, interpolation=cv2.INTER_NEAREST) > 0
-    rays = cv.pixel_rays(K, w, h)
     scored = np.zeros((h, w), bool)
     info = {"directions": [], "planes": 0}
     candidates = []
@@ -380,7 +384,7 @@ def _test_planes(grey_left, grey_right, K, T_left_right, up, directions, free, m
     return candidates, scored, info
 
 
-def _claims(candidates, scored, matched, free, min_zncc, K):
+def _claims(candidates, scored, matched, free, min_zncc, rays):
     """Step 5 of the module doc: which pixels take their best plane's depth.
 
     Returns:
@@ -421,7 +425,7 @@ def _claims(candidates, scored, matched, free, min_zncc, K):
     # Beside a matched surface at another depth the window straddles a depth edge (a
     # table's rim before the wall, a bookcase's side): a plane wins there on pixels that
     # show the other surface, which is why SGBM's own checks left them empty.
-    edge = _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, K, r)
+    edge = _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, rays, r)
     dropped["beside_depth_edge"] = int((claim & edge).sum())
     claim &= ~edge
     _, labels, stats, _ = cv2.connectedComponentsWithStats(claim.astype(np.uint8), connectivity=4)
@@ -438,7 +442,7 @@ def _claims(candidates, scored, matched, free, min_zncc, K):
     return claim, best_depth, counts
 
 
-def _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, K, r):
+def _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, rays, r):
     """(H, W) bool: the ``claim`` pixels beside a depth edge.
 
     A claim is beside one when a matched pixel within ``r`` px lies at another depth
@@ -450,7 +454,6 @@ def _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, K, r)
     """
     h, w = matched.shape
     ys, xs = np.nonzero(claim)
-    rays = cv.pixel_rays(K, w, h)
     n = np.array([c[3] for c in candidates]).reshape(-1, 3)[best_plane[ys, xs]]
     z = best_depth[ys, xs]
     offset = z * np.einsum("ij,ij->i", rays[ys, xs], n)

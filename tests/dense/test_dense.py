@@ -365,7 +365,7 @@ def test_depth_edges_are_matched_neighbours_off_the_plane_at_another_depth():
     candidates = [(None, None, None, wall)]
 
     def edge(matched):
-        return _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, K, 5)[y, x]
+        return _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, rays, 5)[y, x]
 
     along = np.zeros((H, W))
     along[y, x + 5] = z_wall[y, x + 5]  # same wall, 5 px on: depth differs by > 5 %
