@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 PY := .venv/bin/python
 STAMP := .venv/.installed-$(shell sha1sum pyproject.toml | cut -c1-12)
-APT_PACKAGES := libllvm19 libusb-1.0-0 chromium
+APT_PACKAGES := libllvm19 libusb-1.0-0 chromium rsync
 CORES ?= 2
 RUN ?= default
 SWEEP ?= failures

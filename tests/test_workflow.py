@@ -200,20 +200,49 @@ def test_the_estimators_never_open_ground_truth(tiny_workflow, tmp_path):
         assert diff == [], (name, diff[:5])
 
 
-def test_a_rerun_from_scratch_reproduces_every_metric(tiny_workflow, tmp_path):
-    """One core instead of two, so other jobs run beside each other and in another order."""
-    proc = _snakemake(tmp_path, TINY, cores=1)
-    assert proc.returncode == 0, proc.stderr[-3000:]
+def _storage_paths_off(value, local):
+    """A metrics record with the storage plugin's local folder taken out of its paths."""
+    if isinstance(value, dict):
+        return {k: _storage_paths_off(v, local) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_storage_paths_off(v, local) for v in value]
+    return value.replace(local, "") if isinstance(value, str) else value
+
+
+def test_a_rerun_through_a_storage_plugin_reproduces_every_metric(tiny_workflow, tmp_path):
+    """The tiny mission again from scratch, every file kept in a storage plugin's store.
+
+    Snakemake's fs plugin with no shared file system: each job gets copies of its declared
+    inputs only and its outputs go to the store, so a stage that reads an undeclared file
+    fails. One core instead of two, so other jobs run in another order and none beside
+    another (whose copies it could read).
+    """
+    store = tmp_path / "store"
+    extra = (
+        "--default-storage-provider",
+        "fs",
+        "--default-storage-prefix",
+        str(store),
+        "--shared-fs-usage",
+        "none",
+    )
+    proc = _snakemake(tmp_path / "work", TINY, cores=1, extra=extra)
+    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-3000:]
+    assert not (tmp_path / "work" / "results" / "tiny" / "metrics").exists()
+    local = f".snakemake/storage/fs/{str(store).lstrip('/')}/"
     first = sorted((tiny_workflow / "results" / "tiny" / "metrics").glob("*.json"))
     assert len(first) >= 8
     for path in first:
-        again = tmp_path / "results" / "tiny" / "metrics" / path.name
-        diff = _differences(_without_timings(read_json(path)), _without_timings(read_json(again)))
+        again = _storage_paths_off(
+            read_json(store / "results" / "tiny" / "metrics" / path.name), local
+        )
+        diff = _differences(_without_timings(read_json(path)), _without_timings(again))
         assert diff == [], (path.name, diff[:5])
     for sid in STATIONS:
         for side in ("left", "right"):
             a = (tiny_workflow / "renders" / "tiny" / sid / f"{side}.png").read_bytes()
-            assert a == (tmp_path / "renders" / "tiny" / sid / f"{side}.png").read_bytes()
+            assert a == (store / "renders" / "tiny" / sid / f"{side}.png").read_bytes()
+    assert (store / "reports" / "tiny" / "index.html").is_file()
 
 
 def test_the_tiny_mission_keeps_its_quality(tiny_workflow):

@@ -8,6 +8,7 @@ import sys
 from pipeline import config as colony_config
 
 import yaml
+from snakemake.io import get_flag_value, is_flagged
 from snakemake.utils import update_config
 
 
@@ -97,15 +98,30 @@ def write_stage_config(stage, path, log):
 
 def planned_stations(wildcards):
     """Station ids, known once the plan checkpoint has run."""
-    with open(checkpoints.plan.get().output.stations) as f:
+    # the file's own open() retrieves it first under a storage plugin
+    with checkpoints.plan.get().output.stations.open() as f:
         return [s["id"] for s in json.load(f)["stations"]]
+
+
+def declared(path):
+    """``path`` as its rule declared it.
+
+    Under a storage plugin a rule's output is its local copy, flagged with its storage
+    object, which expand() refuses; the declared path is the object's query less the
+    default storage prefix (as Snakemake's own Job._to_iofile recovers it).
+    """
+    if not is_flagged(path, "storage_object"):
+        return path
+    prefix = workflow.storage_settings.default_storage_prefix or ""
+    query = get_flag_value(path, "storage_object").query
+    return query[len(prefix) :].lstrip("/") if prefix and query.startswith(prefix) else query
 
 
 def station_files(pattern):
     """Input function: ``pattern`` (with ``{station}``) for every planned station."""
 
     def files(wildcards):
-        return expand(pattern, station=planned_stations(wildcards))
+        return expand(declared(pattern), station=planned_stations(wildcards))
 
     return files
 

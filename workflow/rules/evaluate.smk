@@ -6,6 +6,7 @@ rule evaluate_world:
         mesh=rules.world.output.mesh,
         occupancy=rules.world.output.occupancy,
         floorplan=rules.world.output.floorplan,
+        textures=rules.world.output.textures,
     output:
         metrics=f"{RESULTS}/metrics/world.json",
     params:

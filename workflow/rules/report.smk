@@ -15,6 +15,7 @@ rule report:
         right_gt=station_files(rules.render.output.right_depth_gt),
         features=station_files(rules.calibrate.output.features),
         gating=station_files(rules.calibrate.output.gating),
+        sparse_figure=station_files(rules.sparse.output.figure),
         depth=station_files(rules.dense.output.depth),
         dense_preview=station_files(rules.dense.output.preview),
         clouds=station_files(rules.dense.output.cloud),
