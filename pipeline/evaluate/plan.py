@@ -1,4 +1,4 @@
-"""Plan metrics: team cost against the baselines, makespan, tasks done, deals, events."""
+"""Plan metrics: team cost against the reference solvers, makespan, tasks done, deals, events."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ def plan_metrics(cfg: Config) -> dict:
     stations = read_stations(cfg.plan_dir, truth=True)["stations"]
     tasks = rec["tasks"]
     deals = [e for e in rec["log"] if e["kind"] == "deal"]
-    base = rec["baselines"]
+    base = rec["references"]
     events = rec.get("events", [])
     return {
         "mode": rec["mode"],

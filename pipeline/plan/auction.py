@@ -92,7 +92,7 @@ def solve_instance(instance: dict, path: str = "instance") -> dict:
         "makespan": max(costs.values()) / speed,
         "tour_costs": costs,
         "accounts": market.accounts_dict(),
-        "baselines": {
+        "references": {
             "greedy": result["greedy"],
             "near_optimal": near,
             "market_over_near_optimal": result["market"] / near if near else None,

@@ -307,7 +307,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
         "team_cost": float(sum(result.travelled.values())),
         "travelled": result.travelled,
         "makespan": result.makespan,
-        "baselines": {
+        "references": {
             "greedy": result.greedy_cost,
             "market_initial": result.initial_market_cost,
             "near_optimal": near,

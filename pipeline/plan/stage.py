@@ -144,7 +144,7 @@ def _plan_record(stations: list[dict]) -> dict:
         "tours": {r: tours[r] for r in sorted(tours)},
         "team_cost": sum(length.values()),
         "makespan": max(length.values(), default=0.0),
-        "baselines": {"greedy": None, "near_optimal": None},
+        "references": {"greedy": None, "near_optimal": None},
         "paths": paths,
         "log": [],
     }

@@ -44,15 +44,15 @@ def _run(tmp_path, instance):
     return proc, out
 
 
-def test_cli_writes_tours_costs_baselines_and_log(tmp_path):
+def test_cli_writes_tours_costs_references_and_log(tmp_path):
     proc, out = _run(tmp_path, _instance())
     assert proc.returncode == 0, proc.stderr
     res = json.loads(out.read_text())
-    assert set(res) >= {"tours", "team_cost", "makespan", "baselines", "log"}
+    assert set(res) >= {"tours", "team_cost", "makespan", "references", "log"}
     held = sorted(t for tour in res["tours"].values() for t in tour)
     assert held == sorted(f"t{i}" for i in range(12))
-    assert res["team_cost"] <= res["baselines"]["greedy"] + 1e-9
-    assert res["team_cost"] <= 1.10 * res["baselines"]["near_optimal"]
+    assert res["team_cost"] <= res["references"]["greedy"] + 1e-9
+    assert res["team_cost"] <= 1.10 * res["references"]["near_optimal"]
     assert res["makespan"] == pytest.approx(max(res["tour_costs"].values()))
     assert any(e["kind"] == "award" for e in res["log"])
 

@@ -48,7 +48,7 @@ def test_auction_mode_generates_covering_stations_with_priors(tiny_world, tiny_c
     tasks = {t["id"]: t for t in rec["tasks"]}
     assert all(t["done"] for t in tasks.values())
     assert rec["team_cost"] > 0 and rec["makespan"] > 0
-    assert rec["baselines"]["greedy"] >= rec["baselines"]["market_initial"] - 1e-9
+    assert rec["references"]["greedy"] >= rec["references"]["market_initial"] - 1e-9
     assert any(e["kind"] == "award" for e in rec["log"])
 
 
