@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import types
 import typing
 from dataclasses import dataclass
 from pathlib import Path
@@ -64,10 +65,11 @@ class WorldConfig:
     room_width: tuple[float, float]  #: range of room extent along the corridor, m
     room_depth: tuple[float, float]  #: range of room extent away from the corridor, m
     corridor_width: float  #: corridor width, m
-    wall_thickness: float  #: wall thickness, m
-    ceiling_height: float  #: floor-to-ceiling height, m
+    #: ranges each building draws its dimensions from, m (a number in the file: one value)
+    wall_thickness: tuple[float, float]  #: wall thickness
+    ceiling_height: tuple[float, float]  #: floor-to-ceiling height
     door_width: float  #: door opening width, m
-    door_height: float  #: door opening height, m
+    door_height: tuple[float, float]  #: door opening height
     furniture_per_room: tuple[int, int]  #: range of furniture pieces per room
     posters_per_room: tuple[int, int]  #: range of posters per room
     texture_size: int  #: texture side, px
@@ -278,8 +280,8 @@ class IntegrateConfig:
 class FloorplanConfig:
     """Walls, doors and rooms from slices of the global map."""
 
-    band_m: tuple[float, float]  #: wall band, m above the floor
-    door_band_m: tuple[float, float]  #: door band, m above the floor
+    band_m: tuple[float, float] | str  #: wall band, m above the floor, or "auto"
+    door_band_m: tuple[float, float] | str  #: door band, m above the floor, or "auto"
     door_behind_m: float  #: points this far behind a face make it open, m
     resolution_m: float  #: raster cell, m
     min_points: int  #: band points per face
@@ -508,7 +510,17 @@ def validate(data: object, source: str = "config") -> dict:
     errors = sorted(validator.iter_errors(data), key=lambda e: (len(e.absolute_path), str(e.path)))
     if errors:
         first = errors[0]
-        raise ConfigError(f"{source}: {_key_path(first)}: {first.message}")
+        message = first.message
+        if first.validator == "anyOf":  # say what the alternatives are
+            message = f"{first.instance!r}: expected " + " or ".join(
+                repr(alt["const"])
+                if "const" in alt
+                else "[min, max]"
+                if alt.get("type") == "array"
+                else str(alt.get("type"))
+                for alt in first.validator_value
+            )
+        raise ConfigError(f"{source}: {_key_path(first)}: {message}")
     _check_ranges(data, source, _sections_of(data))
     return data
 
@@ -517,8 +529,9 @@ def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
     """Cross-field checks the schema cannot express (those whose sections are all given)."""
     world = data["world"]
     if "world" in sections:
-        for key in ("room_width", "room_depth", "furniture_per_room", "posters_per_room"):
-            lo, hi = world[key]
+        ranges = ("room_width", "room_depth", "furniture_per_room", "posters_per_room")
+        for key in (*ranges, "wall_thickness", "ceiling_height", "door_height"):
+            lo, hi = _range(world[key])
             if lo > hi:
                 raise ConfigError(f"{source}: world.{key}: minimum {lo} exceeds maximum {hi}")
         if world["door_width"] + 0.4 > world["room_width"][0]:
@@ -526,23 +539,28 @@ def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
                 f"{source}: world.door_width: {world['door_width']} m does not fit in the "
                 f"narrowest room ({world['room_width'][0]} m) with 0.2 m of wall either side"
             )
-        if world["door_height"] >= world["ceiling_height"]:
+        if _range(world["door_height"])[1] >= _range(world["ceiling_height"])[0]:
             raise ConfigError(
                 f"{source}: world.door_height: {world['door_height']} must be below "
-                f"world.ceiling_height {world['ceiling_height']}"
+                f"world.ceiling_height {world['ceiling_height']} (every door below every ceiling)"
             )
     if {"world", "floorplan"} <= sections:
         for key in ("band_m", "door_band_m"):
+            if data["floorplan"][key] == "auto":
+                continue
             lo, hi = data["floorplan"][key]
-            if not 0 <= lo < hi <= world["ceiling_height"]:
+            if not 0 <= lo < hi <= _range(world["ceiling_height"])[0]:
                 raise ConfigError(
                     f"{source}: floorplan.{key}: [{lo}, {hi}] must be an increasing range "
-                    f"between the floor and world.ceiling_height {world['ceiling_height']}"
+                    f"between the floor and the lowest world.ceiling_height "
+                    f"{_range(world['ceiling_height'])[0]}"
                 )
-    if {"world", "camera"} <= sections and data["camera"]["mount_height"] >= world[
-        "ceiling_height"
-    ]:
-        raise ConfigError(f"{source}: camera.mount_height: must be below world.ceiling_height")
+    if {"world", "camera"} <= sections and data["camera"]["mount_height"] >= _range(
+        world["ceiling_height"]
+    )[0]:
+        raise ConfigError(
+            f"{source}: camera.mount_height: must be below the lowest world.ceiling_height"
+        )
     if "plan" not in sections:
         return
     plan = data["plan"]
@@ -566,6 +584,11 @@ def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
                 f"{source}: plan.stations[{i}]: left and right must be two different robots, "
                 f"both are {s['left']['robot']!r}"
             )
+
+
+def _range(value) -> tuple:
+    """``(min, max)`` of a config range; a number is a range of one value."""
+    return (value, value) if isinstance(value, int | float) else tuple(value)
 
 
 def _sections_of(data: dict) -> frozenset[str]:
@@ -605,8 +628,14 @@ def _coerce(tp, value):
     origin = typing.get_origin(tp)
     if dataclasses.is_dataclass(tp):
         return _build(tp, value)
+    if origin is types.UnionType:  # a range or a word ("auto")
+        if value is None or isinstance(value, str):
+            return value
+        return _coerce(next(a for a in typing.get_args(tp) if a is not str), value)
     if origin is tuple:
         args = typing.get_args(tp)
+        if isinstance(value, int | float) and args == (float, float):
+            return (float(value), float(value))  # a number is a range of one value
         if len(args) == 2 and args[1] is Ellipsis:
             return tuple(_coerce(args[0], v) for v in value)
         return tuple(_coerce(a, v) for a, v in zip(args, value, strict=True))

@@ -60,17 +60,17 @@ properties:
         default: 2.0
         description: Width of the corridor, metres.
       wall_thickness:
-        type: number
-        exclusiveMinimum: 0
-        maximum: 0.5
+        anyOf:
+          - {type: number, exclusiveMinimum: 0, maximum: 0.5}
+          - {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 0.5}, minItems: 2, maxItems: 2}
         default: 0.15
-        description: Thickness of every wall, metres.
+        description: Thickness of every wall, metres, or a range [min, max] each building draws it from.
       ceiling_height:
-        type: number
-        minimum: 2.2
-        maximum: 6.0
+        anyOf:
+          - {type: number, minimum: 2.2, maximum: 6.0}
+          - {type: array, items: {type: number, minimum: 2.2, maximum: 6.0}, minItems: 2, maxItems: 2}
         default: 2.8
-        description: Floor-to-ceiling height, metres.
+        description: Floor-to-ceiling height, metres, or a range [min, max] each building draws it from.
       door_width:
         type: number
         minimum: 0.7
@@ -78,10 +78,11 @@ properties:
         default: 1.0
         description: Width of a door opening, metres.
       door_height:
-        type: number
-        minimum: 1.8
+        anyOf:
+          - {type: number, minimum: 1.8}
+          - {type: array, items: {type: number, minimum: 1.8}, minItems: 2, maxItems: 2}
         default: 2.1
-        description: Height of a door opening (a lintel closes the wall above), metres.
+        description: Height of a door opening (a lintel closes the wall above), metres, or a range [min, max] each building draws it from.
       furniture_per_room:
         type: array
         items: {type: integer, minimum: 0}
@@ -683,19 +684,17 @@ properties:
     description: "Floor plan (floorplan stage): walls, doors and rooms from horizontal slices of the global map."
     properties:
       band_m:
-        type: array
-        items: {type: number}
-        minItems: 2
-        maxItems: 2
-        default: [2.15, 2.6]
-        description: "Height band the walls are cut from, m above the floor: above door tops and furniture, below the ceiling."
+        anyOf:
+          - {const: auto}
+          - {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        default: auto
+        description: "Height band the walls are cut from, m above the floor: above door tops and furniture, below the ceiling; auto: from the map's heights (pipeline.floorplan.heights)."
       door_band_m:
-        type: array
-        items: {type: number}
-        minItems: 2
-        maxItems: 2
-        default: [0.3, 2.0]
-        description: Height band (m) looked through for doors, below the door tops.
+        anyOf:
+          - {const: auto}
+          - {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        default: auto
+        description: "Height band (m) looked through for doors, below the door tops; auto: from the map's heights."
       door_behind_m:
         type: number
         exclusiveMinimum: 0

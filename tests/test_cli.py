@@ -90,7 +90,7 @@ def test_a_stage_config_holds_only_its_sections(tmp_path):
     path = tmp_path / "floorplan.yaml"
     path.write_text(config_mod.dump(config_mod.stage_config(effective, "floorplan")))
     cfg = config_mod.load(path)
-    assert cfg.floorplan.band_m == (2.15, 2.6)
+    assert cfg.floorplan.band_m == "auto"
     with pytest.raises(config_mod.ConfigError, match=r"world\.seed: this config holds only"):
         cfg.world.seed  # noqa: B018
     # the same config gives the same text, whatever order its keys came in

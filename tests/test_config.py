@@ -38,6 +38,19 @@ def test_shipped_configs_validate():
         (lambda d: d["render"].update(spps=4), "render"),
         (lambda d: d["plan"]["stations"][0]["left"].pop("x"), "plan.stations[0].left"),
         (lambda d: d["world"].update(room_width=[5.0, 4.0]), "world.room_width"),
+        (lambda d: d["world"].update(ceiling_height="high"), "world.ceiling_height"),
+        (lambda d: d["world"].update(wall_thickness=[0.3, 0.1]), "world.wall_thickness"),
+        (
+            lambda d: d["world"].update(ceiling_height=[2.4, 4.0], door_height=[2.0, 2.4]),
+            "world.door_height",
+        ),
+        (
+            lambda d: d.update(
+                world={"ceiling_height": [2.4, 3.0]}, floorplan={"band_m": [2.2, 2.5]}
+            ),
+            "floorplan.band_m",
+        ),
+        (lambda d: d.update(floorplan={"door_band_m": "automatic"}), "floorplan.door_band_m"),
         (lambda d: d["plan"]["stations"][1].update(id="s00"), "plan.stations"),
         (lambda d: d.pop("run"), "<top level>"),
     ],

@@ -135,6 +135,18 @@ def door_metrics(estimated, gt) -> dict:
     }
 
 
+def height_metrics(heights: dict | None, world: dict) -> dict:
+    """The ceiling and door tops the floor plan read from the map, against the world's."""
+    out = {}
+    for key, gt_key in (("ceiling_m", "ceiling_height"), ("door_top_m", "door_height")):
+        est = (heights or {}).get(key)
+        out[key] = est
+        out[f"{key[:-2]}_gt_m"] = world[gt_key]
+        out[f"{key[:-2]}_error_m"] = None if est is None else est - world[gt_key]
+    out["ceiling_source"] = (heights or {}).get("ceiling_source")
+    return out
+
+
 def floorplan_metrics(cfg: Config) -> dict:
     """Wall and room metrics of the floorplan stage."""
     est = read_json(cfg.floorplan_dir / "floorplan.json")
@@ -145,6 +157,10 @@ def floorplan_metrics(cfg: Config) -> dict:
     f1 = next(r["f1"] for r in walls["tolerances"] if r["tolerance_m"] == 0.10)
     rooms = room_metrics(est["rooms"], gt["rooms"])
     return {
+        "heights": height_metrics(est.get("heights"), read_json(cfg.world_dir / "world.json")),
+        "band_m": est.get("band_m"),
+        "door_band_m": est.get("door_band_m"),
+        "bands_from": est.get("bands_from"),
         "status": est["status"],
         "reason": est["reason"],
         "wall_f1_10cm": f1,

@@ -6,11 +6,12 @@
 - ``floorplan.json``: docs/DESIGN.md's form, the same as the world's GT floor plan
   (``walls`` and ``doors`` as ``[x1, y1, x2, y2]`` wall faces and openings, metres,
   world x-y; ``rooms`` with polygons), plus ``status``, ``reason`` and what the
-  extraction found (dominant orientation, band, counts);
+  extraction found (dominant orientation, bands, the map's heights, counts);
 - ``floorplan.svg``: the plan as vector graphics;
 - ``occupancy.npz`` and ``occupancy.png``: the band's points per raster cell.
 
-How walls, doors and rooms are found: ``pipeline.floorplan.walls``.
+How walls, doors and rooms are found: ``pipeline.floorplan.walls``; the height bands
+they are cut from: ``pipeline.floorplan.heights``.
 """
 
 from pipeline.floorplan.stage import (

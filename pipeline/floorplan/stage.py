@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.config import Config
+from pipeline.floorplan.heights import MIN_CEILING_M, bands, map_heights
 from pipeline.floorplan.walls import (
     combine_bands,
     dominant_angle,
@@ -78,20 +79,52 @@ def plan_svg(plan: dict, margin: float = 0.5, scale: float = 50.0) -> str:
     return "\n".join(out) + "\n"
 
 
+def height_bands(points: np.ndarray, normals: np.ndarray, params) -> dict:
+    """The wall and door bands (m): the config's, or from the map's heights where ``auto``.
+
+    Returns:
+        ``{"band_m", "door_band_m", "bands_from", "heights"}``; a band is None when it
+        is ``auto`` and the map shows no ceiling; ``bands_from`` says, per band, "map"
+        or "config".
+    """
+    measured = map_heights(points, normals)
+    found = bands(measured)
+    chosen, source = {}, {}
+    for i, key in enumerate(("band_m", "door_band_m")):
+        given = getattr(params, key)
+        chosen[key] = (found[i] if found else None) if given == "auto" else tuple(given)
+        source[key] = "map" if given == "auto" else "config"
+    return {**chosen, "bands_from": source, "heights": measured}
+
+
 def extract(points: np.ndarray, normals: np.ndarray, params) -> dict:
     """Walls, doors and rooms of a world-frame map (points and normals (N, 3))."""
+    chosen = height_bands(points, normals, params)
+    band_m, door_band_m = chosen["band_m"], chosen["door_band_m"]
+    info = {
+        "band_m": list(band_m) if band_m else None,
+        "door_band_m": list(door_band_m) if door_band_m else None,
+        "bands_from": chosen["bands_from"],
+        "heights": chosen["heights"],
+    }
+    failed = {"walls": [], "doors": [], "rooms": [], "status": "failed"}
+    if band_m is None or door_band_m is None:
+        return {
+            **failed,
+            "reason": "the map shows no ceiling (no cluster of downward-facing points, and "
+            f"its walls do not reach {MIN_CEILING_M} m) to place floorplan.band_m or "
+            "door_band_m 'auto' under; give them in metres",
+            **info,
+        }
     z = points[:, 2]
-    band = (z >= params.band_m[0]) & (z <= params.band_m[1])
-    low = (z >= params.door_band_m[0]) & (z <= params.door_band_m[1])
-    info = {"band_points": int(band.sum()), "door_band_points": int(low.sum())}
+    band = (z >= band_m[0]) & (z <= band_m[1])
+    low = (z >= door_band_m[0]) & (z <= door_band_m[1])
+    info.update(band_points=int(band.sum()), door_band_points=int(low.sum()))
     xy, nxy = points[band, :2], normals[band, :2]
     if len(xy) < params.min_points:
         return {
-            "walls": [],
-            "doors": [],
-            "rooms": [],
-            "status": "failed",
-            "reason": f"{len(xy)} map points in the wall band {list(params.band_m)} m "
+            **failed,
+            "reason": f"{len(xy)} map points in the wall band {list(band_m)} m "
             f"(fewer than floorplan.min_points = {params.min_points})",
             **info,
         }
@@ -151,8 +184,9 @@ def run(cfg: Config) -> Path:
         plan["reason"] = f"integration failed: {integrate['reason']}"
     else:
         plan = extract(points, normals, p)
-    plan = {"schema": 1, **plan, "band_m": list(p.band_m), "door_band_m": list(p.door_band_m)}
-    band = (points[:, 2] >= p.band_m[0]) & (points[:, 2] <= p.band_m[1])
+    plan = {"schema": 1, **plan}
+    band_m = plan.get("band_m") or (0.0, 0.0)
+    band = (points[:, 2] >= band_m[0]) & (points[:, 2] <= band_m[1])
     grid, origin = occupancy(points[band, :2], p.resolution_m)
     with staged_outputs(cfg.floorplan_dir) as tmp:
         write_occupancy(tmp / "occupancy.npz", grid, origin, p.resolution_m)

@@ -1,9 +1,9 @@
 """Walls, doors and rooms from a horizontal slice of the global map (paper §7).
 
 The walls come from a height band above the doors and below the ceiling
-(``floorplan.band_m``): nothing but walls reaches there in a building (the
-tallest furniture stands below the door tops), and the lintels carry each wall
-across its doors. The steps:
+(``floorplan.band_m``, by default read from the map: ``pipeline.floorplan.heights``):
+nothing but walls reaches there in a building (the tallest furniture stands below
+the door tops), and the lintels carry each wall across its doors. The steps:
 
 1. the band's points and their normals (pointing at the free space the cameras
    looked from), the dominant orientation from the normals' angles modulo 90°

@@ -30,7 +30,7 @@ def world_record(layout: Layout, cfg: Config, materials: dict, num_triangles: in
         "bounds": [xmin, ymin, xmax, ymax],
         "ceiling_height": layout.ceiling_height,
         "door_height": layout.door_height,
-        "wall_thickness": cfg.world.wall_thickness,
+        "wall_thickness": layout.wall_thickness,
         "texture_extent": cfg.world.texture_extent,
         "rooms": [
             {

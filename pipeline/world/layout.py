@@ -137,6 +137,7 @@ class Layout:
     lights: list[Light] = field(default_factory=list)
     ceiling_height: float = 2.8
     door_height: float = 2.1
+    wall_thickness: float = 0.15
 
     @property
     def all_rooms(self) -> list[Room]:
@@ -152,22 +153,48 @@ class Layout:
         return None
 
 
+@dataclass(frozen=True)
+class Dimensions:
+    """The building's heights and wall thickness, drawn from the config's ranges, m."""
+
+    ceiling_height: float
+    door_height: float
+    wall_thickness: float
+
+
+#: the dimensions come from their own stream of the seed, so ranges of one value leave
+#: every other draw of the building as it was
+DIMENSIONS_STREAM = 1
+
+
+def draw_dimensions(cfg: WorldConfig) -> Dimensions:
+    """The building's dimensions: one uniform draw from each range (mm-rounded)."""
+    rng = np.random.default_rng([cfg.seed, DIMENSIONS_STREAM])
+    return Dimensions(
+        ceiling_height=_uniform(rng, cfg.ceiling_height),
+        door_height=_uniform(rng, cfg.door_height),
+        wall_thickness=_uniform(rng, cfg.wall_thickness),
+    )
+
+
 def generate(cfg: WorldConfig, rng: np.random.Generator) -> Layout:
     """Generate a building.
 
-    Steps: 1. rooms and doors along the corridor, 2. free space and wall faces,
-    3. furniture against the walls, clear of doors, 4. posters, 5. lights.
+    Steps: 0. its dimensions, 1. rooms and doors along the corridor, 2. free space and
+    wall faces, 3. furniture against the walls, clear of doors, 4. posters, 5. lights.
     """
-    rooms, corridor = _rooms_and_corridor(cfg, rng)
+    dims = draw_dimensions(cfg)
+    rooms, corridor = _rooms_and_corridor(cfg, dims, rng)
     free = _free_space(rooms, corridor)
-    walls = _wall_faces(free, [*rooms, corridor], cfg)
+    walls = _wall_faces(free, [*rooms, corridor], dims)
     layout = Layout(
         rooms=rooms,
         corridor=corridor,
         free=free,
         walls=walls,
-        ceiling_height=cfg.ceiling_height,
-        door_height=cfg.door_height,
+        ceiling_height=dims.ceiling_height,
+        door_height=dims.door_height,
+        wall_thickness=dims.wall_thickness,
     )
     layout.furniture = _place_furniture(layout, cfg, rng)
     layout.posters = _hang_posters(layout, cfg, rng)
@@ -180,8 +207,10 @@ def _uniform(rng: np.random.Generator, lo_hi) -> float:
     return float(round(rng.uniform(lo, hi), 3))
 
 
-def _rooms_and_corridor(cfg: WorldConfig, rng: np.random.Generator) -> tuple[list[Room], Room]:
-    t, cw = cfg.wall_thickness, cfg.corridor_width
+def _rooms_and_corridor(
+    cfg: WorldConfig, dims: Dimensions, rng: np.random.Generator
+) -> tuple[list[Room], Room]:
+    t, cw = dims.wall_thickness, cfg.corridor_width
     cursor = {"north": 0.0, "south": 0.0}
     rooms = []
     for i in range(cfg.num_rooms):
@@ -218,7 +247,7 @@ def _free_space(rooms: list[Room], corridor: Room) -> Polygon:
     return orient(free, sign=1.0)
 
 
-def _wall_faces(free: Polygon, rooms: list[Room], cfg: WorldConfig) -> list[WallFace]:
+def _wall_faces(free: Polygon, rooms: list[Room], dims: Dimensions) -> list[WallFace]:
     coords = list(free.exterior.coords)
     doors = [r.door for r in rooms if r.door is not None]
     faces = []
@@ -238,7 +267,7 @@ def _wall_faces(free: Polygon, rooms: list[Room], cfg: WorldConfig) -> list[Wall
             )
             or (r.rect.x0 <= probe[0] <= r.rect.x1 and r.rect.y0 <= probe[1] <= r.rect.y1)
         )
-        height = cfg.door_height if in_door else cfg.ceiling_height
+        height = dims.door_height if in_door else dims.ceiling_height
         faces.append(
             WallFace(
                 (round(p0[0], 6), round(p0[1], 6)),
@@ -330,7 +359,7 @@ def _hang_posters(layout: Layout, cfg: WorldConfig, rng: np.random.Generator) ->
             if any(s0 < b + 0.15 and a < s0 + width + 0.15 for a, b in taken.get(fi, [])):
                 continue
             z0 = _uniform(rng, (0.45, 1.1))
-            z1 = min(z0 + height, cfg.ceiling_height - 0.3)
+            z1 = min(z0 + height, layout.ceiling_height - 0.3)
             taken.setdefault(fi, []).append((s0, s0 + width))
             # Seen from the room, the face runs right-to-left from p0 to p1 (free space on
             # its left), so the poster's left edge is nearer p1.
@@ -355,7 +384,7 @@ def _hang_posters(layout: Layout, cfg: WorldConfig, rng: np.random.Generator) ->
 
 def _place_lights(layout: Layout, cfg: WorldConfig) -> list[Light]:
     lights = []
-    z = cfg.ceiling_height - 0.005
+    z = layout.ceiling_height - 0.005
     for room in layout.all_rooms:
         r = room.rect
         along_x = (r.x1 - r.x0) >= (r.y1 - r.y0)

@@ -1,13 +1,18 @@
 """Floor plan from a map: walls, doors and rooms of synthetic rooms, and the metrics."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from pipeline import config as config_mod
-from pipeline.evaluate.floorplan import door_metrics, room_metrics, wall_metrics
+from pipeline.evaluate.floorplan import door_metrics, height_metrics, room_metrics, wall_metrics
 from pipeline.floorplan import extract, plan_svg
+from pipeline.floorplan.heights import map_heights
+from pipeline.world import groundtruth
+from pipeline.world.geometry import build_parts
+from pipeline.world.layout import generate
 
 PARAMS = config_mod.from_dict({"run": "t"}).floorplan
 CEILING = 2.8
@@ -90,7 +95,92 @@ def test_a_map_without_walls_in_the_band_fails_with_the_reason():
     rng = np.random.default_rng(1)
     pts, nrm = _wall(rng, (0, 0), (4, 0), (0, 1), z=(0.0, 1.0))  # nothing above 1 m
     plan = extract(pts, nrm, PARAMS)
-    assert plan["status"] == "failed" and "wall band" in plan["reason"]
+    assert plan["status"] == "failed" and "shows no ceiling" in plan["reason"]
+    given = dataclasses.replace(PARAMS, band_m=(2.15, 2.6), door_band_m=(0.3, 2.0))
+    plan = extract(pts, nrm, given)
+    assert plan["status"] == "failed" and "wall band [2.15, 2.6]" in plan["reason"]
+
+
+def test_the_ceiling_is_the_cluster_the_walls_stop_under():
+    """Lintels outnumbering a tall ceiling seen from far below, and depth noise piling a
+    hump of points above a ceiling: neither is taken for it."""
+    rng = np.random.default_rng(5)
+
+    def horizontal(z):
+        return np.c_[np.zeros((len(z), 2)), z], np.tile([0.0, 0.0, -1.0], (len(z), 1))
+
+    def walls(top, n=5000):
+        z = rng.uniform(0.0, top, n)
+        return np.c_[np.zeros((n, 2)), z], np.tile([1.0, 0.0, 0.0], (n, 1))
+
+    parts = [horizontal(rng.normal(2.1, 0.005, 300)), horizontal(rng.normal(4.0, 0.03, 250))]
+    parts.append(walls(4.0))
+    pts, nrm = (np.concatenate(x) for x in zip(*parts, strict=True))
+    h = map_heights(pts, nrm)
+    assert h["ceiling_m"] == pytest.approx(4.0, abs=0.02)
+    assert h["door_top_m"] == pytest.approx(2.1, abs=0.01)
+    parts = [horizontal(rng.normal(2.8, 0.01, 2000)), horizontal(rng.normal(2.9, 0.01, 700))]
+    parts.append(walls(2.8))
+    pts, nrm = (np.concatenate(x) for x in zip(*parts, strict=True))
+    assert map_heights(pts, nrm)["ceiling_m"] == pytest.approx(2.8, abs=0.01)
+
+
+def test_the_heights_are_scored_against_the_world():
+    est = {"ceiling_m": 2.79, "door_top_m": None, "ceiling_source": "wall tops"}
+    m = height_metrics(est, {"ceiling_height": 2.8, "door_height": 2.1})
+    assert m["ceiling_error_m"] == pytest.approx(-0.01) and m["door_top_error_m"] is None
+    assert m["door_top_gt_m"] == 2.1 and m["ceiling_source"] == "wall tops"
+    assert height_metrics(None, {"ceiling_height": 2.8, "door_height": 2.1})["ceiling_m"] is None
+
+
+def _mesh_map(layout, rng, density=300.0):
+    """A building's surfaces sampled as a map: points and normals (at the free space)."""
+    pts, nrm = [], []
+    for name, (v, _, f) in build_parts(layout, 1.0, rng).arrays().items():
+        if name == "light":
+            continue
+        tri = v[f]
+        cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        area = 0.5 * np.linalg.norm(cross, axis=1)
+        idx = np.repeat(np.arange(len(f)), rng.poisson(area * density))
+        r1, r2 = np.sqrt(rng.random(len(idx))), rng.random(len(idx))
+        t = tri[idx]
+        pts.append((1 - r1)[:, None] * t[:, 0] + (r1 * (1 - r2))[:, None] * t[:, 1])
+        pts[-1] += (r1 * r2)[:, None] * t[:, 2]
+        nrm.append(cross[idx] / (2 * area[idx])[:, None])
+    pts = np.concatenate(pts)
+    pts += rng.normal(0, 0.01, pts.shape)  # stereo noise
+    return pts, np.concatenate(nrm)
+
+
+@pytest.mark.parametrize(
+    "ceiling, door, wall", [(2.4, 2.0, 0.1), (2.8, 2.1, 0.15), (3.5, 2.35, 0.3), (4.0, 2.2, 0.2)]
+)
+def test_the_bands_follow_the_buildings_heights(ceiling, door, wall):
+    """Buildings of other heights, their surfaces sampled as the map: the ceiling and
+    door tops are read from it, and the plan's walls and rooms come out right."""
+    base = config_mod.load(config_mod.REPO_ROOT / "configs" / "default.yaml").world
+    wcfg = dataclasses.replace(
+        base, ceiling_height=(ceiling,) * 2, door_height=(door,) * 2, wall_thickness=(wall,) * 2
+    )
+    layout = generate(wcfg, np.random.default_rng(3))
+    pts, nrm = _mesh_map(layout, np.random.default_rng(4))
+    plan = extract(pts, nrm, PARAMS)
+    assert plan["status"] == "ok", plan["reason"]
+    h = plan["heights"]
+    assert h["ceiling_source"] == "ceiling points"
+    assert h["ceiling_m"] == pytest.approx(ceiling, abs=0.02)
+    assert h["door_top_m"] == pytest.approx(door, abs=0.02)
+    assert door < plan["band_m"][0] < plan["band_m"][1] < ceiling
+    assert plan["door_band_m"][1] < door
+    gt = groundtruth.floorplan(layout)
+    walls = wall_metrics(plan["walls"], gt["walls"])
+    f1 = next(r["f1"] for r in walls["tolerances"] if r["tolerance_m"] == 0.10)
+    assert f1 > 0.9
+    rooms = room_metrics(plan["rooms"], gt["rooms"])
+    assert rooms["num_estimated"] == rooms["num_gt"] and rooms["mean_iou"] > 0.85
+    doors = door_metrics(plan["doors"], gt["doors"])
+    assert doors["correct"] == doors["num_gt"] == len(layout.rooms)
 
 
 def test_wall_metrics_score_exact_shifted_and_missing_walls():

@@ -11,7 +11,7 @@ from shapely.geometry import Point, Polygon
 from pipeline import config as config_mod
 from pipeline import world
 from pipeline.io import read_json, read_ply_mesh
-from pipeline.world.layout import generate
+from pipeline.world.layout import draw_dimensions, generate
 
 
 def _digest(root):
@@ -51,7 +51,8 @@ def test_layout_has_rooms_corridor_doors_and_walls_with_thickness(default_layout
     cfg, layout = default_layout
     assert len(layout.rooms) == 4
     assert layout.free.geom_type == "Polygon"  # every room reachable through its door
-    t = cfg.world.wall_thickness
+    t = layout.wall_thickness
+    assert t == cfg.world.wall_thickness[0]  # a range of one value
     for room in layout.rooms:
         gap = room.rect.polygon.distance(layout.corridor.rect.polygon)
         assert gap == pytest.approx(t)
@@ -62,6 +63,24 @@ def test_layout_has_rooms_corridor_doors_and_walls_with_thickness(default_layout
     for i in range(len(rooms)):
         for j in range(i + 1, len(rooms)):
             assert rooms[i].distance(rooms[j]) >= t - 1e-9
+
+
+def test_dimensions_are_drawn_from_their_ranges_in_a_stream_of_their_own(tiny_cfg):
+    ranges = dict(ceiling_height=(2.4, 4.0), door_height=(2.0, 2.3), wall_thickness=(0.1, 0.3))
+    wide = dataclasses.replace(tiny_cfg.world, **ranges)
+    drawn = {draw_dimensions(dataclasses.replace(wide, seed=s)) for s in range(6)}
+    assert len(drawn) == 6  # another seed, other dimensions
+    for d in drawn:
+        for key, (lo, hi) in ranges.items():
+            assert lo <= getattr(d, key) <= hi
+    # the dimensions' draws leave the rest of the building alone: the same furniture
+    # as with the default dimensions
+    a = generate(tiny_cfg.world, np.random.default_rng(1))
+    b = generate(dataclasses.replace(wide, wall_thickness=(0.15, 0.15)), np.random.default_rng(1))
+    assert [f.center for f in a.furniture] == [f.center for f in b.furniture]
+    assert b.ceiling_height != a.ceiling_height
+    assert {w.height for w in b.walls} == {b.ceiling_height, b.door_height}
+    assert all(li.center[2] == pytest.approx(b.ceiling_height - 0.005) for li in b.lights)
 
 
 def test_furniture_stays_in_its_room_and_off_the_doors(default_layout):

@@ -191,6 +191,7 @@ rule evaluate_floorplan:
         plan=rules.floorplan.output.plan,
         svg=rules.floorplan.output.svg,
         gt=rules.world.output.floorplan,
+        world=rules.world.output.world,
     output:
         metrics=f"{RESULTS}/metrics/floorplan.json",
     params:
