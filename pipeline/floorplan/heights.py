@@ -13,7 +13,8 @@ the integrated cloud:
   larger; nor the highest: depth noise piles a hump above a ceiling seen through a
   short baseline); when the map holds none, the tops of the walls
   (the ``WALL_TOP_QUANTILE`` of the wall points' heights, if above
-  ``MIN_CEILING_M``) stand in for it;
+  ``MIN_CEILING_M``) stand in for it: where the cameras' sight ended, a lower
+  bound (1.08 m low in a 3.5 m building seen by the tiny mission's 160-px cameras);
 - the **door tops** are the undersides of the lintels: the largest cluster of
   downward-facing points between ``MIN_CEILING_M`` and ``UNDER_CEILING_M`` under
   the ceiling, if it has at least ``MIN_LINTEL_POINTS``.
