@@ -78,6 +78,16 @@ class WorldConfig:
     lights_per_room: int  #: ceiling lights per room
     occupancy_resolution: float  #: occupancy cell size, m
     robot_radius: float  #: obstacle inflation radius, m
+    clutter_per_room: tuple[int, int] = (0, 0)  #: range of free-standing boxes and debris per room
+
+
+@dataclass(frozen=True)
+class MountErrorConfig:
+    """How far each robot's camera is mounted off the nominal mount (seeded, per robot)."""
+
+    height_std_m: float = 0.0  #: height error's standard deviation, m
+    pitch_std_deg: float = 0.0  #: pitch error's, deg
+    roll_std_deg: float = 0.0  #: roll about the optical axis, deg
 
 
 @dataclass(frozen=True)
@@ -89,6 +99,7 @@ class CameraConfig:
     hfov_deg: float  #: horizontal field of view, deg
     mount_height: float  #: optical centre above the floor, m
     mount_pitch_deg: float  #: pitch, deg, positive up
+    mount_error: MountErrorConfig = MountErrorConfig()  #: the mounts as built (absent: exact)
 
     @property
     def hfov(self) -> float:
@@ -130,8 +141,8 @@ class RobotConfig:
     """A robot of the team and its start pose."""
 
     id: str  #: robot id
-    x: float  #: start x, m
-    y: float  #: start y, m
+    x: float | None = None  #: start x, m (None with y: a place at the entrance)
+    y: float | None = None  #: start y, m
     yaw_deg: float = 0.0  #: start heading, deg
 
 
@@ -530,7 +541,9 @@ def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
     world = data["world"]
     if "world" in sections:
         ranges = ("room_width", "room_depth", "furniture_per_room", "posters_per_room")
-        for key in (*ranges, "wall_thickness", "ceiling_height", "door_height"):
+        for key in (*ranges, "wall_thickness", "ceiling_height", "door_height", "clutter_per_room"):
+            if key not in world:
+                continue
             lo, hi = _range(world[key])
             if lo > hi:
                 raise ConfigError(f"{source}: world.{key}: minimum {lo} exceeds maximum {hi}")

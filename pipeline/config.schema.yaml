@@ -90,6 +90,12 @@ properties:
         maxItems: 2
         default: [3, 6]
         description: Range [min, max] of furniture pieces per room (desks, shelves, cabinets, boxes).
+      clutter_per_room:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 2
+        maxItems: 2
+        description: "Range [min, max] of boxes and debris standing anywhere on a room's floor, clear of its door (absent: none, as [0, 0])."
       posters_per_room:
         type: array
         items: {type: integer, minimum: 0}
@@ -164,6 +170,14 @@ properties:
         maximum: 45
         default: 5.0
         description: Camera pitch, degrees; positive looks up.
+      mount_error:
+        type: object
+        additionalProperties: false
+        description: "Each robot's camera mounted off the nominal height, pitch and roll by a seeded draw (plan.seed), fixed for the mission; the estimators know only the nominal mount (absent: exact)."
+        properties:
+          height_std_m: {type: number, minimum: 0, default: 0.0, description: Height error's standard deviation, metres.}
+          pitch_std_deg: {type: number, minimum: 0, default: 0.0, description: Pitch error's standard deviation, degrees.}
+          roll_std_deg: {type: number, minimum: 0, default: 0.0, description: Roll about the optical axis, standard deviation, degrees.}
 
   plan:
     type: object
@@ -179,14 +193,15 @@ properties:
       robots:
         type: array
         default: []
-        description: "Auction mode: the team, each robot with its start pose."
+        description: "Auction mode: the team, each robot with its start pose; robots without x and y start side by side at the building's entrance (world.json's entrance.starts, in order)."
         items:
           type: object
           additionalProperties: false
-          required: [id, x, y]
+          required: [id]
+          dependentRequired: {x: [y], y: [x]}
           properties:
             id: {type: string, pattern: "^[A-Za-z0-9_-]+$", description: Robot id.}
-            x: {type: number, description: Start x, metres.}
+            x: {type: number, description: Start x, metres (with y; without both, a place at the entrance).}
             y: {type: number, description: Start y, metres.}
             yaw_deg: {type: number, default: 0.0, description: Start heading, degrees.}
       generate_stations:

@@ -51,6 +51,8 @@ def test_shipped_configs_validate():
             "floorplan.band_m",
         ),
         (lambda d: d.update(floorplan={"door_band_m": "automatic"}), "floorplan.door_band_m"),
+        (lambda d: d["plan"].update(robots=[{"id": "r0", "x": 1.0}]), "plan.robots[0]"),
+        (lambda d: d["world"].update(clutter_per_room=[3, 1]), "world.clutter_per_room"),
         (lambda d: d["plan"]["stations"][1].update(id="s00"), "plan.stations"),
         (lambda d: d.pop("run"), "<top level>"),
     ],

@@ -120,7 +120,7 @@ class MeshBuilder:
 
 
 def furniture_into(builder: MeshBuilder, piece: Furniture) -> None:
-    """Add one piece of furniture: desks are a top on four legs, the rest are boxes."""
+    """Add one piece of furniture: a desk's top on four legs, debris's slab, a box."""
     w, d, h = piece.size
     if piece.kind == "desk":
         top = 0.04
@@ -142,6 +142,8 @@ def furniture_into(builder: MeshBuilder, piece: Furniture) -> None:
             piece.yaw,
             bottom=False,
         )
+    elif piece.kind == "debris":
+        builder.box({"default": "wood"}, piece.center, piece.size, piece.yaw, bottom=False)
     elif piece.kind == "cabinet":
         builder.box({"default": "painted_metal"}, piece.center, piece.size, piece.yaw, bottom=False)
     else:

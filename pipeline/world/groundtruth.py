@@ -32,6 +32,11 @@ def world_record(layout: Layout, cfg: Config, materials: dict, num_triangles: in
         "door_height": layout.door_height,
         "wall_thickness": layout.wall_thickness,
         "texture_extent": cfg.world.texture_extent,
+        "entrance": {
+            "rect": layout.entrance.rect.as_list(),
+            "heading_deg": layout.entrance.heading_deg,
+            "starts": [list(p) for p in layout.entrance.starts],
+        },
         "rooms": [
             {
                 "id": r.id,

@@ -25,9 +25,18 @@ FURNITURE = {
     "cabinet": ((0.5, 1.0), (0.45, 0.6), (0.8, 1.3)),
     "box": ((0.3, 0.6), (0.3, 0.6), (0.25, 0.5)),
 }
+#: Clutter catalogue (free-standing, any yaw): kind -> (width, depth, height ranges), m.
+CLUTTER = {
+    "crate": ((0.3, 0.8), (0.3, 0.8), (0.2, 0.6)),  # cardboard, as the furniture's boxes
+    "debris": ((0.4, 1.2), (0.2, 0.6), (0.04, 0.15)),  # planks and slabs lying flat
+}
+CLUTTER_STREAM = 2  # the clutter's own stream of the seed (none: the building as before)
+CLUTTER_CLEARANCE = 0.3  # clutter keeps this far from other pieces and the walls, m
 WALL_GAP = 0.02  # furniture stands this far off the wall
 DOOR_CLEARANCE = 1.3  # no furniture within this depth in front of a door, m
 POSTER_OFFSET = 0.004  # posters hang this far off the wall, m
+ENTRANCE_DEPTH = 3.0  # the entrance: the corridor's first this many metres, m
+START_CLEARANCE = 0.1  # robots start this far apart (beyond their radii) and off the walls, m
 
 
 @dataclass(frozen=True)
@@ -124,6 +133,15 @@ class Light:
     size: tuple[float, float]  # extent along x and y, m
 
 
+@dataclass(frozen=True)
+class Entrance:
+    """Where the team comes in: a free area and its start places, side by side."""
+
+    rect: Rect
+    heading_deg: float  # into the building
+    starts: list[tuple[float, float]]  # row by row, the first row nearest the way in
+
+
 @dataclass
 class Layout:
     """The generated building."""
@@ -138,6 +156,7 @@ class Layout:
     ceiling_height: float = 2.8
     door_height: float = 2.1
     wall_thickness: float = 0.15
+    entrance: Entrance | None = None
 
     @property
     def all_rooms(self) -> list[Room]:
@@ -197,9 +216,28 @@ def generate(cfg: WorldConfig, rng: np.random.Generator) -> Layout:
         wall_thickness=dims.wall_thickness,
     )
     layout.furniture = _place_furniture(layout, cfg, rng)
+    layout.furniture += _scatter_clutter(layout, cfg)
     layout.posters = _hang_posters(layout, cfg, rng)
     layout.lights = _place_lights(layout, cfg)
+    layout.entrance = _entrance(corridor, cfg.robot_radius)
     return layout
+
+
+def _entrance(corridor: Room, radius: float) -> Entrance:
+    """The corridor's west end, with start places a robot's width and a margin apart.
+
+    Rows run across the corridor; each place keeps ``radius`` and ``START_CLEARANCE``
+    off the walls, so it is free floor in the occupancy grid (inflated by ``radius``).
+    """
+    r = corridor.rect
+    depth = min(ENTRANCE_DEPTH, r.x1 - r.x0)
+    step = 2 * radius + START_CLEARANCE
+    edge = radius + START_CLEARANCE
+    across = np.arange(r.y0 + edge, r.y1 - edge + 1e-9, step)
+    across += (r.y1 - edge - across[-1]) / 2 if len(across) else 0.0  # centred
+    along = np.arange(r.x0 + edge, r.x0 + depth - edge + 1e-9, step)
+    starts = [(round(float(x), 3), round(float(y), 3)) for x in along for y in across]
+    return Entrance(Rect(r.x0, r.y0, round(r.x0 + depth, 3), r.y1), 0.0, starts)
 
 
 def _uniform(rng: np.random.Generator, lo_hi) -> float:
@@ -338,6 +376,48 @@ def _place_furniture(layout: Layout, cfg: WorldConfig, rng: np.random.Generator)
             if any(fp.buffer(0.15).intersects(o.footprint()) for o in placed if o.room == room.id):
                 continue
             placed.append(piece)
+            n_room += 1
+    return placed
+
+
+def _scatter_clutter(layout: Layout, cfg: WorldConfig) -> list[Furniture]:
+    """Boxes and debris anywhere on the rooms' floors, any way round, clear of the doors.
+
+    Drawn from their own stream of the seed, after the furniture, so a mission without
+    clutter gets the building it had before clutter existed.
+    """
+    lo, hi = cfg.clutter_per_room
+    if hi == 0:
+        return []
+    rng = np.random.default_rng([cfg.seed, CLUTTER_STREAM])
+    kinds = list(CLUTTER)
+    placed: list[Furniture] = []
+    first = len(layout.furniture)
+    for room in layout.rooms:
+        r = room.rect
+        inside = r.polygon.buffer(-CLUTTER_CLEARANCE)
+        keep_clear = _door_zone(room)
+        others = [f.footprint() for f in layout.furniture if f.room == room.id]
+        count = int(rng.integers(lo, hi + 1))
+        n_room = 0
+        for _attempt in range(40 * max(count, 1)):
+            if n_room >= count:
+                break
+            kind = kinds[int(rng.integers(len(kinds)))]
+            w, d, h = (_uniform(rng, span) for span in CLUTTER[kind])
+            centre = (
+                round(float(rng.uniform(r.x0, r.x1)), 4),
+                round(float(rng.uniform(r.y0, r.y1)), 4),
+            )
+            yaw = round(float(rng.uniform(-math.pi, math.pi)), 4)
+            piece = Furniture(f"f{first + len(placed)}", kind, room.id, centre, (w, d, h), yaw)
+            fp = piece.footprint()
+            if not inside.contains(fp) or fp.intersects(keep_clear):
+                continue
+            if any(fp.distance(o) < CLUTTER_CLEARANCE for o in others):
+                continue
+            placed.append(piece)
+            others.append(fp)
             n_room += 1
     return placed
 

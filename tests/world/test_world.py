@@ -11,7 +11,15 @@ from shapely.geometry import Point, Polygon
 from pipeline import config as config_mod
 from pipeline import world
 from pipeline.io import read_json, read_ply_mesh
-from pipeline.world.layout import draw_dimensions, generate
+from pipeline.world import groundtruth
+from pipeline.world.layout import (
+    CLUTTER,
+    CLUTTER_CLEARANCE,
+    FURNITURE,
+    _door_zone,
+    draw_dimensions,
+    generate,
+)
 
 
 def _digest(root):
@@ -81,6 +89,30 @@ def test_dimensions_are_drawn_from_their_ranges_in_a_stream_of_their_own(tiny_cf
     assert b.ceiling_height != a.ceiling_height
     assert {w.height for w in b.walls} == {b.ceiling_height, b.door_height}
     assert all(li.center[2] == pytest.approx(b.ceiling_height - 0.005) for li in b.lights)
+
+
+def test_clutter_stands_anywhere_on_the_floor_clear_of_doors_and_furniture(default_layout):
+    cfg, plain = default_layout
+    wcfg = dataclasses.replace(cfg.world, clutter_per_room=(3, 5))
+    layout = generate(wcfg, np.random.default_rng(cfg.world.seed))
+    furniture = [f for f in layout.furniture if f.kind in FURNITURE]
+    clutter = [f for f in layout.furniture if f.kind in CLUTTER]
+    assert [f.center for f in furniture] == [f.center for f in plain.furniture]
+    assert len({f.id for f in layout.furniture}) == len(layout.furniture)
+    rooms = {r.id: r for r in layout.rooms}
+    per_room = {r: sum(f.room == r for f in clutter) for r in rooms}
+    assert all(3 <= n <= 5 for n in per_room.values()), per_room
+    assert len({round(f.yaw, 2) for f in clutter}) > 4  # any way round, not squared to walls
+    for f in clutter:
+        fp, room = f.footprint(), rooms[f.room]
+        assert room.rect.polygon.buffer(-CLUTTER_CLEARANCE + 1e-6).contains(fp)
+        assert not fp.intersects(_door_zone(room))
+        others = [o.footprint() for o in layout.furniture if o is not f and o.room == f.room]
+        assert min(fp.distance(o) for o in others) >= CLUTTER_CLEARANCE - 1e-9
+    grid, origin = groundtruth.occupancy(layout, 0.05, cfg.world.robot_radius)
+    for f in clutter:  # an obstacle to the robots
+        i, j = ((np.array(f.center) - origin) / 0.05).astype(int)
+        assert grid[j, i] == 1
 
 
 def test_furniture_stays_in_its_room_and_off_the_doors(default_layout):
