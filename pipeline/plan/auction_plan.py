@@ -18,6 +18,7 @@ from pipeline.plan import references
 from pipeline.plan import stations as st
 from pipeline.plan.costs import GridCosts
 from pipeline.plan.mission import Mission, MissionResult, Oracle, TaskSpec
+from pipeline.plan.mounts import viewpoint_record
 from pipeline.plan.odometry import OdometryNoise, dead_reckon, relative_error_std
 
 log = logging.getLogger(__name__)
@@ -131,17 +132,6 @@ def observation_points(
     return tasks
 
 
-def _viewpoint(cfg: Config, robot: str, pose, prior) -> dict:
-    cam = cfg.camera
-    return {
-        "robot": robot,
-        "pose": list(pose),
-        "pose_prior": list(prior),
-        "T_world_cam": cv.robot_to_camera_pose(*pose, cam.mount_height, cam.pitch),
-        "T_world_cam_prior": cv.robot_to_camera_pose(*prior, cam.mount_height, cam.pitch),
-    }
-
-
 def priors(cfg: Config, result: MissionResult, starts: dict, yaws: dict, rng) -> tuple[dict, dict]:
     """Dead reckoning along the legs driven: believed poses and each robot's odometer log.
 
@@ -187,12 +177,19 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     if not pcfg.robots:
         raise ConfigError(f"{cfg.path}: plan.robots: auction mode needs at least one robot")
     starts = {}
+    places = iter(world["entrance"]["starts"])
     for i, r in enumerate(pcfg.robots):
-        if costs.cell_of((r.x, r.y)) is None:
-            raise ConfigError(
-                f"{cfg.path}: plan.robots[{i}]: start ({r.x}, {r.y}) is not free floor"
-            )
-        starts[r.id] = (r.x, r.y, math.radians(r.yaw_deg))
+        x, y = r.x, r.y
+        if x is None:  # side by side at the entrance, in the robots' order
+            x, y = next(places, (None, None))
+            if x is None:
+                raise ConfigError(
+                    f"{cfg.path}: plan.robots[{i}]: no start given, and the entrance's "
+                    f"{len(world['entrance']['starts'])} places are taken; give x and y"
+                )
+        if costs.cell_of((x, y)) is None:
+            raise ConfigError(f"{cfg.path}: plan.robots[{i}]: start ({x}, {y}) is not free floor")
+        starts[r.id] = (x, y, math.radians(r.yaw_deg))
     ids = [r.id for r in pcfg.robots]
     for i, f in enumerate(cfg.failures.robots):
         if f.robot not in ids:
@@ -247,7 +244,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
         for side in ("left", "right"):
             robot = done["robots"][side]
             draws[side] = beliefs[robot, slot_index[s["id"], side]]
-            views[side] = _viewpoint(cfg, robot, s[side], draws[side][0].tolist())
+            views[side] = viewpoint_record(cfg, robot, s[side], draws[side][0].tolist())
         yaw_std, t_std = relative_error_std(
             np.array(s["left"]), np.array(s["right"]), draws["left"], draws["right"]
         )

@@ -17,6 +17,7 @@ from pipeline.io import (
     write_json,
     write_stations,
 )
+from pipeline.plan.mounts import viewpoint_record
 
 log = logging.getLogger(__name__)
 
@@ -45,17 +46,6 @@ def _free_at(grid: np.ndarray, origin: np.ndarray, resolution: float, x: float, 
     return bool(inside and grid[iy, ix] == 0)
 
 
-def _viewpoint_record(cfg: Config, robot: str, pose: np.ndarray, prior: np.ndarray) -> dict:
-    cam = cfg.camera
-    return {
-        "robot": robot,
-        "pose": pose.tolist(),
-        "pose_prior": prior.tolist(),
-        "T_world_cam": cv.robot_to_camera_pose(*pose, cam.mount_height, cam.pitch),
-        "T_world_cam_prior": cv.robot_to_camera_pose(*prior, cam.mount_height, cam.pitch),
-    }
-
-
 def manual_stations(cfg: Config, occupancy: dict) -> list[dict]:
     """Station records for the stations listed in ``cfg.plan.stations``.
 
@@ -81,7 +71,7 @@ def manual_stations(cfg: Config, occupancy: dict) -> list[dict]:
             noise = np.array([*rng.normal(0.0, pcfg.prior_xy_std, 2), rng.normal(0.0, yaw_std)])
             prior = pose + noise
             prior[2] = float(cv.wrap_angle(prior[2]))
-            views[side] = _viewpoint_record(cfg, vp.robot, pose, prior)
+            views[side] = viewpoint_record(cfg, vp.robot, pose, prior)
         T_lr = cv.relative_pose(
             np.array(views["left"]["T_world_cam"]), np.array(views["right"]["T_world_cam"])
         )

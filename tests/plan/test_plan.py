@@ -1,6 +1,7 @@
 """The plan stage: manual stations and the auctioned mission on the tiny world."""
 
 import dataclasses
+import json
 import math
 import shutil
 
@@ -9,7 +10,7 @@ import pytest
 
 from pipeline import conventions as cv
 from pipeline import plan
-from pipeline.config import ConfigError, FailureConfig, RobotConfig
+from pipeline.config import ConfigError, FailureConfig, MountErrorConfig, RobotConfig
 from pipeline.io import read_json, read_stations
 
 
@@ -89,6 +90,69 @@ def test_same_config_same_plan(tiny_world, tiny_cfg):
     assert (cfg.plan_dir / "plan.json").read_text().split('"plan_seconds"')[0] == first.split(
         '"plan_seconds"'
     )[0]
+
+
+def test_each_robots_camera_is_mounted_off_the_nominal_by_its_own_draw(tiny_world, tiny_cfg):
+    error = MountErrorConfig(height_std_m=0.02, pitch_std_deg=1.0, roll_std_deg=1.0)
+    cfg = dataclasses.replace(
+        tiny_cfg, camera=dataclasses.replace(tiny_cfg.camera, mount_error=error)
+    )
+    plan.run(cfg)
+    gt = read_stations(cfg.plan_dir, truth=True)["stations"]
+    known = read_json(cfg.plan_dir / "stations.json")
+    # the estimators know only the nominal mount
+    assert all("mount" not in st[side] for st in known["stations"] for side in ("left", "right"))
+    mounts = {}
+    for st in gt:
+        for side in ("left", "right"):
+            view = st[side]
+            T, T_prior = np.array(view["T_world_cam"]), np.array(view["T_world_cam_prior"])
+            m = view["mount"]
+            assert T[2, 3] == pytest.approx(m["height_m"])
+            assert T_prior[2, 3] == pytest.approx(tiny_cfg.camera.mount_height)
+            pitch = math.degrees(math.asin(T[2, 2]))  # optical axis above the horizontal
+            assert pitch == pytest.approx(m["pitch_deg"], abs=1e-9)
+            # rolled about the optical axis, the camera's x axis leaves the horizontal
+            roll, p = math.radians(m["roll_deg"]), math.radians(pitch)
+            assert T[2, 0] == pytest.approx(-math.sin(roll) * math.cos(p), abs=1e-12)
+            assert mounts.setdefault(view["robot"], m) == m  # fixed for the mission
+    assert len({json.dumps(m, sort_keys=True) for m in mounts.values()}) == len(mounts) > 1
+    off = [abs(m["height_m"] - tiny_cfg.camera.mount_height) for m in mounts.values()]
+    assert 0 < max(off) < 0.1
+    plan.run(tiny_cfg)  # absent: the mounts as nominal
+    for st in read_stations(tiny_cfg.plan_dir, truth=True)["stations"]:
+        assert st["left"]["mount"] == {
+            "height_m": tiny_cfg.camera.mount_height,
+            "pitch_deg": pytest.approx(tiny_cfg.camera.mount_pitch_deg),
+            "roll_deg": 0.0,
+        }
+
+
+def test_robots_without_a_start_line_up_at_the_entrance(tiny_world, tiny_cfg):
+    cfg = _auction_cfg(tiny_cfg)
+    robots = tuple(RobotConfig(f"r{i}") for i in range(4))
+    cfg = dataclasses.replace(cfg, plan=dataclasses.replace(cfg.plan, robots=robots))
+    plan.run(cfg)
+    entrance = read_json(cfg.world_dir / "world.json")["entrance"]
+    starts = [r["start"] for r in read_json(cfg.plan_dir / "plan.json")["robots"]]
+    assert [s[:2] for s in starts] == entrance["starts"][:4]
+    assert all(s[2] == 0.0 for s in starts)  # yaw_deg's default: along +x, into the corridor
+    x0, y0, x1, y1 = entrance["rect"]
+    first_row = [s for s in starts if s[0] == starts[0][0]]
+    assert len(first_row) == 3  # side by side across the 2 m corridor
+    radius = tiny_cfg.world.robot_radius
+    for a, b in zip(starts, starts[1:], strict=False):
+        assert math.dist(a[:2], b[:2]) >= 2 * radius
+    assert all(
+        x0 + radius <= s[0] <= x1 - radius and y0 + radius <= s[1] <= y1 - radius for s in starts
+    )
+    assert read_json(cfg.plan_dir / "plan.json")["team_cost"] > 0  # and the mission ran
+    many = tuple(RobotConfig(f"r{i}") for i in range(len(entrance["starts"]) + 1))
+    cfg = dataclasses.replace(cfg, plan=dataclasses.replace(cfg.plan, robots=many))
+    shutil.rmtree(cfg.plan_dir)
+    with pytest.raises(ConfigError, match=r"plan.robots\[\d+\]: no start given.*places are taken"):
+        plan.run(cfg)
+    assert not cfg.plan_dir.exists()
 
 
 @pytest.mark.parametrize(
