@@ -61,3 +61,14 @@ def test_estimators_name_no_ground_truth_file():
             text = path.read_text()
             for name in ("_gt.json", "_depth_gt", "truth=True", "gt_depth_path"):
                 assert name not in text, f"{path.relative_to(REPO)} names {name}"
+
+
+def test_only_the_simulator_reads_the_mount_errors():
+    """``camera.mount_error`` sits in a section the estimators read (the nominal mount):
+    with ``plan.seed`` it would let them redraw the mounts as built."""
+    readers = sorted(
+        str(p.relative_to(REPO))
+        for p in (REPO / "pipeline").rglob("*.py")
+        if "mount_error" in p.read_text()
+    )
+    assert readers == ["pipeline/config.py", "pipeline/plan/mounts.py"]

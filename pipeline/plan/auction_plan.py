@@ -177,15 +177,24 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     if not pcfg.robots:
         raise ConfigError(f"{cfg.path}: plan.robots: auction mode needs at least one robot")
     starts = {}
-    places = iter(world["entrance"]["starts"])
+    entrance = world.get("entrance")  # absent from a world.json written before entrances
+    places = iter(entrance["starts"] if entrance else ())
     for i, r in enumerate(pcfg.robots):
         x, y = r.x, r.y
         if x is None:  # side by side at the entrance, in the robots' order
             x, y = next(places, (None, None))
             if x is None:
+                why = (
+                    "the world marks no entrance (its world.json predates entrances: "
+                    "rerun the world stage)"
+                    if entrance is None
+                    else "the entrance has no places (its corridor is too narrow for "
+                    "world.robot_radius)"
+                    if not entrance["starts"]
+                    else f"the entrance's {len(entrance['starts'])} places are taken"
+                )
                 raise ConfigError(
-                    f"{cfg.path}: plan.robots[{i}]: no start given, and the entrance's "
-                    f"{len(world['entrance']['starts'])} places are taken; give x and y"
+                    f"{cfg.path}: plan.robots[{i}]: no start given, and {why}; give x and y"
                 )
         if costs.cell_of((x, y)) is None:
             raise ConfigError(f"{cfg.path}: plan.robots[{i}]: start ({x}, {y}) is not free floor")

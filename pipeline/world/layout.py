@@ -31,7 +31,8 @@ CLUTTER = {
     "debris": ((0.4, 1.2), (0.2, 0.6), (0.04, 0.15)),  # planks and slabs lying flat
 }
 CLUTTER_STREAM = 2  # the clutter's own stream of the seed (none: the building as before)
-CLUTTER_CLEARANCE = 0.3  # clutter keeps this far from other pieces and the walls, m
+CLUTTER_CLEARANCE = 0.3  # clutter keeps this far from other pieces and the walls, m, and
+# at least a robot's width and a grid cell (clutter_clearance), so no gap closes on the grid
 WALL_GAP = 0.02  # furniture stands this far off the wall
 DOOR_CLEARANCE = 1.3  # no furniture within this depth in front of a door, m
 POSTER_OFFSET = 0.004  # posters hang this far off the wall, m
@@ -219,20 +220,21 @@ def generate(cfg: WorldConfig, rng: np.random.Generator) -> Layout:
     layout.furniture += _scatter_clutter(layout, cfg)
     layout.posters = _hang_posters(layout, cfg, rng)
     layout.lights = _place_lights(layout, cfg)
-    layout.entrance = _entrance(corridor, cfg.robot_radius)
+    layout.entrance = _entrance(corridor, cfg.robot_radius, cfg.occupancy_resolution)
     return layout
 
 
-def _entrance(corridor: Room, radius: float) -> Entrance:
+def _entrance(corridor: Room, radius: float, resolution: float) -> Entrance:
     """The corridor's west end, with start places a robot's width and a margin apart.
 
-    Rows run across the corridor; each place keeps ``radius`` and ``START_CLEARANCE``
-    off the walls, so it is free floor in the occupancy grid (inflated by ``radius``).
+    Rows run across the corridor; each place keeps ``radius``, ``START_CLEARANCE`` and a
+    grid cell off the walls, so its cell is free floor in the occupancy grid (inflated
+    by ``radius``, a cell free by its centre). A corridor too narrow has no places.
     """
     r = corridor.rect
     depth = min(ENTRANCE_DEPTH, r.x1 - r.x0)
     step = 2 * radius + START_CLEARANCE
-    edge = radius + START_CLEARANCE
+    edge = radius + START_CLEARANCE + resolution
     across = np.arange(r.y0 + edge, r.y1 - edge + 1e-9, step)
     across += (r.y1 - edge - across[-1]) / 2 if len(across) else 0.0  # centred
     along = np.arange(r.x0 + edge, r.x0 + depth - edge + 1e-9, step)
@@ -380,6 +382,11 @@ def _place_furniture(layout: Layout, cfg: WorldConfig, rng: np.random.Generator)
     return placed
 
 
+def clutter_clearance(cfg: WorldConfig) -> float:
+    """How far clutter keeps from walls, furniture and other clutter, m: a robot passes."""
+    return max(CLUTTER_CLEARANCE, 2 * cfg.robot_radius + cfg.occupancy_resolution)
+
+
 def _scatter_clutter(layout: Layout, cfg: WorldConfig) -> list[Furniture]:
     """Boxes and debris anywhere on the rooms' floors, any way round, clear of the doors.
 
@@ -395,7 +402,8 @@ def _scatter_clutter(layout: Layout, cfg: WorldConfig) -> list[Furniture]:
     first = len(layout.furniture)
     for room in layout.rooms:
         r = room.rect
-        inside = r.polygon.buffer(-CLUTTER_CLEARANCE)
+        gap = clutter_clearance(cfg)
+        inside = r.polygon.buffer(-gap)
         keep_clear = _door_zone(room)
         others = [f.footprint() for f in layout.furniture if f.room == room.id]
         count = int(rng.integers(lo, hi + 1))
@@ -414,7 +422,7 @@ def _scatter_clutter(layout: Layout, cfg: WorldConfig) -> list[Furniture]:
             fp = piece.footprint()
             if not inside.contains(fp) or fp.intersects(keep_clear):
                 continue
-            if any(fp.distance(o) < CLUTTER_CLEARANCE for o in others):
+            if any(fp.distance(o) < gap for o in others):
                 continue
             placed.append(piece)
             others.append(fp)

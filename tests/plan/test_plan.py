@@ -11,7 +11,7 @@ import pytest
 from pipeline import conventions as cv
 from pipeline import plan
 from pipeline.config import ConfigError, FailureConfig, MountErrorConfig, RobotConfig
-from pipeline.io import read_json, read_stations
+from pipeline.io import read_json, read_occupancy, read_stations
 
 
 @pytest.fixture
@@ -146,6 +146,9 @@ def test_robots_without_a_start_line_up_at_the_entrance(tiny_world, tiny_cfg):
     assert all(
         x0 + radius <= s[0] <= x1 - radius and y0 + radius <= s[1] <= y1 - radius for s in starts
     )
+    occ = read_occupancy(cfg.world_dir / "occupancy.npz")  # every place is free floor
+    cells = cv.world_to_grid(np.array(entrance["starts"]), occ["origin"], occ["resolution"])
+    assert all(occ["grid"][iy, ix] == 0 for ix, iy in cells)
     assert read_json(cfg.plan_dir / "plan.json")["team_cost"] > 0  # and the mission ran
     many = tuple(RobotConfig(f"r{i}") for i in range(len(entrance["starts"]) + 1))
     cfg = dataclasses.replace(cfg, plan=dataclasses.replace(cfg.plan, robots=many))
@@ -153,6 +156,13 @@ def test_robots_without_a_start_line_up_at_the_entrance(tiny_world, tiny_cfg):
     with pytest.raises(ConfigError, match=r"plan.robots\[\d+\]: no start given.*places are taken"):
         plan.run(cfg)
     assert not cfg.plan_dir.exists()
+    # a world.json written before entrances: given starts still plan, the others are named
+    world_json = cfg.world_dir / "world.json"
+    old = {k: v for k, v in read_json(world_json).items() if k != "entrance"}
+    world_json.write_text(json.dumps(old))
+    with pytest.raises(ConfigError, match=r"plan.robots\[0\]: no start given, and the world marks"):
+        plan.run(cfg)
+    plan.run(_auction_cfg(tiny_cfg))
 
 
 @pytest.mark.parametrize(

@@ -6,6 +6,7 @@ import hashlib
 import numpy as np
 import pytest
 import shapely
+from scipy import ndimage
 from shapely.geometry import Point, Polygon
 
 from pipeline import config as config_mod
@@ -14,9 +15,9 @@ from pipeline.io import read_json, read_ply_mesh
 from pipeline.world import groundtruth
 from pipeline.world.layout import (
     CLUTTER,
-    CLUTTER_CLEARANCE,
     FURNITURE,
     _door_zone,
+    clutter_clearance,
     draw_dimensions,
     generate,
 )
@@ -103,16 +104,23 @@ def test_clutter_stands_anywhere_on_the_floor_clear_of_doors_and_furniture(defau
     per_room = {r: sum(f.room == r for f in clutter) for r in rooms}
     assert all(3 <= n <= 5 for n in per_room.values()), per_room
     assert len({round(f.yaw, 2) for f in clutter}) > 4  # any way round, not squared to walls
+    gap = clutter_clearance(wcfg)
+    assert gap >= 2 * wcfg.robot_radius + wcfg.occupancy_resolution
     for f in clutter:
         fp, room = f.footprint(), rooms[f.room]
-        assert room.rect.polygon.buffer(-CLUTTER_CLEARANCE + 1e-6).contains(fp)
+        assert room.rect.polygon.buffer(-gap + 1e-6).contains(fp)
         assert not fp.intersects(_door_zone(room))
         others = [o.footprint() for o in layout.furniture if o is not f and o.room == f.room]
-        assert min(fp.distance(o) for o in others) >= CLUTTER_CLEARANCE - 1e-9
-    grid, origin = groundtruth.occupancy(layout, 0.05, cfg.world.robot_radius)
+        assert min(fp.distance(o) for o in others) >= gap - 1e-9
+    res, radius = wcfg.occupancy_resolution, wcfg.robot_radius
+    grid, origin = groundtruth.occupancy(layout, res, radius)
     for f in clutter:  # an obstacle to the robots
-        i, j = ((np.array(f.center) - origin) / 0.05).astype(int)
+        i, j = ((np.array(f.center) - origin) / res).astype(int)
         assert grid[j, i] == 1
+    # and no part of the floor the robots could reach before is cut off by it
+    before, _ = groundtruth.occupancy(plain, res, radius)
+    parts = [ndimage.label(g == 0, structure=np.ones((3, 3)))[1] for g in (before, grid)]
+    assert parts[1] == parts[0]
 
 
 def test_furniture_stays_in_its_room_and_off_the_doors(default_layout):
