@@ -58,8 +58,13 @@ def hfov_from_intrinsics(K: np.ndarray, width: int) -> float:
     return float(2.0 * np.arctan((width / 2.0) / K[0, 0]))
 
 
-def robot_to_camera_pose(x: float, y: float, yaw: float, height: float, pitch: float) -> np.ndarray:
+def robot_to_camera_pose(
+    x: float, y: float, yaw: float, height: float, pitch: float, roll: float = 0.0
+) -> np.ndarray:
     """Camera pose of a robot at ``(x, y, yaw)`` with the camera mount ``(height, pitch)``.
+
+    ``roll`` turns the camera about its optical axis (positive: its x axis toward its y
+    axis, the image's right side down), as a mount built off true does.
 
     Returns:
         (4, 4) float64 ``T_world_cam`` in the OpenCV camera convention.
@@ -71,6 +76,9 @@ def robot_to_camera_pose(x: float, y: float, yaw: float, height: float, pitch: f
     x_cam = np.cross(y_cam, z_cam)
     T = np.eye(4)
     T[:3, 0], T[:3, 1], T[:3, 2] = x_cam, y_cam, z_cam
+    if roll:
+        c, s = np.cos(roll), np.sin(roll)
+        T[:3, :2] = T[:3, :2] @ np.array([[c, -s], [s, c]])
     T[:3, 3] = (x, y, height)
     return T
 

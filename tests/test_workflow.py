@@ -212,10 +212,11 @@ def _storage_paths_off(value, local):
 def test_a_rerun_through_a_storage_plugin_reproduces_every_metric(tiny_workflow, tmp_path):
     """The tiny mission again from scratch, every file kept in a storage plugin's store.
 
-    Snakemake's fs plugin with no shared file system: each job gets copies of its declared
-    inputs only and its outputs go to the store, so a stage that reads an undeclared file
-    fails. One core instead of two, so other jobs run in another order and none beside
-    another (whose copies it could read).
+    Snakemake's fs plugin with no shared file system: a job finds local copies of its
+    declared inputs and of those a pending job still declares, and its outputs go to the
+    store, so a stage reading an undeclared file fails unless a later job happens to
+    declare it (docs/DESIGN.md). One core instead of two, so other jobs run in another
+    order and none beside another (whose copies it could read).
     """
     store = tmp_path / "store"
     extra = (

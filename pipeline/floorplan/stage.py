@@ -185,8 +185,10 @@ def run(cfg: Config) -> Path:
     else:
         plan = extract(points, normals, p)
     plan = {"schema": 1, **plan}
-    band_m = plan.get("band_m") or (0.0, 0.0)
-    band = (points[:, 2] >= band_m[0]) & (points[:, 2] <= band_m[1])
+    band_m = plan.get("band_m")  # None: no band was cut, the raster stays empty
+    band = np.zeros(len(points), bool)
+    if band_m:
+        band = (points[:, 2] >= band_m[0]) & (points[:, 2] <= band_m[1])
     grid, origin = occupancy(points[band, :2], p.resolution_m)
     with staged_outputs(cfg.floorplan_dir) as tmp:
         write_occupancy(tmp / "occupancy.npz", grid, origin, p.resolution_m)

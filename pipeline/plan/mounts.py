@@ -35,16 +35,6 @@ def mount_of(cfg: Config, robot: str) -> tuple[float, float, float]:
     )
 
 
-def camera_pose(pose, mount: tuple[float, float, float]) -> np.ndarray:
-    """``T_world_cam`` of a robot at planar ``pose`` with its camera ``mount``."""
-    height, pitch, roll = mount
-    T = cv.robot_to_camera_pose(*pose, height, pitch)
-    if roll:
-        c, s = math.cos(roll), math.sin(roll)
-        T[:3, :3] = T[:3, :3] @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return T
-
-
 def viewpoint_record(cfg: Config, robot: str, pose, prior) -> dict:
     """A station's viewpoint: the robot, its GT and believed planar poses and camera poses.
 
@@ -61,6 +51,6 @@ def viewpoint_record(cfg: Config, robot: str, pose, prior) -> dict:
             "pitch_deg": math.degrees(mount[1]),
             "roll_deg": math.degrees(mount[2]),
         },
-        "T_world_cam": camera_pose(pose, mount),
+        "T_world_cam": cv.robot_to_camera_pose(*pose, *mount),
         "T_world_cam_prior": cv.robot_to_camera_pose(*prior, cam.mount_height, cam.pitch),
     }

@@ -31,8 +31,7 @@ CLUTTER = {
     "debris": ((0.4, 1.2), (0.2, 0.6), (0.04, 0.15)),  # planks and slabs lying flat
 }
 CLUTTER_STREAM = 2  # the clutter's own stream of the seed (none: the building as before)
-CLUTTER_CLEARANCE = 0.3  # clutter keeps this far from other pieces and the walls, m, and
-# at least a robot's width and a grid cell (clutter_clearance), so no gap closes on the grid
+CLUTTER_CLEARANCE = 0.3  # clutter's least gap to walls and other pieces, m (clutter_clearance)
 WALL_GAP = 0.02  # furniture stands this far off the wall
 DOOR_CLEARANCE = 1.3  # no furniture within this depth in front of a door, m
 POSTER_OFFSET = 0.004  # posters hang this far off the wall, m
@@ -400,9 +399,9 @@ def _scatter_clutter(layout: Layout, cfg: WorldConfig) -> list[Furniture]:
     kinds = list(CLUTTER)
     placed: list[Furniture] = []
     first = len(layout.furniture)
+    gap = clutter_clearance(cfg)
     for room in layout.rooms:
         r = room.rect
-        gap = clutter_clearance(cfg)
         inside = r.polygon.buffer(-gap)
         keep_clear = _door_zone(room)
         others = [f.footprint() for f in layout.furniture if f.room == room.id]
