@@ -1,4 +1,4 @@
-# colony — make setup | run | test | bench | stereo-data | sweep | lint | clean
+# colony — make setup | run | test | bench | bench-worlds | stereo-data | sweep | lint | clean
 SHELL := /bin/bash
 PY := .venv/bin/python
 STAMP := .venv/.installed-$(shell sha1sum pyproject.toml | cut -c1-12)
@@ -7,7 +7,7 @@ CORES ?= 2
 RUN ?= default
 SWEEP ?= failures
 
-.PHONY: setup run test bench stereo-data sweep lint clean
+.PHONY: setup run test bench bench-worlds stereo-data sweep lint clean
 
 setup: $(STAMP)
 	@missing=""; for p in $(APT_PACKAGES); do \
@@ -35,6 +35,10 @@ test: setup
 
 sweep: setup
 	source .venv/bin/activate && colony sweep --config configs/$(SWEEP).yaml --cores $(CORES)
+
+# The evaluation missions (configs/worlds/): each run, then one table, results/worlds/table.md.
+bench-worlds: setup
+	source .venv/bin/activate && colony worlds --configs configs/worlds --cores $(CORES)
 
 bench: setup stereo-data
 	source .venv/bin/activate && python -m bench.run

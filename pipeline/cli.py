@@ -112,6 +112,14 @@ def _sweep(args, cfg):
     sweep.run(cfg, args.cores)
 
 
+def _worlds(args, cfg):
+    from pipeline import worlds
+
+    if args.cores < 1:
+        raise InputError(f"--cores: expected a positive number, got {args.cores}")
+    worlds.run(Path(args.configs), args.cores, args.table_only)
+
+
 def _evaluate(args, cfg):
     from pipeline import evaluate
 
@@ -148,6 +156,7 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "report": ("write the HTML report from the metrics files", _report),
     "auction": ("run the market alone on an instance file (docs/DESIGN.md)", _auction),
     "sweep": ("run the mission once per sweep variant (failed robots) and compare", _sweep),
+    "worlds": ("run every evaluation mission of a folder and tabulate their scores", _worlds),
 }
 
 #: What each stage reads and writes (R = results/<run>, renders/<run> = the run's renders).
@@ -204,6 +213,10 @@ FILES = {
     ),
     "auction": ("an instance JSON", "a result JSON"),
     "sweep": ("a run config with sweep.failed_robots", "one run per variant, and its report"),
+    "worlds": (
+        "a folder of run configs (default configs/worlds/)",
+        "one run per config; results/worlds/: table.json, table.md; reports/worlds/index.html",
+    ),
 }
 _LAYOUT = config_mod.layout("<run>")
 
@@ -222,7 +235,7 @@ STAGE_FOLDERS = {
     "report": ("world", "renders", "pairs", "map", "floorplan", "metrics", "report"),
 }
 
-NEEDS_CONFIG = {name for name in STAGES if name not in ("auction", "dense", "integrate")}
+NEEDS_CONFIG = {name for name in STAGES if name not in ("auction", "dense", "integrate", "worlds")}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -282,6 +295,19 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--out", metavar="OUT.g2o", help="stand-alone: optimised graph")
         if name == "sweep":
             p.add_argument("--cores", type=int, default=2, help="Snakemake cores per variant")
+        if name == "worlds":
+            p.add_argument(
+                "--configs",
+                default="configs/worlds",
+                metavar="DIR",
+                help="the missions' configs (default: configs/worlds)",
+            )
+            p.add_argument("--cores", type=int, default=2, help="Snakemake cores per mission")
+            p.add_argument(
+                "--table-only",
+                action="store_true",
+                help="tabulate finished missions without running them",
+            )
         if name == "report":
             p.add_argument(
                 "--effective",
@@ -323,7 +349,7 @@ def _enter(args) -> None:
     workdir = Path(args.workdir)
     if not workdir.is_dir():
         raise InputError(f"--workdir: {workdir}: no such directory")
-    for name in ("config", "left", "right", "out", "g2o", "instance", "effective"):
+    for name in ("config", "left", "right", "out", "g2o", "instance", "effective", "configs"):
         value = getattr(args, name, None)
         if value is not None:
             setattr(args, name, str(Path(value).resolve()))

@@ -33,7 +33,7 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "compare_calibrate": ("camera", "calibrate", "dense", "evaluate"),
     "compare_dense": ("dense",),
     "sparse": ("sparse",),
-    "dense": ("camera", "dense"),
+    "dense": ("dense",),
     "integrate": ("camera", "plan", "integrate"),
     "floorplan": ("floorplan",),
     "evaluate_world": (),
@@ -79,6 +79,7 @@ class WorldConfig:
     occupancy_resolution: float  #: occupancy cell size, m
     robot_radius: float  #: obstacle inflation radius, m
     clutter_per_room: tuple[int, int] = (0, 0)  #: range of free-standing boxes and debris per room
+    floor_tilt_std_deg: float = 0.0  #: std of the ground's tilt under a robot, deg (0: flat)
 
 
 @dataclass(frozen=True)

@@ -96,6 +96,11 @@ properties:
         minItems: 2
         maxItems: 2
         description: "Range [min, max] of boxes and debris standing anywhere on a room's floor, clear of its door (absent: none, as [0, 0])."
+      floor_tilt_std_deg:
+        type: number
+        minimum: 0
+        maximum: 10
+        description: "An uneven floor: the ground under each viewpoint tilts the robot about its contact point by a smooth seeded slope field with this std per axis, degrees; the priors do not know it (absent: flat)."
       posters_per_room:
         type: array
         items: {type: integer, minimum: 0}

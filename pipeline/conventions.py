@@ -59,12 +59,21 @@ def hfov_from_intrinsics(K: np.ndarray, width: int) -> float:
 
 
 def robot_to_camera_pose(
-    x: float, y: float, yaw: float, height: float, pitch: float, roll: float = 0.0
+    x: float,
+    y: float,
+    yaw: float,
+    height: float,
+    pitch: float,
+    roll: float = 0.0,
+    tilt: tuple[float, float] = (0.0, 0.0),
 ) -> np.ndarray:
     """Camera pose of a robot at ``(x, y, yaw)`` with the camera mount ``(height, pitch)``.
 
     ``roll`` turns the camera about its optical axis (positive: its x axis toward its y
-    axis, the image's right side down), as a mount built off true does.
+    axis, the image's right side down), as a mount built off true does. ``tilt``
+    ``(a, b)`` stands the robot on ground tilted by ``a`` about the world's x axis and
+    ``b`` about its y axis (``R = Rx(a) Ry(b)``), turning it about its contact point
+    ``(x, y, 0)``.
 
     Returns:
         (4, 4) float64 ``T_world_cam`` in the OpenCV camera convention.
@@ -80,6 +89,14 @@ def robot_to_camera_pose(
         c, s = np.cos(roll), np.sin(roll)
         T[:3, :2] = T[:3, :2] @ np.array([[c, -s], [s, c]])
     T[:3, 3] = (x, y, height)
+    a, b = tilt
+    if a or b:
+        ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
+        R = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]]) @ np.array(
+            [[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]]
+        )
+        T[:3, :3] = R @ T[:3, :3]
+        T[:3, 3] = (x, y, 0.0) + R @ np.array([0.0, 0.0, height])
     return T
 
 

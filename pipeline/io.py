@@ -309,7 +309,7 @@ def read_depth(path: str | Path) -> np.ndarray:
 
 SIDES = ("left", "right")
 #: Per-viewpoint keys that are ground truth.
-TRUTH_KEYS = ("pose", "T_world_cam", "mount")
+TRUTH_KEYS = ("pose", "T_world_cam", "mount", "floor_tilt_deg")
 
 
 def _split_views(record: dict) -> tuple[dict, dict]:

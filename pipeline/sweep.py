@@ -137,14 +137,55 @@ def _table_row(r: dict) -> str:
     return "<tr>" + "".join(f'<td class="num">{c}</td>' for c in cells) + "</tr>"
 
 
-def run(cfg: Config, cores: int) -> Path:
-    """Run every variant of the sweep, then write its metrics and page."""
+def find_snakefile(what: str) -> Path:
+    """The workflow's Snakefile: the working directory's, else the one beside the package.
+
+    Raises:
+        ConfigError: none (not in a checkout of the repository).
+    """
     snakefile = next((p for p in (Path("Snakefile"), REPO_ROOT / "Snakefile") if p.is_file()), None)
     if snakefile is None:
         raise ConfigError(
-            "colony sweep runs the workflow: no Snakefile in the working directory or beside "
+            f"{what} runs the workflow: no Snakefile in the working directory or beside "
             "the installed package (run it in a checkout of the repository, or pass --workdir)"
         )
+    return snakefile
+
+
+def run_workflow(config: Path, cores: int, what: str) -> None:
+    """Run the whole workflow on one config with Snakemake (the repository's profile).
+
+    Raises:
+        ConfigError: no Snakefile to run (`find_snakefile`).
+        RuntimeError: the workflow failed (its last lines of stderr in the message).
+    """
+    snakefile = find_snakefile(what)
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--snakefile",
+        str(snakefile.resolve()),
+        "--workflow-profile",
+        str(snakefile.resolve().parent / "workflow" / "profiles" / "default"),
+        "--cores",
+        str(cores),
+        "--configfile",
+        str(config),
+    ]
+    # the workflow's rules call `colony`: the one beside this interpreter
+    env = {
+        **os.environ,
+        "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+    }
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{what}: the workflow failed:\n{proc.stderr[-3000:]}")
+
+
+def run(cfg: Config, cores: int) -> Path:
+    """Run every variant of the sweep, then write its metrics and page."""
+    find_snakefile("colony sweep")
     variants = variant_configs(cfg)
     sweep_dir = cfg.results_dir / "sweep"
     sweep_dir.mkdir(parents=True, exist_ok=True)
@@ -154,27 +195,7 @@ def run(cfg: Config, cores: int) -> Path:
         path.write_text(yaml.safe_dump(data, sort_keys=False))
         load(path)  # the variant must be a valid config before minutes of work
         log.info("sweep %s: %d robots failed (%s): running the workflow", name, len(robots), robots)
-        cmd = [
-            sys.executable,
-            "-m",
-            "snakemake",
-            "--snakefile",
-            str(snakefile.resolve()),
-            "--workflow-profile",
-            str(snakefile.resolve().parent / "workflow" / "profiles" / "default"),
-            "--cores",
-            str(cores),
-            "--configfile",
-            str(path),
-        ]
-        # the workflow's rules call `colony`: the one beside this interpreter
-        env = {
-            **os.environ,
-            "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
-        }
-        proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
-        if proc.returncode != 0:
-            raise RuntimeError(f"sweep {name}: the workflow failed:\n{proc.stderr[-3000:]}")
+        run_workflow(path, cores, "colony sweep")
         rows.append(variant_row(name, list(robots)))
     metrics = {
         "schema": 1,

@@ -147,3 +147,15 @@ def test_depth_aov_converts_to_z_depth(mi):
 def test_skew_is_the_cross_product():
     a, b = np.array([1.0, -2.0, 0.5]), np.array([0.3, 0.7, -1.1])
     np.testing.assert_allclose(cv.skew(a) @ b, np.cross(a, b))
+
+
+def test_a_tilted_robot_turns_about_its_contact_point():
+    flat = cv.robot_to_camera_pose(1.0, 2.0, 0.7, 0.4, math.radians(5))
+    a, b = math.radians(2.0), math.radians(-1.0)
+    T = cv.robot_to_camera_pose(1.0, 2.0, 0.7, 0.4, math.radians(5), tilt=(a, b))
+    Rx = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
+    Ry = np.array([[math.cos(b), 0, math.sin(b)], [0, 1, 0], [-math.sin(b), 0, math.cos(b)]])
+    np.testing.assert_allclose(T[:3, :3], Rx @ Ry @ flat[:3, :3], atol=1e-12)
+    # the contact point stays; the camera sits 0.4 m from it along the tilted vertical
+    np.testing.assert_allclose(T[:3, 3] - [1.0, 2.0, 0.0], Rx @ Ry @ [0, 0, 0.4], atol=1e-12)
+    assert np.linalg.norm(T[:3, 3] - [1.0, 2.0, 0.0]) == pytest.approx(0.4)

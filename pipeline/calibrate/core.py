@@ -5,14 +5,20 @@
 2. Descriptor distances (Mahalanobis for invariants, L2 for SIFT), restricted to
    the pose-prior gating region when gating is on.
 3. Mutual ratio-test matches.
-4. Essential matrix (MAGSAC++), then the planar refinement with the prior as a
-   weak factor, at the prior baseline's scale.
+4. Essential matrix (MAGSAC++), then the rig refinement with the prior as a
+   weak factor, at the prior baseline's scale: planar for exact mounts, with the
+   cameras' tilts and heights free within their bounds otherwise (`pose.Mount`).
 5. Dense epipolar refinement (`refine`): the vertical offsets of the dense
    matches refit heading and baseline direction, which the features pin only to
    about 0.03°.
-6. Metric scale from the known camera height: the floor plane is swept over
+6. The floor plane: the nominal mount's for exact mounts; otherwise fitted to where
+   patches of the floor line up (`pose.floor_from_sweep`), since a camera tilted off
+   its mount sees the floor tilted.
+7. Metric scale from the known camera height: the floor plane is swept over
    trial baselines until it lines up in both images; else the prior baseline's.
-7. Sanity: enough inliers, and an estimate inside the prior's bounds (the
+   Where the mounts may be off, the scale puts the two cameras' mean height at the
+   nominal one.
+8. Sanity: enough inliers, and an estimate inside the prior's bounds (the
    metric estimate, so a wrong scale also fails the pair).
 """
 
@@ -64,7 +70,7 @@ def calibrate_pair(
     T_left_right_prior: np.ndarray,
     up_left: np.ndarray,
     bounds: dict,
-    mount: tuple[float, float],
+    mount: pose.Mount,
     params: CalibrateConfig,
     features: tuple | None = None,
     stereo=None,
@@ -77,8 +83,9 @@ def calibrate_pair(
         K: (3, 3) intrinsics.
         T_left_right_prior: (4, 4) relative pose from the robots' beliefs.
         up_left: (3,) world up in the left camera frame.
-        bounds: ``{"dtheta_max": rad, "dT_max": m}``.
-        mount: camera height (m) and pitch (rad).
+        bounds: ``{"dtheta_max": rad, "dT_max": m}``, and ``tilt_max`` (rad), ``dz_max``
+            (m) where the mounts are not exact (the station's ``prior_bounds``).
+        mount: what is known of the cameras' mounts.
         params: calibration parameters.
         features: ``((points, descriptors) left, (points, descriptors) right)`` computed
             before with the same ``params.descriptor`` (e.g. another gating setting on the
@@ -114,7 +121,15 @@ def calibrate_pair(
     allowed = None
     if params.gated:
         allowed = gating.inside_region(
-            pl, pr, K, T_left_right_prior, up_left, bounds["dtheta_max"], bounds["dT_max"]
+            pl,
+            pr,
+            K,
+            T_left_right_prior,
+            up_left,
+            bounds["dtheta_max"],
+            bounds["dT_max"],
+            tilt_max=mount.tilt_max,
+            dz_max=mount.dz_max,
         )
     n_cand = int(allowed.sum()) if allowed is not None else int(dist.size)
     matches = match(dist, allowed, ratio=ratio)
@@ -130,27 +145,25 @@ def calibrate_pair(
     inl = est[2]
     if inl.sum() < params.min_inliers:
         return failed(f"too few inliers ({int(inl.sum())} < {params.min_inliers})")
-    height, pitch = mount
+    height, pitch = mount.height, mount.pitch
     prior = pose.robot_offset(T_left_right_prior, height, pitch)
     baseline = math.hypot(prior[0], prior[1])
     # Start from the essential matrix's pose, so a wrong prior cannot hold the search;
     # the prior is a weak factor with its bounds as the standard deviation.
     T_e = np.eye(4)
     T_e[:3, :3], T_e[:3, 3] = est[0], est[1] * baseline
-    start = pose.robot_offset(T_e, height, pitch)
+    start = pose.planar_params(pose.robot_offset(T_e, height, pitch))
     sigma = (bounds["dtheta_max"], bounds["dT_max"])
-    (dx, dy, dyaw), _ = pose.refine_planar(
-        ml[inl], mr[inl], K, height, pitch, prior, sigma, baseline, start
-    )
-    T = pose.planar_relative_pose(dx, dy, dyaw, height, pitch)
-    extra["T_features"] = T.copy()
+    p, _ = pose.refine_pose(ml[inl], mr[inl], K, mount, prior, sigma, baseline, start)
+    extra["T_features"] = pose.rig_pose(p, baseline, mount)
     if stereo is not None and params.dense_refine:
         t1 = time.perf_counter()
-        T, extra["dense_refinement"] = refine.refine_dense(
+        p, extra["dense_refinement"] = refine.refine_dense(
             grey_left,
             grey_right,
             K,
-            T,
+            p,
+            baseline,
             ml[inl],
             mr[inl],
             mount,
@@ -160,23 +173,31 @@ def calibrate_pair(
             params.dense_refine_iterations,
         )
         extra["seconds_dense_refinement"] = time.perf_counter() - t1
-    # Scale: the planar refinement ran at the prior baseline; the floor gives the metric one.
+    T = pose.rig_pose(p, baseline, mount)
+    reach = params.bound_slack * bounds["dT_max"]
+    scale_range = (max(0.3 * baseline, baseline - reach), baseline + reach)
+    # Scale: the refinement ran at the prior baseline; the floor gives the metric one.
     unit = T.copy()
     unit[:3, 3] /= np.linalg.norm(unit[:3, 3])
-    reach = params.bound_slack * bounds["dT_max"]
+    up_floor, extra["floor_plane"] = _floor_plane(
+        grey_left, grey_right, K, unit, up_left, mount, scale_range
+    )
     floor = pose.scale_from_floor_sweep(
-        grey_left,
-        grey_right,
-        K,
-        unit,
-        up_left,
-        height,
-        (max(0.3 * baseline, baseline - reach), baseline + reach),
+        grey_left, grey_right, K, unit, up_floor, height, scale_range
     )
     extra["floor"] = floor
     if floor["scale"] is not None and floor["score"] >= params.min_floor_score:
+        scale = floor["scale"]
+        if not mount.exact:
+            # Both cameras stand at the nominal height, each off it by its own error: the
+            # scale that puts their mean over the floor at it halves the error's variance.
+            d_left = height / scale  # the floor below the left camera, unit baseline
+            d_right = d_left + float(up_floor @ unit[:3, 3])
+            scale = 2.0 * height / (d_left + d_right)
+            extra["floor_plane"]["height_m"] = d_left * scale
+            floor["scale_two_cameras"] = scale  # "scale": the left camera's alone
         T = unit.copy()
-        T[:3, 3] *= floor["scale"]
+        T[:3, 3] *= scale
         extra["scale_source"] = "ground_plane"
     else:
         extra["scale_source"] = "prior"
@@ -195,3 +216,30 @@ def calibrate_pair(
             f"{bounds['dT_max']:.3f} m)"
         )
     return CalibResult("ok", None, T, (pl, pr), matches, inl, n_cand, extra, (dl, dr))
+
+
+def _floor_plane(grey_left, grey_right, K, unit, up_nominal, mount, scale_range):
+    """The floor's up direction in the left camera, and its record for calib.json.
+
+    Exact mounts: the nominal one. Otherwise `pose.floor_from_sweep`; where it cannot
+    find the floor, the nominal one, with the reason. The floor lies the nominal
+    ``height_m`` below the left camera in the calibrated pose's metres (the floor sweep
+    sets the scale by it).
+    """
+    nominal = {"source": "mount", "up_left": up_nominal, "height_m": mount.height}
+    if mount.exact:
+        return up_nominal, {**nominal, "reason": None}
+    fit = pose.floor_from_sweep(
+        grey_left, grey_right, K, unit, up_nominal, mount.height, scale_range, mount.tilt_max
+    )
+    if fit["up"] is None:
+        return up_nominal, {**nominal, "patches": fit["patches"], "reason": fit["reason"]}
+    tilt = math.degrees(math.acos(min(1.0, float(fit["up"] @ up_nominal))))
+    return fit["up"], {
+        **nominal,
+        "source": "floor patches",
+        "up_left": fit["up"],
+        "patches": fit["patches"],
+        "tilt_from_nominal_deg": tilt,
+        "reason": None,
+    }

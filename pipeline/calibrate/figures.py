@@ -66,7 +66,16 @@ def gating_figure(rgb: dict, res, K, prior, up, bounds, num: int = 4) -> np.ndar
     colours = [PALETTE[k % len(PALETTE)] for k in range(len(chosen))]
     for i, col in zip(chosen, colours, strict=True):  # regions first, so marks stay on top
         mask = gating.region_mask(
-            pl[i], K, (h, w), prior, up, bounds["dtheta_max"], bounds["dT_max"], stride=stride
+            pl[i],
+            K,
+            (h, w),
+            prior,
+            up,
+            bounds["dtheta_max"],
+            bounds["dT_max"],
+            stride=stride,
+            tilt_max=bounds.get("tilt_max", 0.0),
+            dz_max=bounds.get("dz_max", 0.0),
         )
         mask = cv2.resize(
             mask.astype(np.uint8), (right.shape[1], right.shape[0]), interpolation=cv2.INTER_NEAREST

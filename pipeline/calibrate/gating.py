@@ -14,9 +14,19 @@ the horizontal part of ``n = x_l × R x_r``), so the test is exact in ``dT``.
 The rotation is sampled; a slack of the Lipschitz bound times half the step
 keeps the test conservative, so a true correspondence is never gated out, and
 it vanishes with the bounds, leaving a band around the prior's epipolar line.
+
+Cameras mounted off their nominal mount, or robots on a tilted floor, turn the
+true rotation off the vertical by up to the cameras' tilts and lift the baseline
+out of the plane: a rotation ``ε`` moves ``n`` by at most ``|ε|`` (unit rays), so
+``n·c`` by ``|ε| (|c| + dT_max)``, and a height difference ``δz`` moves it by
+``δz``. The left camera's own tilt tips the plane of the disk and the axis of the
+sampled rotations, by the same bound. Those terms widen the band (`inside_region`'s
+``tilt_max``, ``dz_max``: each camera's bounds), keeping it conservative.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -40,6 +50,8 @@ def inside_region(
     dtheta_max: float,
     dT_max: float,
     samples: int = 17,
+    tilt_max: float = 0.0,
+    dz_max: float = 0.0,
 ) -> np.ndarray:
     """Which candidate right pixels lie in the gating region of each left pixel.
 
@@ -52,6 +64,8 @@ def inside_region(
         dtheta_max: yaw bound, rad.
         dT_max: planar translation bound, m.
         samples: rotation samples over [-dtheta_max, dtheta_max].
+        tilt_max: bound on each camera's tilt off its nominal mount, rad.
+        dz_max: bound on each camera's height off its nominal mount, m.
 
     Returns:
         (N, M) bool.
@@ -71,7 +85,12 @@ def inside_region(
     thetas = np.linspace(-dtheta_max, dtheta_max, n_theta) if n_theta > 1 else np.zeros(1)
     step = (thetas[1] - thetas[0]) if n_theta > 1 else 0.0
     # |d/dtheta (n . c) - dT |n_h|| <= |x_l| |y| (|c| + dT) with unit rays
-    slack = 0.5 * step * (np.linalg.norm(c) + dT_max)
+    reach = np.linalg.norm(c) + dT_max
+    slack = 0.5 * step * reach
+    # the relative tilt of the two cameras (sqrt(2) one's bound), the left one's tilt
+    # tipping the disk and the rotation axis, and the cameras' height difference
+    slack += (math.sqrt(2.0) + 1.0) * tilt_max * reach + dtheta_max * tilt_max * reach
+    slack += math.sqrt(2.0) * dz_max
     # With unit rays, n = x_l x y: n . c = y . (c x x_l), n . u = y . (u x x_l) and
     # |n|^2 = 1 - (x_l . y)^2, so each rotation sample costs three (N, 3) @ (3, M) products.
     cxl = np.cross(c, xl)
@@ -87,14 +106,14 @@ def inside_region(
 
 
 def region_mask(
-    m_left, K, shape, T_left_right_prior, up_left, dtheta_max, dT_max, stride=1
+    m_left, K, shape, T_left_right_prior, up_left, dtheta_max, dT_max, stride=1, **tilt
 ) -> np.ndarray:
     """(H, W) bool: the gating region in the right image of one left pixel (for figures)."""
     h, w = shape
     v, u = np.mgrid[0:h:stride, 0:w:stride]
     pix = np.stack([u.ravel(), v.ravel()], axis=1).astype(np.float64)
     inside = inside_region(
-        np.atleast_2d(m_left), pix, K, T_left_right_prior, up_left, dtheta_max, dT_max
+        np.atleast_2d(m_left), pix, K, T_left_right_prior, up_left, dtheta_max, dT_max, **tilt
     )
     return inside[0].reshape(v.shape)
 

@@ -18,8 +18,9 @@ at the features:
    step measures the vertical offset ``v`` between the left window and the right
    image warped by the disparity.
 3. The rectified correspondences ``(x, y) ↔ (x - d, y + v)`` go back to the
-   original pixels and refit the planar pose (heading and baseline direction;
-   `pose.refine_planar`, Huber on the Sampson error).
+   original pixels and refit the pose (heading and baseline direction, and the
+   cameras' tilts where the mount is not exact; `pose.refine_pose`, Huber on the
+   Sampson error).
 
 Steps 1 to 3 are repeated until the pose stops moving. The scale is left to
 the floor sweep that follows.
@@ -131,42 +132,41 @@ def refine_dense(
     grey_left: np.ndarray,
     grey_right: np.ndarray,
     K: np.ndarray,
-    T_left_right: np.ndarray,
+    params: np.ndarray,
+    baseline: float,
     m_left: np.ndarray,
     m_right: np.ndarray,
-    mount: tuple[float, float],
+    mount: pose.Mount,
     prior: tuple[float, float, float],
     prior_sigma: tuple[float, float],
     stereo,
     iterations: int,
-) -> tuple[np.ndarray, dict]:
+):
     """The pose refined by dense vertical offsets, and a record of what happened.
 
     Args:
         grey_left: (H, W) uint8 left image.
         grey_right: (H, W) uint8 right image.
         K: (3, 3) intrinsics.
-        T_left_right: (4, 4) pose to refine (planar, any scale; the scale is kept).
+        params: `pose.rig_pose` parameters of the pose to refine.
+        baseline: its baseline, m (kept).
         m_left: (N, 2) inlier feature pixels, left (they give the disparity range).
         m_right: (N, 2) their matches, right.
-        mount: camera height (m) and pitch (rad).
+        mount: what is known of the cameras' mounts.
         prior: the robots' planar prior ``(dx, dy, dyaw)``, a weak factor.
         prior_sigma: its ``(heading rad, position m)`` standard deviations.
         stereo: the dense matcher's parameters (`pipeline.config.DenseConfig`).
         iterations: most rounds of rectify, match and refit.
 
     Returns:
-        ``(T, record)``: the refined pose (``T_left_right`` itself when the
+        ``(params, record)``: the refined parameters (``params`` itself when the
         refinement cannot run, with the reason in the record).
     """
     h, w = grey_left.shape
-    height, pitch = mount
-    start = pose.robot_offset(T_left_right, height, pitch)
-    baseline = math.hypot(start[0], start[1])
     record: dict = {"applied": False, "reason": None, "iterations": 0, "pixels": 0}
-    T = T_left_right
-    current = start
+    start = current = np.asarray(params, float)
     for it in range(iterations):
+        T = pose.rig_pose(current, baseline, mount)
         rect, why = rectify(K, w, h, T, stereo.max_epipole_margin, stereo.max_rectify_rotation_deg)
         if rect is None:
             record["reason"] = f"not rectifiable: {why}"
@@ -187,17 +187,9 @@ def refine_dense(
         right = cv.rectified_to_pixels(
             np.c_[xs - disp[ys, xs], ys + v[ys, xs]], K, rect.R2, rect.P2
         )
-        (dx, dy, dyaw), _ = pose.refine_planar(
-            left, right, K, height, pitch, prior, prior_sigma, baseline, current
-        )
-        moved = max(
-            abs(math.degrees(cv.wrap_angle(dyaw - current[2]))),
-            abs(
-                math.degrees(cv.wrap_angle(math.atan2(dy, dx) - math.atan2(current[1], current[0])))
-            ),
-        )
-        current = (dx, dy, dyaw)
-        T = pose.planar_relative_pose(dx, dy, dyaw, height, pitch)
+        new, _ = pose.refine_pose(left, right, K, mount, prior, prior_sigma, baseline, current)
+        moved = math.degrees(np.abs(cv.wrap_angle(new - current)[:6]).max())
+        current = new
         record.update(
             applied=True,
             iterations=it + 1,
@@ -207,8 +199,6 @@ def refine_dense(
         if moved < CONVERGED_DEG:
             break
     if record["applied"]:
-        record["heading_change_deg"] = math.degrees(cv.wrap_angle(current[2] - start[2]))
-        record["direction_change_deg"] = math.degrees(
-            cv.wrap_angle(math.atan2(current[1], current[0]) - math.atan2(start[1], start[0]))
-        )
-    return T, record
+        record["heading_change_deg"] = math.degrees(cv.wrap_angle(current[1] - start[1]))
+        record["direction_change_deg"] = math.degrees(cv.wrap_angle(current[0] - start[0]))
+    return current, record

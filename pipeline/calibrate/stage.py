@@ -11,6 +11,7 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.calibrate import figures
 from pipeline.calibrate.core import CalibResult, calibrate_pair
+from pipeline.calibrate.pose import Mount
 from pipeline.config import CalibrateConfig, Config
 from pipeline.io import read_station, staged_outputs, write_arrays, write_image, write_json
 from pipeline.vision.floor import up_in_camera
@@ -36,14 +37,20 @@ def calibrate_loaded(
     """Run `calibrate_pair` on a loaded pair with the robots' priors (``features``: reused)."""
     cams = pair["cameras"]
     prior, up = prior_of(cams)
-    mount = (cfg.camera.mount_height, cfg.camera.pitch)
+    bounds = cams["prior_bounds"]
+    mount = Mount(
+        cfg.camera.mount_height,
+        cfg.camera.pitch,
+        bounds.get("tilt_max", 0.0),
+        bounds.get("dz_max", 0.0),
+    )
     return calibrate_pair(
         pair["grey"]["left"],
         pair["grey"]["right"],
         pair["K"],
         prior,
         up,
-        cams["prior_bounds"],
+        bounds,
         mount,
         params,
         features,
@@ -69,6 +76,7 @@ def calib_record(station_id: str, res: CalibResult, params: CalibrateConfig, pri
         "descriptor": params.descriptor,
         "T_left_right_prior": prior,
         "floor": res.extra.get("floor"),
+        "floor_plane": res.extra.get("floor_plane") if T is not None else None,
         "dtheta_from_prior": res.extra.get("dtheta_from_prior"),
         "dT_from_prior": res.extra.get("dT_from_prior"),
         "T_left_right_features": res.extra.get("T_features") if T is not None else None,

@@ -29,7 +29,7 @@ from pipeline.io import (
     write_ply,
 )
 from pipeline.vision.colour import colour_range, depth_colours
-from pipeline.vision.floor import floor_region, floor_z, up_in_camera
+from pipeline.vision.floor import floor_region, floor_z
 from pipeline.vision.rectify import depth_in_left, rectify, rectify_images
 from pipeline.vision.stereo import search_range
 
@@ -131,6 +131,20 @@ def _sparse_in_rectified(pdir: Path, rect) -> tuple[np.ndarray, np.ndarray]:
     )
 
 
+def _floor_of(calib: dict, pdir: Path) -> tuple[np.ndarray, float]:
+    """The floor plane the calibration found: up in the left camera, and its depth below it.
+
+    Raises:
+        InputError: a calib.json written before the calibration recorded the floor.
+    """
+    plane = calib.get("floor_plane")
+    if plane is None:
+        raise InputError(
+            f"{pdir / 'calib.json'}: no floor_plane (written by an older calibrate stage; rerun it)"
+        )
+    return np.array(plane["up_left"], float), float(plane["height_m"])
+
+
 def run(cfg: Config, station_id: str) -> Path:
     """Dense stereo of one station; returns its pair directory."""
     t0 = time.perf_counter()
@@ -164,12 +178,12 @@ def run(cfg: Config, station_id: str) -> Path:
             rec.update(status="failed", reason=f"rectification refused: {why}")
         else:
             x_sparse, d_sparse = _sparse_in_rectified(pdir, rect)
-            up = up_in_camera(np.array(cams["left"]["T_world_cam_prior"]))
+            up, height = _floor_of(calib, pdir)
             # With the floor test the floor needs no search; without it, the search must reach it.
             d_floor = (
                 np.zeros(0)
                 if params.floor_plane
-                else floor_disparities(rect, K, w, h, T, up, cfg.camera.mount_height)
+                else floor_disparities(rect, K, w, h, T, up, height)
             )
             lo, n = search_range(d_sparse, d_floor, params)
             rec["rectification"] = {
@@ -198,13 +212,11 @@ def run(cfg: Config, station_id: str) -> Path:
                 rec["seconds_matching"] = time.perf_counter() - t1
                 depth = depth_in_left(rect, disp, K, w, h)
                 # nothing lies below the floor: a wrong, too small disparity on a downward ray
-                below = below_floor(depth, K, up, cfg.camera.mount_height)
+                below = below_floor(depth, K, up, height)
                 depth[below] = 0.0
                 rec["pixels_below_floor_dropped"] = int(below.sum())
                 if params.floor_plane:
-                    z_floor = floor_depth(
-                        gl, gr, K, T, up, cfg.camera.mount_height, params.floor_min_zncc
-                    )
+                    z_floor = floor_depth(gl, gr, K, T, up, height, params.floor_min_zncc)
                     # The plane claims the pixels stereo left empty, and those where stereo
                     # agrees with it (within FLOOR_AGREEMENT_PX of disparity); stereo that
                     # sees something in front of the floor keeps its depth (a wall's base,
@@ -234,7 +246,7 @@ def run(cfg: Config, station_id: str) -> Path:
                         PLANE_MAX_RANGE,
                     )
                     claimed = z_plane > 0
-                    claimed &= ~below_floor(z_plane, K, up, cfg.camera.mount_height)
+                    claimed &= ~below_floor(z_plane, K, up, height)
                     depth[claimed] = z_plane[claimed]
                     rec["pixels_plane_sweep"] = int(claimed.sum())
                     rec["seconds_plane_sweep"] = time.perf_counter() - t2

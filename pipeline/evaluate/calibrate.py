@@ -16,7 +16,10 @@ pairs ours refused.
 Errors of a pose ``T`` against GT ``T*`` (both ``T_left_right``):
 rotation ``angle(R^T R*)``, translation direction ``angle(t, t*)``, scale
 ``(|t| / |t*| - 1)`` in percent. Match precision is the share of GT-judged
-matches within 2 px of their GT correspondence (`correct_matches`).
+matches within 2 px of their GT correspondence (`correct_matches`). The floor
+plane the calibration used (``calib.json`` ``floor_plane``: the nominal mount's, or
+fitted where the mounts may tilt) is scored by the angle between its up direction
+and the GT up in the left camera, beside the nominal mount's angle.
 """
 
 from __future__ import annotations
@@ -154,6 +157,7 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
     return {
         "id": station_id,
         "baseline_gt_m": float(np.linalg.norm(T_gt[:3, 3])),
+        "floor": floor_metrics(calib, T_l, np.array(cams["left"]["T_world_cam_prior"])),
         "prior": pose_errors(prior, T_gt),
         "prior_bounds": cams["prior_bounds"],
         "figures": {
@@ -161,6 +165,24 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
             "gating": str(pdir / "gating.png"),
         },
         "methods": methods,
+    }
+
+
+def _angle_deg(a: np.ndarray, b: np.ndarray) -> float:
+    cos = float(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)))
+    return math.degrees(math.acos(min(1.0, max(-1.0, cos))))
+
+
+def floor_metrics(calib: dict, T_left: np.ndarray, T_left_prior: np.ndarray) -> dict | None:
+    """The calibration's floor plane against GT: its up's error and the nominal mount's."""
+    plane = calib.get("floor_plane")
+    if calib["status"] != "ok" or plane is None:
+        return None
+    up_gt, up_nominal = (T[:3, :3].T @ np.array([0.0, 0.0, 1.0]) for T in (T_left, T_left_prior))
+    return {
+        "source": plane["source"],
+        "up_error_deg": _angle_deg(np.array(plane["up_left"], float), up_gt),
+        "nominal_up_error_deg": _angle_deg(up_nominal, up_gt),
     }
 
 
@@ -237,6 +259,11 @@ def calibrate_metrics(cfg: Config) -> dict:
         )
     summary = summarise(stations)
     ours = summary.get(OURS, {})
+    floors = [st["floor"] for st in stations if st["floor"] is not None]
+
+    def floor_median(key):
+        return float(np.median([f[key] for f in floors])) if floors else None
+
     return {
         "num_stations": len(stations),
         "common_pairs": common_pairs(stations),
@@ -246,6 +273,9 @@ def calibrate_metrics(cfg: Config) -> dict:
         "direction_error_deg_median": ours.get("direction_error_deg_median"),
         "scale_error_pct_median": ours.get("scale_error_pct_median"),
         "match_precision_median": ours.get("match_precision_median"),
+        "floor_up_error_deg_median": floor_median("up_error_deg"),
+        "floor_nominal_up_error_deg_median": floor_median("nominal_up_error_deg"),
+        "floor_fitted": sum(f["source"] != "mount" for f in floors),
         "methods": summary,
         "stations": stations,
     }

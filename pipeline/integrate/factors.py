@@ -1,6 +1,10 @@
-"""The pose graph's own factors: start priors, odometry chains and pair factors.
+"""The pose graph's own factors: start priors, odometry chains, pair and attitude factors.
 
 Their covariances come from the mount's planar motion and each robot's dead reckoning.
+Where the stations' prior bounds say the cameras tilt off their mounts (mount errors,
+an uneven floor: ``tilt_max``, ``dz_max``), the priors' and odometry's roll, pitch and
+height loosen to those stds, and each calibrated camera gets an attitude factor: the
+world's up as the floor its pair fitted shows it (``calib.json`` ``floor_plane``).
 """
 
 from __future__ import annotations
@@ -19,6 +23,10 @@ from pipeline.io import InputError, read_json
 log = logging.getLogger(__name__)
 
 PLANAR_SIGMA = 1e-3
+#: std of the world's up in a camera from its pair's floor fit, rad (a few thousand
+#: triangulated floor points pin the normal to hundredths of a degree; the rest is the
+#: relative rotation's error, carried into the right camera)
+FLOOR_UP_SIGMA = math.radians(0.05)
 #: std of a robot's start pose, where its dead reckoning begins
 START_SIGMA = 1e-3
 #: the inlier count the pair sigmas are given at
@@ -32,26 +40,42 @@ def mount(cfg: Config) -> np.ndarray:
 
 
 def planar_covariance(
-    var_yaw: float, var_xy, T_base_cam: np.ndarray, direction: float = 0.0
+    var_yaw: float,
+    var_xy,
+    T_base_cam: np.ndarray,
+    direction: float = 0.0,
+    var_tilt: float = 0.0,
+    var_z: float = 0.0,
 ) -> np.ndarray:
     """Camera-frame covariance of a base-frame planar error (yaw, x, y; the rest tight).
 
     ``var_xy`` is one variance (isotropic) or ``(along, across)`` variances of the
-    displacement whose heading in the base frame is ``direction``.
+    displacement whose heading in the base frame is ``direction``. ``var_tilt`` and
+    ``var_z`` loosen roll and pitch, and height, beyond the planar model's tightness.
     """
     p2 = PLANAR_SIGMA**2
     along, across = (var_xy, var_xy) if np.isscalar(var_xy) else var_xy
     c, s = math.cos(direction), math.sin(direction)
     R = np.array([[c, -s], [s, c]])
     xy = R @ np.diag([max(along, 1e-12), max(across, 1e-12)]) @ R.T
-    base = np.diag([p2, p2, max(var_yaw, 1e-12), 0.0, 0.0, p2])
+    base = np.diag([p2 + var_tilt, p2 + var_tilt, max(var_yaw, 1e-12), 0.0, 0.0, p2 + var_z])
     base[3:5, 3:5] = xy
     Ad = gtsam.Pose3(cv.invert_pose(T_base_cam)).AdjointMap()
     return Ad @ base @ Ad.T
 
 
+def tilt_stds(cfg: Config, stations: dict) -> tuple[float, float]:
+    """Each camera's tilt (rad) and height (m) stds off its mount, from the prior bounds."""
+    bounds = [s["prior_bounds"] for s in stations.values()]
+    k = cfg.plan.bound_sigma
+    return (
+        max((b.get("tilt_max", 0.0) for b in bounds), default=0.0) / k,
+        max((b.get("dz_max", 0.0) for b in bounds), default=0.0) / k,
+    )
+
+
 def odometry_covariance(
-    ds: float, turned: float, odometry, T_base_cam, direction: float = 0.0
+    ds: float, turned: float, odometry, T_base_cam, direction: float = 0.0, tilt: float = 0.0
 ) -> np.ndarray:
     """Covariance of the believed motion over ``ds`` metres and ``turned`` radians.
 
@@ -59,14 +83,23 @@ def odometry_covariance(
     variance ``yaw_per_m^2 ds + yaw_per_rad^2 turned``; along the displacement
     (heading ``direction`` in the first pose's base frame) the distance error
     ``trans^2 ds``; across it, the heading error of the turns (made before the
-    straights) and half the drift of the straights, acting over the distance.
+    straights) and half the drift of the straights, acting over the distance. A
+    camera tilt of std ``tilt`` at either end turns the motion's roll and pitch by
+    ``sqrt(2)`` times it and lifts the displacement by the tilt over the distance.
     """
     yaw_m = math.radians(odometry.yaw_std_per_m_deg)
     yaw_r = math.radians(odometry.yaw_std_per_rad_deg)
     var_turn, var_drift = yaw_r**2 * turned, yaw_m**2 * ds
     along = odometry.trans_std**2 * ds
     across = (var_turn + var_drift / 4.0) * ds**2
-    return planar_covariance(var_turn + var_drift, (along, across), T_base_cam, direction)
+    return planar_covariance(
+        var_turn + var_drift,
+        (along, across),
+        T_base_cam,
+        direction,
+        var_tilt=2 * tilt**2,
+        var_z=(tilt * ds) ** 2,
+    )
 
 
 def pair_covariance(num_inliers: int, params: IntegrateConfig) -> np.ndarray:
@@ -101,14 +134,15 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict]:
         return keys[name]
 
     M = mount(cfg)
+    tilt, dz = tilt_stds(cfg, stations)
     for sid in ok:
         for side in ("left", "right"):
             key(f"{sid}/{side}", stations[sid][side]["T_world_cam_prior"])
     if plan.get("mode") == "auction":
-        _odometry_chains(cfg, plan, stations, set(ok), graph, key, M)
+        _odometry_chains(cfg, plan, stations, set(ok), graph, key, M, (tilt, dz))
     else:
         yaw = math.radians(cfg.plan.prior_yaw_std_deg)
-        cov = planar_covariance(yaw**2, cfg.plan.prior_xy_std**2, M)
+        cov = planar_covariance(yaw**2, cfg.plan.prior_xy_std**2, M, var_tilt=tilt**2, var_z=dz**2)
         for sid in ok:
             for side in ("left", "right"):
                 name = f"{sid}/{side}"
@@ -126,20 +160,38 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict]:
                 {"station": sid, "inliers": c["num_inliers"]},
             )
         )
+        _attitude_factors(graph, keys, sid, c)
     return graph, keys, calibs
 
 
-def _odometry_chains(cfg, plan, stations, ok, graph, key, M) -> None:
+def _attitude_factors(graph: PoseGraph, keys: dict, sid: str, calib: dict) -> None:
+    """The world's up in both cameras of a pair whose floor was fitted (not the mount's)."""
+    plane = calib.get("floor_plane") or {}
+    if plane.get("source", "mount") == "mount":
+        return
+    up_left = np.asarray(plane["up_left"], float)
+    R = np.asarray(calib["T_left_right"], float)[:3, :3]
+    cov = np.eye(2) * FLOOR_UP_SIGMA**2
+    for side, up in (("left", up_left), ("right", R.T @ up_left)):
+        view = f"{sid}/{side}"
+        graph.add(Factor("attitude", keys[view], None, None, cov, {"view": view}, up=up))
+
+
+def _odometry_chains(cfg, plan, stations, ok, graph, key, M, tilt) -> None:
     """Start priors and the odometry factors of every robot's drive.
 
     The chain follows each robot's odometer log leg by leg (``plan.json``'s
     ``odometry``): legs cut short at a stop or spent waiting for a partner, cities, and
     viewpoints of stations that were not captured or not calibrated all add their
     distance and turn to the next factor. The noise grows with what the robot
-    *believes* it drove, its odometer's readings; the true path is not read.
+    *believes* it drove, its odometer's readings; the true path is not read. ``tilt``:
+    each camera's tilt and height stds off its mount (they loosen the start priors).
     """
     starts = {r["id"]: r["start"] for r in plan["robots"]}
-    start_cov = np.diag([START_SIGMA**2] * 6)
+    tilt_std, dz_std = tilt
+    start_cov = planar_covariance(START_SIGMA**2, START_SIGMA**2, M, 0.0, tilt_std**2, dz_std**2)
+    if not (tilt_std or dz_std):
+        start_cov = np.diag([START_SIGMA**2] * 6)
     for robot, legs in plan["odometry"].items():
         x, y, yaw = starts[robot]
         T_start = cv.robot_to_camera_pose(x, y, yaw, cfg.camera.mount_height, cfg.camera.pitch)
@@ -163,7 +215,7 @@ def _odometry_chains(cfg, plan, stations, ok, graph, key, M) -> None:
                     cur,
                     rel,
                     odometry_covariance(
-                        ds, turned, cfg.plan.odometry, M, math.atan2(step[1], step[0])
+                        ds, turned, cfg.plan.odometry, M, math.atan2(step[1], step[0]), tilt_std
                     ),
                     {"robot": robot, "view": view, "distance_m": ds, "turned_rad": turned},
                 )

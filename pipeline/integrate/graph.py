@@ -6,9 +6,14 @@ covariance is in GTSAM's Pose3 tangent order ``(rotation, translation)``,
 perturbing on the right (in frame ``j``), the convention of
 ``gtsam.BetweenFactorPose3`` and ``gtsam.PriorFactorPose3``.
 
-Start priors and odometry are *known inliers*; pair and map-to-map factors can
-be wrong (a bad calibration, ICP sliding along a corridor), so they go through
-GTSAM's graduated non-convexity (truncated least squares) or a Huber kernel.
+An attitude factor holds a camera's tilt to the floor its pair saw: ``up`` is the
+world's up measured in the camera frame, its covariance (2, 2) that of the
+direction's error (``gtsam.AttitudeFactorPose3``).
+
+Start priors and odometry are *known inliers*; pair, attitude and map-to-map
+factors can be wrong (a bad calibration, ICP sliding along a corridor, a box's top
+taken for the floor), so they go through GTSAM's graduated non-convexity
+(truncated least squares) or a Huber kernel.
 """
 
 from __future__ import annotations
@@ -25,18 +30,25 @@ from pipeline.io import InputError
 
 #: kinds of factor that are trusted (not robustified)
 KNOWN_INLIER_KINDS = ("prior", "odometry")
+WORLD_UP = gtsam.Unit3(np.array([0.0, 0.0, 1.0]))
 
 
 @dataclass
 class Factor:
     """One factor: a prior on ``i`` (``j`` None) or a between factor ``i -> j``."""
 
-    kind: str  #: prior | odometry | pair | icp
+    kind: str  #: prior | odometry | pair | icp | attitude
     i: int
     j: int | None
-    T: np.ndarray  #: 4x4 measurement
-    cov: np.ndarray  #: 6x6 covariance, (rotation, translation), right perturbation
+    T: np.ndarray | None  #: 4x4 measurement (None for an attitude factor)
+    cov: np.ndarray  #: 6x6 covariance, (rotation, translation), right perturbation; 2x2 of ``up``
     info: dict = field(default_factory=dict)  #: what the report shows about it
+    up: np.ndarray | None = None  #: an attitude factor's world up in the camera frame
+
+    @property
+    def dim(self) -> int:
+        """Dimension of the factor's error."""
+        return 2 if self.kind == "attitude" else 6
 
 
 @dataclass
@@ -49,7 +61,7 @@ class PoseGraph:
     def add(self, factor: Factor) -> None:
         """Append a factor after checking its covariance."""
         cov = np.asarray(factor.cov, float)
-        if cov.shape != (6, 6) or not np.all(np.isfinite(cov)):
+        if cov.shape != (factor.dim, factor.dim) or not np.all(np.isfinite(cov)):
             raise ValueError(f"{factor.kind} factor {factor.i}->{factor.j}: bad covariance")
         factor.cov = 0.5 * (cov + cov.T)
         self.factors.append(factor)
@@ -63,7 +75,9 @@ class PoseGraph:
                 noise = gtsam.noiseModel.Robust.Create(
                     gtsam.noiseModel.mEstimator.Huber.Create(huber_k), noise
                 )
-            if f.j is None:
+            if f.kind == "attitude":
+                graph.add(gtsam.AttitudeFactorPose3(f.i, WORLD_UP, noise, gtsam.Unit3(f.up)))
+            elif f.j is None:
                 graph.add(gtsam.PriorFactorPose3(f.i, gtsam.Pose3(f.T), noise))
             else:
                 graph.add(gtsam.BetweenFactorPose3(f.i, f.j, gtsam.Pose3(f.T), noise))
@@ -86,7 +100,10 @@ def whitened_errors(graph: PoseGraph, poses: dict[int, np.ndarray]) -> np.ndarra
     out = []
     for f in graph.factors:
         Ti = gtsam.Pose3(poses[f.i])
-        if f.j is None:
+        if f.kind == "attitude":
+            # the tangent error of the predicted up against the world's (AttitudeFactor's)
+            e = WORLD_UP.errorVector(gtsam.Unit3(poses[f.i][:3, :3] @ f.up))
+        elif f.j is None:
             e = gtsam.Pose3.Logmap(gtsam.Pose3(f.T).between(Ti))
         else:
             Tij = Ti.between(gtsam.Pose3(poses[f.j]))
@@ -140,9 +157,9 @@ def optimise(graph: PoseGraph, robust: str, huber_k: float, inlier_p: float):
     errors = whitened_errors(graph, poses)
     kinds = sorted({f.kind for f in graph.factors})
     # GNC says which factors it dropped; without it, those beyond the inlier quantile
-    limit = math.sqrt(chi2.ppf(inlier_p, 6))
     rejected = []
     for n, f in enumerate(graph.factors):
+        limit = math.sqrt(chi2.ppf(inlier_p, f.dim))
         out = weights[n] < 0.5 if weights is not None else errors[n] > limit
         if f.kind not in KNOWN_INLIER_KINDS and out:
             rejected.append(

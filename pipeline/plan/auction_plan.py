@@ -18,7 +18,7 @@ from pipeline.plan import references
 from pipeline.plan import stations as st
 from pipeline.plan.costs import GridCosts
 from pipeline.plan.mission import Mission, MissionResult, Oracle, TaskSpec
-from pipeline.plan.mounts import viewpoint_record
+from pipeline.plan.mounts import error_bounds, viewpoint_record
 from pipeline.plan.odometry import OdometryNoise, dead_reckon, relative_error_std
 
 log = logging.getLogger(__name__)
@@ -244,6 +244,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
             yaws[i] = by_id[slot.task][slot.side][2]
     beliefs, odometer = priors(cfg, result, starts, yaws, rng)
     slot_index = {(s.task, s.side): i for i, s in enumerate(m.slots)}
+    mount_bounds, mount_std = error_bounds(cfg, world)
     records = []
     for s in stations:
         done = result.done.get(s["id"])
@@ -253,7 +254,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
         for side in ("left", "right"):
             robot = done["robots"][side]
             draws[side] = beliefs[robot, slot_index[s["id"], side]]
-            views[side] = viewpoint_record(cfg, robot, s[side], draws[side][0].tolist())
+            views[side] = viewpoint_record(cfg, world, robot, s[side], draws[side][0].tolist())
         yaw_std, t_std = relative_error_std(
             np.array(s["left"]), np.array(s["right"]), draws["left"], draws["right"]
         )
@@ -270,8 +271,9 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
                 "prior_bounds": {
                     "dtheta_max": pcfg.bound_sigma * yaw_std,
                     "dT_max": pcfg.bound_sigma * t_std,
+                    **mount_bounds,
                 },
-                "prior_error_std": {"dtheta": yaw_std, "dT": t_std},
+                "prior_error_std": {"dtheta": yaw_std, "dT": t_std, **mount_std},
             }
         )
     # 4. Baselines on the single-robot-task problem known at the start.

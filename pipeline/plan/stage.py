@@ -17,7 +17,7 @@ from pipeline.io import (
     write_json,
     write_stations,
 )
-from pipeline.plan.mounts import viewpoint_record
+from pipeline.plan.mounts import error_bounds, viewpoint_record
 
 log = logging.getLogger(__name__)
 
@@ -46,8 +46,8 @@ def _free_at(grid: np.ndarray, origin: np.ndarray, resolution: float, x: float, 
     return bool(inside and grid[iy, ix] == 0)
 
 
-def manual_stations(cfg: Config, occupancy: dict) -> list[dict]:
-    """Station records for the stations listed in ``cfg.plan.stations``.
+def manual_stations(cfg: Config, world: dict, occupancy: dict) -> list[dict]:
+    """Station records for the stations listed in ``cfg.plan.stations`` (``world``: world.json).
 
     Raises:
         ConfigError: a viewpoint stands outside the free space of the occupancy grid.
@@ -56,6 +56,7 @@ def manual_stations(cfg: Config, occupancy: dict) -> list[dict]:
     rng = np.random.default_rng(pcfg.seed)
     yaw_std = math.radians(pcfg.prior_yaw_std_deg)
     grid, origin, res = occupancy["grid"], occupancy["origin"], float(occupancy["resolution"])
+    mount_bounds = error_bounds(cfg, world)[0]
     records = []
     for i, st in enumerate(pcfg.stations):
         st: StationConfig
@@ -71,7 +72,7 @@ def manual_stations(cfg: Config, occupancy: dict) -> list[dict]:
             noise = np.array([*rng.normal(0.0, pcfg.prior_xy_std, 2), rng.normal(0.0, yaw_std)])
             prior = pose + noise
             prior[2] = float(cv.wrap_angle(prior[2]))
-            views[side] = viewpoint_record(cfg, vp.robot, pose, prior)
+            views[side] = viewpoint_record(cfg, world, vp.robot, pose, prior)
         T_lr = cv.relative_pose(
             np.array(views["left"]["T_world_cam"]), np.array(views["right"]["T_world_cam"])
         )
@@ -88,9 +89,10 @@ def manual_stations(cfg: Config, occupancy: dict) -> list[dict]:
                 "left": views["left"],
                 "right": views["right"],
                 "baseline": baseline,
-                "prior_bounds": prior_bounds(
-                    pcfg.prior_xy_std, yaw_std, baseline, pcfg.bound_sigma
-                ),
+                "prior_bounds": {
+                    **prior_bounds(pcfg.prior_xy_std, yaw_std, baseline, pcfg.bound_sigma),
+                    **mount_bounds,
+                },
             }
         )
     return records
@@ -150,7 +152,7 @@ def run(cfg: Config) -> dict[str, Path]:
 
         stations, plan_rec = auction_plan.plan(cfg, world, occupancy)
     else:
-        stations = manual_stations(cfg, occupancy)
+        stations = manual_stations(cfg, world, occupancy)
         if not stations:
             raise ConfigError(f"{cfg.path}: plan.stations: no stations listed for manual mode")
         plan_rec = _plan_record(stations)

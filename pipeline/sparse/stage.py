@@ -23,6 +23,7 @@ from pipeline.io import (
 from pipeline.sparse import triangulation as tri
 from pipeline.sparse.figures import depth_points_figure
 from pipeline.vision.colour import colour_range
+from pipeline.vision.epipolar import triangulate
 
 log = logging.getLogger(__name__)
 
@@ -39,7 +40,7 @@ def sparse_points(
     Returns:
         (per-point arrays of the kept points, rejection counts).
     """
-    X = tri.triangulate(m_left, m_right, K, T_left_right)
+    X = triangulate(m_left, m_right, K, T_left_right)
     X, err, H = tri.refine(X, m_left, m_right, K, T_left_right)
     T_rl = cv.invert_pose(T_left_right)
     z_right = X @ T_rl[2, :3] + T_rl[2, 3]

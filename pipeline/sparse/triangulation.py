@@ -1,6 +1,7 @@
-"""Two-view triangulation: linear (OpenCV), refined per point, with uncertainty.
+"""Two-view triangulation refined per point, with uncertainty.
 
-Points live in the left camera frame; ``T_left_right`` places the right camera.
+The linear start is `pipeline.vision.epipolar.triangulate`. Points live in the left
+camera frame; ``T_left_right`` places the right camera.
 The refinement minimises the reprojection error in both views (Gauss-Newton,
 all points at once); its normal matrix gives each point's covariance for a
 given pixel noise, whose z entry is the depth uncertainty. For a rectified pair
@@ -10,21 +11,9 @@ that is the textbook ``sigma_Z = Z^2 sigma_d / (B f)`` with
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 
 from pipeline import conventions as cv
-
-
-def triangulate(
-    m_left: np.ndarray, m_right: np.ndarray, K: np.ndarray, T_left_right: np.ndarray
-) -> np.ndarray:
-    """(N, 3) points in the left camera frame from matched pixels (linear DLT, OpenCV)."""
-    T_rl = cv.invert_pose(T_left_right)
-    P_l = K @ np.eye(4)[:3]
-    P_r = K @ T_rl[:3]
-    X = cv2.triangulatePoints(P_l, P_r, m_left.T.astype(np.float64), m_right.T.astype(np.float64))
-    return (X[:3] / X[3]).T
 
 
 def _project_jac(X: np.ndarray, K: np.ndarray):

@@ -1,4 +1,4 @@
-"""Two-view geometry of matched pixels: the essential matrix and Sampson distances.
+"""Two-view geometry of matched pixels: the essential matrix, Sampson distances, triangulation.
 
 Poses are ``T_left_right`` (the right camera in the left camera's frame,
 `pipeline.conventions`); OpenCV's ``x_right = R x_left + t`` is its inverse.
@@ -60,3 +60,14 @@ def sampson(T_left_right: np.ndarray, xl: np.ndarray, xr: np.ndarray) -> np.ndar
     num = (xr * Ex).sum(1)
     den = Ex[:, 0] ** 2 + Ex[:, 1] ** 2 + Etx[:, 0] ** 2 + Etx[:, 1] ** 2
     return num / np.sqrt(np.maximum(den, 1e-18))
+
+
+def triangulate(
+    m_left: np.ndarray, m_right: np.ndarray, K: np.ndarray, T_left_right: np.ndarray
+) -> np.ndarray:
+    """(N, 3) points in the left camera frame from matched pixels (linear DLT, OpenCV)."""
+    T_rl = cv.invert_pose(T_left_right)
+    P_l = K @ np.eye(4)[:3]
+    P_r = K @ T_rl[:3]
+    X = cv2.triangulatePoints(P_l, P_r, m_left.T.astype(np.float64), m_right.T.astype(np.float64))
+    return (X[:3] / X[3]).T

@@ -25,6 +25,9 @@ OCCUPANCY_MARGIN = 0.5  # grid border around the building, m
 def world_record(layout: Layout, cfg: Config, materials: dict, num_triangles: int) -> dict:
     """Content of ``world.json``."""
     xmin, ymin, xmax, ymax = layout.free.bounds
+    uneven = (
+        {"floor_tilt_std_deg": cfg.world.floor_tilt_std_deg} if cfg.world.floor_tilt_std_deg else {}
+    )
     return {
         "seed": cfg.world.seed,
         "bounds": [xmin, ymin, xmax, ymax],
@@ -32,6 +35,7 @@ def world_record(layout: Layout, cfg: Config, materials: dict, num_triangles: in
         "door_height": layout.door_height,
         "wall_thickness": layout.wall_thickness,
         "texture_extent": cfg.world.texture_extent,
+        **uneven,
         "entrance": {
             "rect": layout.entrance.rect.as_list(),
             "heading_deg": layout.entrance.heading_deg,

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from pipeline import conventions as cv
+from pipeline.calibrate import pose
 from pipeline.calibrate.core import calibrate_pair
 from pipeline.io import read_cameras
 from pipeline.vision.floor import up_in_camera
@@ -27,7 +28,7 @@ def test_gated_invariant_matching_recovers_the_relative_pose(tiny_run, tiny_cfg)
     Tl_prior = np.array(cams["left"]["T_world_cam_prior"])
     prior = cv.relative_pose(Tl_prior, np.array(cams["right"]["T_world_cam_prior"]))
     grey = [cv2.imread(str(sdir / f"{s}.png"), cv2.IMREAD_GRAYSCALE) for s in ("left", "right")]
-    mount = (tiny_cfg.camera.mount_height, tiny_cfg.camera.pitch)
+    mount = pose.Mount(tiny_cfg.camera.mount_height, tiny_cfg.camera.pitch)
     res = calibrate_pair(
         *grey, K, prior, up_in_camera(Tl_prior), cams["prior_bounds"], mount, tiny_cfg.calibrate
     )
@@ -78,7 +79,7 @@ def test_an_estimate_outside_the_prior_bounds_fails_the_pair(tiny_run, tiny_cfg)
     turn[:3, :3] = cv2.Rodrigues(up_in_camera(Tl) * math.radians(10))[0]
     prior = cv.relative_pose(Tl, Tr) @ turn
     grey = [cv2.imread(str(sdir / f"{s}.png"), cv2.IMREAD_GRAYSCALE) for s in ("left", "right")]
-    mount = (tiny_cfg.camera.mount_height, tiny_cfg.camera.pitch)
+    mount = pose.Mount(tiny_cfg.camera.mount_height, tiny_cfg.camera.pitch)
     bounds = {"dtheta_max": math.radians(1.0), "dT_max": 0.05}
     params = dataclasses.replace(tiny_cfg.calibrate, gated=False, min_inliers=12)
     res = calibrate_pair(*grey, K, prior, up_in_camera(Tl), bounds, mount, params)

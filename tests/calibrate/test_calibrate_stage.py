@@ -156,3 +156,50 @@ def test_methods_are_also_compared_on_the_pairs_all_of_them_calibrated():
     assert summary["opencv_sift"]["rotation_error_deg_median"] == pytest.approx(2.6)
     assert summary["opencv_sift"]["rotation_error_deg_common_median"] == pytest.approx(0.2)
     assert summary["colony"]["rotation_error_deg_common_median"] == pytest.approx(0.01)
+
+
+TILTED_STATION = "s00"
+
+
+def test_cameras_tilted_off_their_mounts_are_calibrated_in_full(tiny_run, tmp_path, monkeypatch):
+    """Mount errors and an uneven floor on the tiny mission's first station: the estimate
+    follows the tilted cameras. Its 160x120 views show too little floor to fit it (the
+    default mission's do: docs/results.md), so the nominal floor is kept, with the reason."""
+    import json
+
+    import yaml
+
+    from pipeline.evaluate.calibrate import floor_metrics
+
+    copy_run(tiny_run, tmp_path)
+    monkeypatch.chdir(tmp_path)
+    cfg = yaml.safe_load(TINY.read_text())
+    cfg["camera"]["mount_error"] = {
+        "height_std_m": 0.003,
+        "pitch_std_deg": 0.5,
+        "roll_std_deg": 0.5,
+    }
+    path = tmp_path / "tilted.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    world = tmp_path / "results" / "tiny" / "world" / "world.json"
+    world.write_text(json.dumps({**json.loads(world.read_text()), "floor_tilt_std_deg": 0.3}))
+    for stage in ("plan", "render", "calibrate"):
+        args = [stage, "--config", str(path)] + (
+            ["--station", TILTED_STATION] if stage != "plan" else []
+        )
+        assert cli.main(args) == 0
+    bounds = read_json(tmp_path / "results" / "tiny" / "plan" / "stations.json")["stations"][0][
+        "prior_bounds"
+    ]
+    assert bounds["tilt_max"] > 0 and bounds["dz_max"] > 0
+    calib = read_json(tmp_path / "results" / "tiny" / "pairs" / TILTED_STATION / "calib.json")
+    gt = read_json(tmp_path / "renders" / "tiny" / TILTED_STATION / "cameras_gt.json")
+    cams = read_json(tmp_path / "renders" / "tiny" / TILTED_STATION / "cameras.json")
+    T_l, T_r = (np.array(gt[s]["T_world_cam"]) for s in ("left", "right"))
+    assert calib["status"] == "ok", calib["reason"]
+    err = pose_errors(np.array(calib["T_left_right"]), cv.relative_pose(T_l, T_r))
+    # the tiny mission's own targets (160x120 images, 4 spp)
+    assert err["rotation_error_deg"] < 0.5 and err["direction_error_deg"] < 1.0, err
+    floor = floor_metrics(calib, T_l, np.array(cams["left"]["T_world_cam_prior"]))
+    assert floor["source"] == "mount" and floor["nominal_up_error_deg"] > 0.1
+    assert "patches" in calib["floor_plane"]["reason"]

@@ -94,3 +94,61 @@ def test_region_mask_has_the_image_shape():
         stride=10,
     )
     assert mask.shape == (48, 64) and mask.any() and not mask.all()
+
+
+def _tilt(T_world_cam, tilt, dz=0.0):
+    """The camera turned by ``tilt`` (rad, about world x and y) about its robot's contact point."""
+    x, y = T_world_cam[0, 3], T_world_cam[1, 3]
+    a, b = tilt
+    R = cv.robot_to_camera_pose(0, 0, 0, 0, 0, tilt=(a, b))[:3, :3] @ np.linalg.inv(
+        cv.robot_to_camera_pose(0, 0, 0, 0, 0)[:3, :3]
+    )
+    T = T_world_cam.copy()
+    T[:3, :3] = R @ T[:3, :3]
+    T[:3, 3] = np.array([x, y, 0.0]) + R @ np.array([0.0, 0.0, T_world_cam[2, 3] + dz])
+    return T
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_region_widens_for_cameras_tilted_off_their_mounts(seed):
+    """Both cameras tilted and the right one higher, each up to its bounds: true matches pass,
+    which the planar region alone does not guarantee."""
+    rng = np.random.default_rng(seed)
+    left, right = _pair(rng)
+    dtheta_max, dT_max = math.radians(rng.uniform(0.5, 3)), rng.uniform(0.02, 0.2)
+    tilt_max, dz_max = math.radians(rng.uniform(0.5, 2.0)), rng.uniform(0.0, 0.03)
+
+    def tilt():
+        ang = rng.uniform(0, 2 * np.pi)
+        return tuple(tilt_max * rng.uniform(0.5, 1.0) * np.array([math.cos(ang), math.sin(ang)]))
+
+    left_t = _tilt(left, tilt(), rng.uniform(-1, 1) * dz_max)
+    right_t = _tilt(right, tilt(), rng.uniform(-1, 1) * dz_max)
+    ang = rng.uniform(0, 2 * np.pi)
+    err_T = rng.uniform(0.0, 1.0) * dT_max * np.array([math.cos(ang), math.sin(ang)])
+    prior_right = _perturb(right, rng.uniform(-1, 1) * dtheta_max, err_T)
+    T_lr_prior = cv.relative_pose(left, prior_right)  # what the robots believe: nominal mounts
+    pts = (
+        left[:3, 3]
+        + np.c_[rng.uniform(-3, 3, 400), rng.uniform(-1.5, 0.4, 400), rng.uniform(1.5, 12, 400)]
+        @ left[:3, :3].T
+    )
+    ml, zl = cv.project_points(pts, K, left_t)
+    mr, zr = cv.project_points(pts, K, right_t)
+    keep = (zl > 0) & (zr > 0)
+    up = up_in_camera(left)
+    inside = gating.inside_region(
+        ml[keep],
+        mr[keep],
+        K,
+        T_lr_prior,
+        up,
+        dtheta_max,
+        dT_max,
+        tilt_max=tilt_max,
+        dz_max=dz_max,
+    )
+    assert np.diag(inside).all()
+    assert inside.mean() < 0.9
+    planar = gating.inside_region(ml[keep], mr[keep], K, T_lr_prior, up, dtheta_max, dT_max)
+    assert planar.sum() < inside.sum()

@@ -18,12 +18,16 @@ H, PITCH = 0.4, math.radians(5)
 DYAW = math.radians(4)
 
 
-def _scene(rng, n=400, dx=0.1, dy=-1.0, dyaw=DYAW, noise_px=0.3, outliers=0.2):
-    T_lr = pose.planar_relative_pose(dx, dy, dyaw, H, PITCH)
-    left = cv.robot_to_camera_pose(0, 0, 0, H, PITCH)
-    # points on walls ahead and on the floor
+def _scene(
+    rng, n=400, dx=0.1, dy=-1.0, dyaw=DYAW, noise_px=0.3, outliers=0.2, rig=None, floor_share=0.3
+):
+    """Matches of walls ahead and the floor (``rig``: ``(T_lr, left)``, else a planar pair)."""
+    T_lr, left = rig or (
+        pose.planar_relative_pose(dx, dy, dyaw, H, PITCH),
+        cv.robot_to_camera_pose(0, 0, 0, H, PITCH),
+    )
     pts = np.c_[rng.uniform(3, 7, n), rng.uniform(-3, 3, n), rng.uniform(0, 2.5, n)]
-    floor = rng.random(n) < 0.3
+    floor = rng.random(n) < floor_share
     pts[floor, 2] = 0.0
     pts[floor, 0] = rng.uniform(1.5, 5, floor.sum())
     ml, zl = cv.project_points(pts, K, left)
@@ -63,10 +67,12 @@ def test_planar_refinement_recovers_heading_and_direction_from_a_poor_prior(seed
     _, _, inl = essential(ml, mr, K)
     dx, dy, dyaw = pose.robot_offset(T_lr, H, PITCH)
     prior = (dx + 0.05, dy - 0.04, dyaw + math.radians(1.5))  # 3 deg and 1.5 deg off
-    (rx, ry, ryaw), _ = pose.refine_planar(
-        ml[inl], mr[inl], K, H, PITCH, prior, (math.radians(3), 0.2), 1.005
+    p, _ = pose.refine_pose(
+        ml[inl], mr[inl], K, pose.Mount(H, PITCH), prior, (math.radians(3), 0.2), 1.005
     )
-    T_ref = pose.planar_relative_pose(rx, ry, ryaw, H, PITCH)
+    assert not p[2:].any()  # exact mounts: the planar model
+    T_ref = pose.rig_pose(p, 1.005, pose.Mount(H, PITCH))
+    ryaw = p[1]
     # noise-limited: 0.5 px on ~200 matches
     assert _rot_err_deg(T_ref[:3, :3], T_lr[:3, :3]) < 0.25
     assert _dir_err_deg(T_ref[:3, 3], T_lr[:3, 3]) < 0.6
@@ -141,3 +147,64 @@ def test_a_solver_error_is_a_failed_estimate_not_a_crash(monkeypatch):
     m = np.arange(len(ml))
     res = references.opencv_sift(grey, grey, K, np.eye(4), sift=(ml, mr, np.c_[m, m]))
     assert res.status == "failed" and "essential" in res.reason
+
+
+def _tilted_scene(rng, tilts, dz, n=500, noise_px=0.3):
+    """Walls and floor seen by a pair whose cameras are tilted off the nominal mount."""
+    p_true = np.array([math.atan2(-1.0, 0.1), DYAW, *tilts, dz])
+    base = math.hypot(0.1, -1.0)
+    T_lr = pose.rig_pose(p_true, base, pose.Mount(H, PITCH, 1.0, 1.0))
+    left = cv.robot_to_camera_pose(0, 0, 0, H, PITCH, tilt=tuple(tilts[:2]))
+    _, _, ml, mr, _, _ = _scene(
+        rng, n, noise_px=noise_px, outliers=0.0, rig=(T_lr, left), floor_share=0.5
+    )
+    return T_lr, left, ml, mr, base
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_rig_refinement_recovers_cameras_tilted_off_their_mounts(seed):
+    """0.5-1 deg tilts and 1 cm of height: the planar model cannot fit them, the rig can."""
+    rng = np.random.default_rng(seed)
+    tilts = rng.choice([-1, 1], 4) * rng.uniform(0.5, 1.0, 4) * math.radians(1)
+    T_lr, _, ml, mr, base = _tilted_scene(rng, tilts, 0.01)
+    prior = (0.1 + 0.03, -1.0 - 0.02, DYAW + math.radians(0.5))
+    sigma = (math.radians(3), 0.2)
+    mount = pose.Mount(H, PITCH, tilt_max=math.radians(1.5), dz_max=0.03)
+    p, _ = pose.refine_pose(ml, mr, K, mount, prior, sigma, base)
+    T = pose.rig_pose(p, base, mount)
+    exact = pose.Mount(H, PITCH)
+    T_planar = pose.rig_pose(pose.refine_pose(ml, mr, K, exact, prior, sigma, base)[0], base, exact)
+    rot, rot_planar = (_rot_err_deg(x[:3, :3], T_lr[:3, :3]) for x in (T, T_planar))
+    assert rot < 0.15, rot  # feature-limited: 0.3 px on a few hundred matches
+    assert _dir_err_deg(T[:3, 3], T_lr[:3, 3]) < 0.3
+    assert rot_planar > 20 * rot  # 4-6 deg
+
+
+def test_the_floor_plane_is_found_where_patches_of_the_floor_line_up():
+    rng = np.random.default_rng(3)
+    texture = cv2.GaussianBlur(rng.uniform(0, 255, (1024, 1024)).astype(np.float32), (0, 0), 2.0)
+    texture = cv2.normalize(texture, None, 0, 255, cv2.NORM_MINMAX)
+    pitch = math.radians(-10)
+    left = cv.robot_to_camera_pose(1.0, 4.0, 0.0, H, pitch, tilt=np.radians([0.8, -0.6]))
+    right = cv.robot_to_camera_pose(
+        1.05, 3.1, math.radians(3), H + 0.01, pitch, tilt=np.radians([-0.4, 0.9])
+    )
+    gl, Kv = _floor_view(texture, left, rng)
+    gr, _ = _floor_view(texture, right, rng)
+    T_lr = cv.relative_pose(left, right)
+    unit = T_lr.copy()
+    unit[:3, 3] /= np.linalg.norm(unit[:3, 3])
+    up_nominal = cv.robot_to_camera_pose(0, 0, 0, H, pitch)[:3, :3].T @ np.array([0, 0, 1.0])
+    up_true = left[:3, :3].T @ np.array([0, 0, 1.0])
+    fit = pose.floor_from_sweep(gl, gr, Kv, unit, up_nominal, H, (0.6, 1.5), math.radians(1.5))
+    assert fit["reason"] is None and fit["patches"] >= 5
+    err = math.degrees(math.acos(min(1.0, fit["up"] @ up_true)))
+    off = math.degrees(math.acos(up_nominal @ up_true))
+    assert off > 0.9 and err < 0.05, (off, err)
+    # with that normal the floor sweep finds the metric baseline
+    res = pose.scale_from_floor_sweep(gl, gr, Kv, unit, fit["up"], H, (0.6, 1.5))
+    assert res["scale"] == pytest.approx(np.linalg.norm(T_lr[:3, 3]), rel=0.005)
+    # unrelated images: no floor
+    other, _ = _floor_view(texture[::-1].copy(), right, rng)
+    miss = pose.floor_from_sweep(gl, other, Kv, unit, up_nominal, H, (0.6, 1.5), math.radians(1.5))
+    assert miss["up"] is None and miss["reason"]

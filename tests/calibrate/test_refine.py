@@ -14,6 +14,7 @@ STEREO = config_mod.from_dict({"run": "t"}).dense
 W, H = 320, 240
 K = cv.intrinsics_from_fov(W, H, math.radians(60))
 HEIGHT, PITCH = 0.4, math.radians(5.0)
+MOUNT = pose.Mount(HEIGHT, PITCH)
 #: the room: (point on the plane, normal, two in-plane texture axes) in the world, z up
 PLANES = [
     ((0, 0, 0.0), (0, 0, 1), (1, 0, 0), (0, 1, 0)),  # floor
@@ -102,20 +103,21 @@ def _refined(yaw_right_deg, heading_error_deg, direction_error_deg, seed=3):
         PITCH,
     )
     start = pose.robot_offset(T0, HEIGHT, PITCH)
-    T, rec = refine_dense(
+    p, rec = refine_dense(
         left,
         right,
         K,
-        T0,
+        pose.planar_params(start),
+        B,
         pix.astype(float),
         m_right,
-        (HEIGHT, PITCH),
+        MOUNT,
         start,
         (math.radians(2.0), 0.2),
         STEREO,
         3,
     )
-    return T, rec, T_gt, T0
+    return pose.rig_pose(p, B, MOUNT), rec, T_gt, T0
 
 
 def test_dense_refinement_recovers_the_heading_the_features_miss():
@@ -138,23 +140,24 @@ def test_dense_refinement_works_on_a_strongly_verged_pair():
 
 def test_dense_refinement_of_a_textureless_pair_leaves_the_pose_and_says_why():
     flat = np.full((H, W), 128, np.uint8)
-    T0 = pose.planar_relative_pose(0.0, -1.0, 0.0, HEIGHT, PITCH)
+    p0 = pose.planar_params((0.0, -1.0, 0.0))
     pts = np.array([[100.0, 120.0], [200.0, 130.0], [150.0, 100.0]])
-    T, rec = refine_dense(
+    p, rec = refine_dense(
         flat,
         flat,
         K,
-        T0,
+        p0,
+        1.0,
         pts,
         pts - [60.0, 0.0],
-        (HEIGHT, PITCH),
+        MOUNT,
         (0.0, -1.0, 0.0),
         (0.05, 0.2),
         STEREO,
         2,
     )
     assert not rec["applied"] and "too few" in rec["reason"]
-    np.testing.assert_array_equal(T, T0)
+    np.testing.assert_array_equal(p, p0)
 
 
 def test_plane_residual_tells_a_slanted_surface_from_a_depth_edge():

@@ -408,3 +408,25 @@ def test_plane_homography_maps_points_of_its_plane_and_gives_their_scale():
     # a pure zoom by 2 has scale 2 everywhere
     zoom = np.diag([2.0, 2.0, 1.0])
     assert plane_scale(zoom, (0, 0, W, H), np.ones((H, W), bool)) == pytest.approx(2.0)
+
+
+def test_dense_stage_refuses_a_calibration_without_its_floor_plane(
+    tiny_run, tmp_path, monkeypatch, capsys
+):
+    """The floor test takes the floor the calibration found, never the nominal mount."""
+    import json
+
+    from ..conftest import TINY, copy_run
+
+    copy_run(tiny_run, tmp_path)
+    monkeypatch.chdir(tmp_path)
+    for stage in ("calibrate", "sparse"):
+        assert cli.main([stage, "--config", str(TINY), "--station", "s00"]) == 0
+    path = tmp_path / "results" / "tiny" / "pairs" / "s00" / "calib.json"
+    calib = json.loads(path.read_text())
+    assert calib["floor_plane"]["source"] == "mount"  # exact mounts: the nominal floor
+    del calib["floor_plane"]
+    path.write_text(json.dumps(calib))
+    assert cli.main(["dense", "--config", str(TINY), "--station", "s00"]) == 2
+    assert "floor_plane" in capsys.readouterr().err
+    assert not (path.parent / "dense.json").exists()

@@ -514,3 +514,33 @@ def test_odometry_factors_carry_the_legs_driven_between_their_viewpoints(in_tmp)
         )
         sigma_along = math.sqrt(np.linalg.eigvalsh(f.cov[3:, 3:]).max())
         assert sigma_along >= 0.5 * trans_std * math.sqrt(true_length)  # no trusted long drive
+
+
+def test_attitude_factors_level_cameras_whose_mounts_tilt(tmp_path):
+    """A chain whose priors carry the nominal mount: the floors the pairs saw tilt each camera
+    to its true attitude, within the loosened roll and pitch, and g2o files still write."""
+    rng = np.random.default_rng(4)
+    graph, truth = PoseGraph(), {}
+    tilt = math.radians(0.5)
+    for k in range(5):
+        a, b = rng.normal(0, tilt, 2)
+        truth[k] = cv.robot_to_camera_pose(
+            1.0 * k, 0.0, 0.1 * k, CFG.camera.mount_height, CFG.camera.pitch, tilt=(a, b)
+        )
+        nominal = _cam(1.0 * k, 0.0, 0.1 * k)
+        graph.initial[k] = nominal
+        cov = planar_covariance(1e-4, 1e-4, M, var_tilt=(3 * tilt) ** 2, var_z=1e-4)
+        graph.add(Factor("prior", k, None, nominal, cov))
+        up = truth[k][:3, :3].T @ [0, 0, 1.0]
+        graph.add(Factor("attitude", k, None, None, np.eye(2) * math.radians(0.05) ** 2, up=up))
+    poses, summary = optimise(graph, "gnc", 1.345, 0.99)
+    assert summary["factors"]["attitude"] == 5 and not summary["outliers"]
+    for k, T in poses.items():
+        up_est = T[:3, :3].T @ [0, 0, 1.0]
+        up_true = truth[k][:3, :3].T @ [0, 0, 1.0]
+        up_nominal = graph.initial[k][:3, :3].T @ [0, 0, 1.0]
+        err = math.degrees(math.acos(min(1.0, up_est @ up_true)))
+        before = math.degrees(math.acos(min(1.0, up_nominal @ up_true)))
+        assert err < 0.1 and (before < 0.2 or err < before / 3), (err, before)
+    gtsam.writeG2o(graph.gtsam_graph("none"), graph.values(poses), str(tmp_path / "g.g2o"))
+    assert check_g2o(tmp_path / "g.g2o")

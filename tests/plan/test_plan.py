@@ -195,3 +195,62 @@ def test_manual_prior_bounds_follow_the_noise_model():
     b = plan.prior_bounds(0.05, math.radians(1.0), 1.0, 3.0)
     assert b["dtheta_max"] == pytest.approx(3 * math.sqrt(2) * math.radians(1.0))
     assert b["dT_max"] == pytest.approx(3 * math.sqrt(2 * 0.05**2 + math.radians(1.0) ** 2))
+
+
+def test_the_floor_tilt_field_is_smooth_seeded_and_of_its_std():
+    from pipeline.plan.mounts import floor_tilt
+
+    world = {"seed": 5, "floor_tilt_std_deg": 1.0}
+    rng = np.random.default_rng(0)
+    xy = rng.uniform(0, 40, (4000, 2))
+    tilts = np.degrees([floor_tilt(world, x, y) for x, y in xy])
+    assert tilts.std(0) == pytest.approx([1.0, 1.0], rel=0.15)
+    assert abs(np.corrcoef(tilts.T)[0, 1]) < 0.1  # two independent components
+    near = np.degrees([floor_tilt(world, x + 0.05, y) for x, y in xy[:200]])
+    assert np.abs(near - tilts[:200]).max() < 0.5  # 5 cm apart: nearly the same ground
+    assert floor_tilt(world, 3.0, 4.0) == floor_tilt(dict(world), 3.0, 4.0)
+    assert floor_tilt({**world, "seed": 6}, 3.0, 4.0) != floor_tilt(world, 3.0, 4.0)
+    assert floor_tilt({"seed": 5}, 3.0, 4.0) == (0.0, 0.0)
+
+
+def test_an_uneven_floor_tilts_the_gt_poses_and_the_priors_know_its_std(tiny_world, tiny_cfg):
+    path = tiny_cfg.world_dir / "world.json"
+    original = path.read_text()
+    try:
+        path.write_text(json.dumps({**json.loads(original), "floor_tilt_std_deg": 1.0}))
+        plan.run(tiny_cfg)
+        gt = read_stations(tiny_cfg.plan_dir, truth=True)["stations"]
+        known = read_json(tiny_cfg.plan_dir / "stations.json")["stations"]
+    finally:
+        path.write_text(original)
+    tilted = 0
+    for st, st_known in zip(gt, known, strict=True):
+        bounds = st_known["prior_bounds"]
+        assert bounds["tilt_max"] == pytest.approx(tiny_cfg.plan.bound_sigma * math.radians(1.0))
+        assert bounds["dz_max"] == 0.0
+        for side in ("left", "right"):
+            view = st[side]
+            assert "floor_tilt_deg" not in st_known[side]  # ground truth only
+            T, T_flat = (
+                np.array(view["T_world_cam"]),
+                cv.robot_to_camera_pose(
+                    *view["pose"], tiny_cfg.camera.mount_height, tiny_cfg.camera.pitch
+                ),
+            )
+            a, b = np.radians(view["floor_tilt_deg"])
+            np.testing.assert_allclose(
+                T,
+                cv.robot_to_camera_pose(
+                    *view["pose"], tiny_cfg.camera.mount_height, tiny_cfg.camera.pitch, tilt=(a, b)
+                ),
+                atol=1e-12,
+            )
+            up = T[:3, :3].T @ [0, 0, 1.0]
+            up_flat = T_flat[:3, :3].T @ [0, 0, 1.0]
+            tilted += math.degrees(math.acos(min(1.0, up @ up_flat))) > 0.05
+    assert tilted > 0
+    plan.run(tiny_cfg)  # a flat floor: the records as before
+    assert (
+        "tilt_max"
+        not in read_json(tiny_cfg.plan_dir / "stations.json")["stations"][0]["prior_bounds"]
+    )

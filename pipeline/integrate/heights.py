@@ -1,0 +1,73 @@
+"""Each robot's camera height from the pairs' floors, and the scale it gives each pair.
+
+Where the mounts may be off (the stations' ``dz_max``), a pair's calibration sets its
+scale so that its two cameras' mean height over the floor is the nominal one
+(``calib.json`` ``floor_plane``): its metres are the true ones times
+``2 h / (h_left + h_right)``, and pairs of different robots disagree by their robots'
+height errors. Their ratio is free of that scale: the left camera stands ``d_l``
+(``floor_plane.height_m``) over the floor, the right one ``d_r = d_l + up · t``, and
+``d_r / d_l = h_right / h_left``. Least squares over every pair that fitted its floor
+gives each robot's ``log h`` up to one common offset, which the robots' prior (the
+nominal height, with the mount's height std) fixes; each pair's translation and cloud
+are then scaled by ``(h_left + h_right) / (2 h)``. What stays is the robots' mean
+height error, one scale for the whole map instead of one per pair.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: std of one pair's log height ratio (its floor's normal and its direction to a few
+#: hundredths of a degree put the right camera's height over the left one to about a
+#: millimetre over a metre's baseline, of a 0.4 m height)
+RATIO_SIGMA = 0.0025
+
+
+def robot_heights(calibs: dict, stations: dict, nominal: float, dz_std: float) -> dict:
+    """Each robot's estimated camera height (m) from the pairs that fitted their floor.
+
+    Robots no such pair sees keep the nominal height.
+    """
+    robots = sorted({st[side]["robot"] for st in stations.values() for side in ("left", "right")})
+    index = {r: n for n, r in enumerate(robots)}
+    rows, rhs, weights = [], [], []
+    for sid, c in calibs.items():
+        plane = c.get("floor_plane") or {}
+        if c["status"] != "ok" or plane.get("source", "mount") == "mount":
+            continue
+        if c.get("scale_source") != "ground_plane":
+            continue
+        T = np.asarray(c["T_left_right"], float)
+        d_left = float(plane["height_m"])
+        d_right = d_left + float(np.asarray(plane["up_left"], float) @ T[:3, 3])
+        if d_left <= 0 or d_right <= 0:
+            continue
+        row = np.zeros(len(robots))
+        row[index[stations[sid]["right"]["robot"]]] += 1.0
+        row[index[stations[sid]["left"]["robot"]]] -= 1.0
+        rows.append(row)
+        rhs.append(math.log(d_right / d_left))
+        weights.append(1.0 / RATIO_SIGMA)
+    prior = 1.0 / max(dz_std / nominal, 1e-9)
+    A = np.vstack(
+        [
+            np.array(rows).reshape(-1, len(robots)) * np.array(weights)[:, None],
+            prior * np.eye(len(robots)),
+        ]
+    )
+    b = np.concatenate([np.array(rhs) * np.array(weights), np.zeros(len(robots))])
+    x = np.linalg.lstsq(A, b, rcond=None)[0]
+    return {r: nominal * math.exp(x[index[r]]) for r in robots}
+
+
+def pair_scales(calibs: dict, stations: dict, heights: dict, nominal: float) -> dict:
+    """The factor each pair's translation and cloud take to the robots' estimated heights."""
+    out = {}
+    for sid, c in calibs.items():
+        if c["status"] != "ok" or c.get("scale_source") != "ground_plane":
+            continue
+        h_l, h_r = (heights[stations[sid][side]["robot"]] for side in ("left", "right"))
+        out[sid] = (h_l + h_r) / (2.0 * nominal)
+    return out

@@ -1,0 +1,77 @@
+"""The evaluation missions' table: every mission's key scores, their median and worst."""
+
+import json
+
+import yaml
+
+from pipeline import cli
+from pipeline.worlds import COLUMNS
+
+from .conftest import TINY
+
+
+def _finished(root, run, rotation, wall_f1, ious):
+    m = root / "results" / run / "metrics"
+    m.mkdir(parents=True)
+    metrics = {
+        "calibrate": {
+            "num_ok": 9,
+            "num_stations": 10,
+            "rotation_error_deg_median": rotation,
+            "direction_error_deg_median": 0.1,
+            "scale_error_pct_median": 0.5,
+            "floor_up_error_deg_median": 0.04,
+        },
+        "dense": {"completeness": 0.85},
+        "integrate": {"ate_ratio": 0.2, "map_f1_10cm": 0.9},
+        "floorplan": {
+            "wall_f1_10cm": wall_f1,
+            "room_mean_iou": sum(ious) / len(ious),
+            "rooms": {"num_gt": len(ious), "rooms": [{"iou": v} for v in ious]},
+        },
+        "summary": {"wall_clock_s": 600.0},
+    }
+    for stage, data in metrics.items():
+        (m / f"{stage}.json").write_text(json.dumps({"schema": 1, **data}))
+
+
+def _configs(root, runs):
+    folder = root / "worlds_cfg"
+    folder.mkdir()
+    base = yaml.safe_load(TINY.read_text())
+    for run in runs:
+        (folder / f"{run}.yaml").write_text(yaml.safe_dump({**base, "run": run}))
+    return folder
+
+
+def test_the_table_gives_each_mission_then_the_median_and_the_worst(in_tmp):
+    folder = _configs(in_tmp, ["a", "b", "c"])
+    _finished(in_tmp, "a", 0.01, 0.90, [0.9, 0.9])
+    _finished(in_tmp, "b", 0.08, 0.80, [0.9, 0.2])  # misses rotation, walls, a room
+    _finished(in_tmp, "c", 0.03, 0.95, [0.95, 0.9])
+    assert cli.main(["worlds", "--configs", str(folder), "--table-only"]) == 0
+    table = json.loads((in_tmp / "results" / "worlds" / "table.json").read_text())
+    assert [r["run"] for r in table["missions"]] == ["a", "b", "c"]
+    agg = table["aggregate"]
+    assert agg["rotation_deg"]["median"] == 0.03 and agg["rotation_deg"]["worst"] == 0.08
+    assert agg["rotation_deg"]["worst_run"] == "b" and agg["rotation_deg"]["missed"] == ["b"]
+    assert agg["wall_f1"]["worst"] == 0.80 and agg["wall_f1"]["missed"] == ["b"]
+    assert agg["rooms_found"]["worst"] == 0.5 and agg["rooms_found"]["missed"] == ["b"]
+    assert agg["calibrated"]["missed"] == []  # 0.9 meets >= 0.9
+    assert {c["key"] for c in table["columns"]} == {c.key for c in COLUMNS}
+    md = (in_tmp / "results" / "worlds" / "table.md").read_text()
+    assert "| **median** |" in md and "| **worst** |" in md and "0.080 ✗" in md
+    page = (in_tmp / "reports" / "worlds" / "index.html").read_text()
+    assert 'href="../b/index.html"' in page and 'class="miss"' in page
+
+
+def test_an_unfinished_mission_or_an_empty_folder_is_bad_input(in_tmp, capsys):
+    folder = _configs(in_tmp, ["a", "b"])
+    _finished(in_tmp, "a", 0.01, 0.9, [0.9])
+    assert cli.main(["worlds", "--configs", str(folder), "--table-only"]) == 2
+    assert "results/b/metrics/calibrate.json" in capsys.readouterr().err
+    assert not (in_tmp / "results" / "worlds").exists()
+    empty = in_tmp / "none"
+    empty.mkdir()
+    assert cli.main(["worlds", "--configs", str(empty), "--table-only"]) == 2
+    assert "no mission configs" in capsys.readouterr().err
