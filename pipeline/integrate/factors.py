@@ -18,6 +18,7 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.config import Config, IntegrateConfig
 from pipeline.integrate.graph import Factor, PoseGraph
+from pipeline.integrate.heights import common_scale, pair_scales, robot_heights
 from pipeline.io import InputError, read_json
 
 log = logging.getLogger(__name__)
@@ -110,11 +111,16 @@ def pair_covariance(num_inliers: int, params: IntegrateConfig) -> np.ndarray:
     return np.diag([rot**2] * 3 + [trans**2] * 3)
 
 
-def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict]:
+def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict, dict]:
     """The pose graph of the mission without map-to-map factors.
 
+    Where the mounts' heights may be off, each pair's translation is first scaled to the
+    robots' heights its floors give (`pipeline.integrate.heights`; in the returned
+    records, with the factor as ``scale_from_heights``).
+
     Returns:
-        (graph, key of each named variable, per-station calibration records).
+        (graph, key of each named variable, per-station calibration records, the robots'
+        estimated camera heights (m; empty for exact mounts)).
     """
     plan = read_json(cfg.plan_dir / "plan.json")
     stations = {s["id"]: s for s in read_json(cfg.plan_dir / "stations.json")["stations"]}
@@ -135,6 +141,13 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict]:
 
     M = mount(cfg)
     tilt, dz = tilt_stds(cfg, stations)
+    heights = {}
+    if dz:
+        heights = robot_heights(calibs, stations, cfg.camera.mount_height, dz)
+        for sid, c in pair_scales(calibs, stations, heights, cfg.camera.mount_height).items():
+            T = np.array(calibs[sid]["T_left_right"], float)
+            T[:3, 3] *= c
+            calibs[sid] = {**calibs[sid], "T_left_right": T, "scale_from_heights": c}
     for sid in ok:
         for side in ("left", "right"):
             key(f"{sid}/{side}", stations[sid][side]["T_world_cam_prior"])
@@ -155,13 +168,30 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict]:
                 "pair",
                 keys[f"{sid}/left"],
                 keys[f"{sid}/right"],
-                np.asarray(c["T_left_right"]),
+                np.array(c["T_left_right"], float),  # a copy: the common scale may change it
                 pair_covariance(c["num_inliers"], cfg.integrate),
                 {"station": sid, "inliers": c["num_inliers"]},
             )
         )
         _attitude_factors(graph, keys, sid, c)
-    return graph, keys, calibs
+    if heights:
+        # the robots' mean height error: one scale, which the odometry and priors measure
+        robots = len(heights)
+        g = common_scale(graph, dz / cfg.camera.mount_height / math.sqrt(robots))
+        for f in graph.factors:
+            if f.kind == "pair":
+                f.T[:3, 3] *= g
+        for sid, c in calibs.items():
+            if "scale_from_heights" in c:
+                T = np.array(c["T_left_right"], float)
+                T[:3, 3] *= g
+                calibs[sid] = {
+                    **c,
+                    "T_left_right": T,
+                    "scale_from_heights": c["scale_from_heights"] * g,
+                }
+        heights = {r: h * g for r, h in heights.items()}
+    return graph, keys, calibs, heights
 
 
 def _attitude_factors(graph: PoseGraph, keys: dict, sid: str, calib: dict) -> None:

@@ -11,6 +11,11 @@ gives each robot's ``log h`` up to one common offset, which the robots' prior (t
 nominal height, with the mount's height std) fixes; each pair's translation and cloud
 are then scaled by ``(h_left + h_right) / (2 h)``. What stays is the robots' mean
 height error, one scale for the whole map instead of one per pair.
+
+That one scale the robots' odometry measures: every pair's translation is scaled by a
+common ``g``, and ``g`` is the one that minimises the pose graph's error (its pairs,
+odometry and priors; `common_scale`) plus its prior, the std of the robots' mean height
+over the nominal one.
 """
 
 from __future__ import annotations
@@ -18,6 +23,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from pipeline.integrate.graph import PoseGraph, optimise
 
 #: std of one pair's log height ratio (its floor's normal and its direction to a few
 #: hundredths of a degree put the right camera's height over the left one to about a
@@ -71,3 +78,35 @@ def pair_scales(calibs: dict, stations: dict, heights: dict, nominal: float) -> 
         h_l, h_r = (heights[stations[sid][side]["robot"]] for side in ("left", "right"))
         out[sid] = (h_l + h_r) / (2.0 * nominal)
     return out
+
+
+def common_scale(graph: PoseGraph, prior_std: float, span: float = 4.0, steps: int = 17) -> float:
+    """The factor on every pair factor's translation that the rest of the graph supports.
+
+    The Gaussian graph error after optimisation, plus ``((g - 1) / prior_std)^2 / 2``,
+    over ``g`` within ``span`` prior stds of 1; the parabola through the best grid
+    point and its neighbours. The pair factors are left as they were.
+    """
+    pairs = [f for f in graph.factors if f.kind == "pair"]
+    if not pairs or prior_std <= 0:
+        return 1.0
+    base = [f.T.copy() for f in pairs]
+    grid = 1.0 + prior_std * np.linspace(-span, span, steps)
+    cost = []
+    try:
+        for g in grid:
+            for f, T in zip(pairs, base, strict=True):
+                f.T = T.copy()
+                f.T[:3, 3] *= g
+            cost.append(optimise(graph, "none", 1.345, 0.99)[1]["error_after"])
+    finally:
+        for f, T in zip(pairs, base, strict=True):
+            f.T = T
+    cost = np.array(cost) + 0.5 * ((grid - 1.0) / prior_std) ** 2
+    k = int(np.argmin(cost))
+    if k in (0, steps - 1):
+        return float(grid[k])
+    y0, y1, y2 = cost[k - 1 : k + 2]
+    step = grid[1] - grid[0]
+    denom = y0 - 2 * y1 + y2
+    return float(grid[k] + (0.5 * (y0 - y2) / denom * step if denom > 0 else 0.0))

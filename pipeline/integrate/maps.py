@@ -34,8 +34,13 @@ def without_floor(cloud, T_world_cam: np.ndarray, clearance: float = FLOOR_CLEAR
     return cloud.select_by_index(np.flatnonzero(z > clearance))
 
 
-def map_to_map_factors(cfg: Config, graph: PoseGraph, keys, poses, stations_ok) -> list[dict]:
-    """ICP between every two stations whose clouds overlap under ``poses``; adds the good ones."""
+def map_to_map_factors(
+    cfg: Config, graph: PoseGraph, keys, poses, stations_ok, scales: dict | None = None
+) -> list[dict]:
+    """ICP between every two stations whose clouds overlap under ``poses``; adds the good ones.
+
+    ``scales``: the factor a pair's cloud takes (`pipeline.integrate.heights`; absent: 1).
+    """
     from pipeline.integrate.registration import load_cloud, overlap, register
 
     p = cfg.integrate
@@ -43,7 +48,8 @@ def map_to_map_factors(cfg: Config, graph: PoseGraph, keys, poses, stations_ok) 
     for sid in stations_ok:
         path = cfg.pairs_dir / sid / "dense.ply"
         if path.is_file():
-            c = without_floor(load_cloud(path, p.icp_voxel_m), poses[keys[f"{sid}/left"]])
+            cloud = load_cloud(path, p.icp_voxel_m, (scales or {}).get(sid, 1.0))
+            c = without_floor(cloud, poses[keys[f"{sid}/left"]])
             if len(c.points) >= 100:
                 clouds[sid] = c
     edges = []
@@ -147,8 +153,13 @@ def visual_factors(cfg: Config, graph: PoseGraph, keys, poses, calibs, stations_
     return edges
 
 
-def fuse(cfg: Config, poses_by_name: dict[str, np.ndarray], stations_ok) -> tuple:
-    """Every dense-ok station's cloud in the world, merged and voxel-downsampled."""
+def fuse(
+    cfg: Config, poses_by_name: dict[str, np.ndarray], stations_ok, scales: dict | None = None
+) -> tuple:
+    """Every dense-ok station's cloud in the world, merged and voxel-downsampled.
+
+    ``scales``: the factor a pair's cloud takes (`pipeline.integrate.heights`; absent: 1).
+    """
     import open3d as o3d
 
     merged = o3d.geometry.PointCloud()
@@ -158,6 +169,7 @@ def fuse(cfg: Config, poses_by_name: dict[str, np.ndarray], stations_ok) -> tupl
         if not info_path.is_file() or read_json(info_path)["status"] != "ok":
             continue
         pcd = o3d.io.read_point_cloud(str(cfg.pairs_dir / sid / "dense.ply"))
+        pcd.scale((scales or {}).get(sid, 1.0), center=np.zeros(3))
         pcd.transform(poses_by_name[f"{sid}/left"])
         merged += pcd
         used.append(sid)

@@ -32,9 +32,10 @@ UNCONSTRAINED = 1e-8
 MIN_CONSTRAINED_DOF = 3
 
 
-def load_cloud(path, voxel: float):
-    """A pair cloud (its own left camera frame) downsampled to ``voxel``, with normals."""
+def load_cloud(path, voxel: float, scale: float = 1.0):
+    """A pair cloud (its own left camera frame, times ``scale``) downsampled to ``voxel``."""
     pcd = o3d.io.read_point_cloud(str(path))
+    pcd.scale(scale, center=np.zeros(3))
     pcd = pcd.voxel_down_sample(voxel)
     if len(pcd.points) > 20:  # stray wrong-depth points make overlap where there is none
         pcd, _ = pcd.remove_statistical_outlier(nb_neighbors=20, std_ratio=2.0)

@@ -20,6 +20,11 @@ log = logging.getLogger(__name__)
 PLANNING_ONLY = "the plan has no stereo stations (a planning-only mission): no map to build"
 
 
+def pair_cloud_scales(calibs: dict) -> dict[str, float]:
+    """The factor each pair's cloud takes to the robots' heights (`build_graph`)."""
+    return {sid: c["scale_from_heights"] for sid, c in calibs.items() if "scale_from_heights" in c}
+
+
 def solve(cfg: Config, graph: PoseGraph, keys: dict, calibs: dict) -> tuple[dict, dict]:
     """Optimise the graph, add the map-to-map factors under that estimate, optimise again.
 
@@ -28,6 +33,7 @@ def solve(cfg: Config, graph: PoseGraph, keys: dict, calibs: dict) -> tuple[dict
     """
     p = cfg.integrate
     ok = [sid for sid, c in calibs.items() if c["status"] == "ok"]
+    scales = pair_cloud_scales(calibs)
     t1 = time.perf_counter()
     poses, first = optimise(graph, p.robust, p.huber_k, p.gnc_inlier_probability)
     rec = {"without_map_to_map": {k: first[k] for k in ("error_before", "error_after")}}
@@ -38,7 +44,7 @@ def solve(cfg: Config, graph: PoseGraph, keys: dict, calibs: dict) -> tuple[dict
         rec["seconds_visual"] = time.perf_counter() - t2
     if p.icp:
         t2 = time.perf_counter()
-        rec["icp_edges"] = map_to_map_factors(cfg, graph, keys, poses, ok)
+        rec["icp_edges"] = map_to_map_factors(cfg, graph, keys, poses, ok, scales)
         rec["seconds_icp"] = time.perf_counter() - t2
     poses, summary = optimise(graph, p.robust, p.huber_k, p.gnc_inlier_probability)
     spent = time.perf_counter() - t1
@@ -49,9 +55,11 @@ def solve(cfg: Config, graph: PoseGraph, keys: dict, calibs: dict) -> tuple[dict
 def run(cfg: Config) -> Path:
     """Build, optimise and fuse; returns the map directory."""
     t0 = time.perf_counter()
-    graph, keys, calibs = build_graph(cfg)
+    graph, keys, calibs, heights = build_graph(cfg)
     ok = [sid for sid, c in calibs.items() if c["status"] == "ok"]
     rec: dict = {"status": "ok", "reason": None, "stations_used": ok}
+    rec["robot_heights_m"] = heights
+    rec["pair_scales_from_heights"] = pair_cloud_scales(calibs)
     rec["stations_failed"] = {sid: c["reason"] for sid, c in calibs.items() if sid not in ok}
     poses = {}
     if not calibs:
@@ -67,7 +75,7 @@ def run(cfg: Config) -> Path:
     by_name = {names[k]: T for k, T in poses.items()}
     t3 = time.perf_counter()
     if poses:
-        pts, normals, colours, used = fuse(cfg, by_name, ok)
+        pts, normals, colours, used = fuse(cfg, by_name, ok, pair_cloud_scales(calibs))
     else:
         pts = normals = np.zeros((0, 3))
         colours, used = np.zeros((0, 3), np.uint8), []

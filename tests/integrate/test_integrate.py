@@ -75,14 +75,16 @@ def test_right_perturbation_information_is_the_same_quadratic_form():
 STOPS = 16
 
 
-def _two_robot_graph(rng, wrong_pair: bool = False):
+def _two_robot_graph(rng, wrong_pair: bool = False, noise=(1.0, 0.1)):
     """Two robots driving side by side and paired at each stop; r1's odometry is 10x better.
+
+    ``noise``: each robot's odometry noise over the default's.
 
     The pair factors carry r1's accuracy over to r0, so the optimum beats the odometry.
     """
     gt, graph = {}, PoseGraph()
     cov_start = np.diag([1e-6] * 6)
-    for r, y0, scale in ((0, 0.0, 1.0), (1, 1.0, 0.1)):
+    for r, y0, scale in ((0, 0.0, noise[0]), (1, 1.0, noise[1])):
         poses = [(0.0, y0, 0.0)] + [
             (1.5 * (k + 1), y0 + 0.3 * math.sin(k), 0.1 * k) for k in range(STOPS)
         ]
@@ -491,7 +493,8 @@ def test_odometry_factors_carry_the_legs_driven_between_their_viewpoints(in_tmp)
                 "num_inliers": 200,
             },
         )
-    graph, keys, _ = build_graph(cfg)
+    graph, keys, _, heights = build_graph(cfg)
+    assert heights == {}  # exact mounts
     names = {k: name for name, k in keys.items()}
     factors = {names[f.j]: f for f in graph.factors if f.kind == "odometry"}
     # the true drive between consecutive calibrated viewpoints, from the GT paths
@@ -544,3 +547,56 @@ def test_attitude_factors_level_cameras_whose_mounts_tilt(tmp_path):
         assert err < 0.1 and (before < 0.2 or err < before / 3), (err, before)
     gtsam.writeG2o(graph.gtsam_graph("none"), graph.values(poses), str(tmp_path / "g.g2o"))
     assert check_g2o(tmp_path / "g.g2o")
+
+
+def test_robot_heights_come_from_the_pairs_floors_up_to_one_common_offset():
+    from pipeline.integrate.heights import pair_scales, robot_heights
+
+    nominal, true = 0.4, {"r0": 0.401, "r1": 0.392, "r2": 0.405, "r3": 0.397}
+    up = np.array([0.0, -math.cos(0.1), math.sin(0.1)])
+    side = np.array([1.0, 0.0, 0.0])
+    stations, calibs = {}, {}
+    for n, (a, b) in enumerate([("r0", "r1"), ("r1", "r2"), ("r2", "r3"), ("r3", "r0")]):
+        k = 2 * nominal / (true[a] + true[b])  # the pair's metres over the true ones
+        d_l, d_r = k * true[a], k * true[b]
+        T = np.eye(4)
+        T[:3, 3] = k * side + (d_r - d_l) * up
+        sid = f"s{n}"
+        stations[sid] = {"left": {"robot": a}, "right": {"robot": b}}
+        calibs[sid] = {
+            "status": "ok",
+            "scale_source": "ground_plane",
+            "T_left_right": T,
+            "floor_plane": {"source": "floor patches", "height_m": d_l, "up_left": up},
+        }
+    est = robot_heights(calibs, stations, nominal, 0.01)
+    for a, b in [("r0", "r1"), ("r0", "r2"), ("r1", "r3")]:
+        # the prior shrinks the differences a little (its std is 10x the ratios')
+        assert est[b] / est[a] == pytest.approx(true[b] / true[a], rel=2e-4)
+    # the common offset is the prior's: the geometric mean at the nominal height
+    assert math.exp(np.mean(np.log(list(est.values())))) == pytest.approx(nominal, rel=1e-6)
+    # each pair's scale then agrees with the others': one factor for the whole map
+    scales = pair_scales(calibs, stations, est, nominal)
+    common = {
+        sid: scales[sid] * 2 * nominal / (true[st["left"]["robot"]] + true[st["right"]["robot"]])
+        for sid, st in stations.items()
+    }
+    assert max(common.values()) - min(common.values()) < 1e-4  # the prior's shrinkage
+    # a pair that kept the nominal floor does not count
+    calibs["s0"]["floor_plane"]["source"] = "mount"
+    assert robot_heights(calibs, stations, nominal, 0.01)["r0"] != est["r0"]
+
+
+def test_the_common_scale_of_the_pairs_is_the_one_the_odometry_supports():
+    from pipeline.integrate.heights import common_scale
+
+    graph, _ = _two_robot_graph(np.random.default_rng(3), noise=(0.1, 0.1))
+    for f in graph.factors:
+        if f.kind == "pair":
+            f.T[:3, 3] *= 1.02  # every pair 2 % long, as from robots mounted 2 % low
+    # (a loose prior: the side-by-side pairs leave the robots' lateral drift some play)
+    before = [f.T.copy() for f in graph.factors if f.kind == "pair"]
+    g = common_scale(graph, prior_std=0.05)
+    assert g == pytest.approx(1 / 1.02, abs=0.004)
+    after = [f.T for f in graph.factors if f.kind == "pair"]
+    assert all(np.array_equal(a, b) for a, b in zip(before, after, strict=True))
