@@ -24,7 +24,11 @@ and (auction missions) each robot's start. Factors:
   missions with hand-placed stations have no odometry chain, and each viewpoint
   gets an absolute prior with ``plan.prior_xy_std`` and ``plan.prior_yaw_std_deg``
   instead, which is how their priors were drawn;
-- a pair factor from each calibrated station's ``T_left_right``;
+- a pair factor from each calibrated station's ``T_left_right``; where the mounts'
+  heights may be off, scaled to the robots' heights the pairs' floors and the odometry
+  give (`pipeline.integrate.heights`);
+- where the cameras may tilt off their mounts, an attitude factor on each camera: the
+  world's up as its pair's fitted floor shows it;
 - map-to-map factors from ICP between stations whose clouds overlap under the
   poses optimised without them.
 
