@@ -61,7 +61,7 @@ class WorldConfig:
     """The procedural building."""
 
     seed: int  #: generator seed; the same seed gives byte-identical outputs
-    num_rooms: int  #: rooms along the corridor
+    num_rooms: int  #: rooms (in a hall: the partitioned areas)
     room_width: tuple[float, float]  #: range of room extent along the corridor, m
     room_depth: tuple[float, float]  #: range of room extent away from the corridor, m
     corridor_width: float  #: corridor width, m
@@ -78,6 +78,7 @@ class WorldConfig:
     lights_per_room: int  #: ceiling lights per room
     occupancy_resolution: float  #: occupancy cell size, m
     robot_radius: float  #: obstacle inflation radius, m
+    layout: str = "corridor"  #: "corridor" | "branched" | "hall" (pipeline.world.layout)
     clutter_per_room: tuple[int, int] = (0, 0)  #: range of free-standing boxes and debris per room
     floor_tilt_std_deg: float = 0.0  #: std of the ground's tilt under a robot, deg (0: flat)
 

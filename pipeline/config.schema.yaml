@@ -39,7 +39,7 @@ properties:
         minimum: 1
         maximum: 40
         default: 4
-        description: Rooms along the corridor (alternating sides, north first).
+        description: Rooms (along the corridor, alternating sides, north first; in a branched building also along side corridors; in a hall the partitioned areas).
       room_width:
         type: array
         items: {type: number, exclusiveMinimum: 0}
@@ -90,6 +90,9 @@ properties:
         maxItems: 2
         default: [3, 6]
         description: Range [min, max] of furniture pieces per room (desks, shelves, cabinets, boxes).
+      layout:
+        enum: [corridor, branched, hall]
+        description: "The building's plan: rooms along one corridor, side corridors off a main one, or a hall divided by partitions (absent: corridor)."
       clutter_per_room:
         type: array
         items: {type: integer, minimum: 0}

@@ -472,3 +472,30 @@ def read_occupancy(path: str | Path) -> dict:
     """
     data = read_arrays(path, ("grid", "origin", "resolution"), "occupancy grid")
     return {**data, "resolution": float(data["resolution"])}
+
+
+# ------------------------------------------------------------ world.json's spaces
+
+
+def space_kind(space: dict) -> str:
+    """A world.json space's kind: "room", "corridor" or "hall" (older records: by id)."""
+    return space.get("kind", "corridor" if space["id"] == "corridor" else "room")
+
+
+def space_doors(space: dict) -> list[dict]:
+    """A world.json room's doors, each ``{"rect", "into", "normal"}``.
+
+    ``normal`` is a unit vector from the room into the space beyond. A record from
+    before rooms had several doors has one, onto the corridor, its normal read off which
+    side of the room it is on.
+    """
+    if "doors" in space:
+        return space["doors"]
+    if space.get("door") is None:
+        return []
+    x0, y0, x1, y1 = space["door"]
+    rx0, ry0, rx1, ry1 = space["rect"]
+    normal = (0, 1) if y0 >= ry1 - 1e-6 else (0, -1) if y1 <= ry0 + 1e-6 else None
+    if normal is None:
+        normal = (1, 0) if x0 >= rx1 - 1e-6 else (-1, 0)
+    return [{"rect": space["door"], "into": "corridor", "normal": list(normal)}]

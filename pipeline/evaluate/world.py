@@ -7,7 +7,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from pipeline.config import Config
-from pipeline.io import read_image, read_json, read_occupancy, read_ply_mesh
+from pipeline.io import read_image, read_json, read_occupancy, read_ply_mesh, space_kind
 
 
 def texture_contrast(rgb: np.ndarray, window: int = 32) -> dict[str, float]:
@@ -42,7 +42,7 @@ def world_metrics(cfg: Config) -> dict:
                 **texture_contrast(read_image(wdir / mat["texture"])),
             }
     return {
-        "num_rooms": sum(1 for r in world["rooms"] if r["id"] != "corridor"),
+        "num_rooms": sum(1 for r in world["rooms"] if space_kind(r) == "room"),
         "num_furniture": len(world["furniture"]),
         "num_posters": len(world["posters"]),
         "num_lights": len(world["lights"]),

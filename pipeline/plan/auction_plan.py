@@ -14,6 +14,7 @@ import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.config import Config, ConfigError
+from pipeline.io import space_doors, space_kind
 from pipeline.plan import references
 from pipeline.plan import stations as st
 from pipeline.plan.costs import GridCosts
@@ -86,6 +87,16 @@ def generate_stations(cfg: Config, world: dict, costs: GridCosts) -> tuple[list[
     return stations, share
 
 
+def doorway_point(room: dict) -> tuple[float, float]:
+    """Where a robot looks into a room from: `DOORWAY_OFFSET` out of its first door."""
+    door = space_doors(room)[0]
+    x0, y0, x1, y1 = door["rect"]
+    nx, ny = door["normal"]
+    if nx == 0:  # out of the wall's far face, before the opening's middle
+        return ((x0 + x1) / 2, (y1 if ny > 0 else y0) + ny * DOORWAY_OFFSET)
+    return ((x1 if nx > 0 else x0) + nx * DOORWAY_OFFSET, (y0 + y1) / 2)
+
+
 def observation_points(
     cfg: Config, world: dict, costs: GridCosts, rng: np.random.Generator
 ) -> list[TaskSpec]:
@@ -93,7 +104,7 @@ def observation_points(
     pcfg = cfg.plan
     rooms = {r["id"]: r for r in world["rooms"]}
     for name in pcfg.hidden_rooms:
-        if name not in rooms or name == "corridor":
+        if name not in rooms or not space_kind(rooms[name]) == "room":
             raise ConfigError(f"{cfg.path}: plan.hidden_rooms: {name!r} is not a room of the world")
     free = _free_cells(costs)
 
@@ -106,15 +117,8 @@ def observation_points(
         if r["id"] not in pcfg.hidden_rooms:
             known_area |= inside(r["rect"])
     tasks: list[TaskSpec] = []
-    for name in pcfg.hidden_rooms:  # look into each unknown room from its doorway
-        x0, y0, x1, y1 = rooms[name]["door"]
-        corridor = rooms["corridor"]["rect"]
-        cy = (
-            corridor[1] + DOORWAY_OFFSET
-            if y0 < corridor[1] + 1e-6
-            else corridor[3] - DOORWAY_OFFSET
-        )
-        tasks.append(TaskSpec(f"c{len(tasks):02d}", "city", (((x0 + x1) / 2, cy),)))
+    for name in pcfg.hidden_rooms:  # look into each unknown room from its (first) doorway
+        tasks.append(TaskSpec(f"c{len(tasks):02d}", "city", (doorway_point(rooms[name]),)))
     if len(tasks) > pcfg.cities:
         raise ConfigError(
             f"{cfg.path}: plan.cities: {pcfg.cities} is fewer than the hidden rooms' doorways"
@@ -218,9 +222,9 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     # a robot "reaches a doorway" when it comes this close to the opening
     reach = DOORWAY_OFFSET + 0.1
     doors = {
-        r["id"]: np.add(r["door"], [-reach, -reach, reach, reach])
+        r["id"]: [np.add(d["rect"], [-reach, -reach, reach, reach]) for d in space_doors(r)]
         for r in world["rooms"]
-        if r["door"] is not None
+        if space_doors(r)
     }
     mission = Mission(
         Oracle(costs),

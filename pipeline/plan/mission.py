@@ -101,7 +101,7 @@ class Mission:
         robots: list[str],
         starts: np.ndarray,
         tasks: list[TaskSpec],
-        doors: dict[str, np.ndarray],
+        doors: dict[str, list[np.ndarray]],
         failures: dict[str, float],
         speed: float = 0.5,
         dwell: float = 5.0,
@@ -109,7 +109,7 @@ class Mission:
     ):
         self.oracle = oracle
         self.speed, self.dwell = speed, dwell
-        self.doors = doors  # room -> [x0, y0, x1, y1] door opening
+        self.doors = doors  # room -> its door openings, each [x0, y0, x1, y1]
         self.failures = dict(failures)
         self.tasks = {t.id: t for t in tasks}
         points = [np.asarray(s, dtype=np.float64)[:2] for s in starts]
@@ -179,7 +179,8 @@ class Mission:
             for depart, arrive, a, b, _ in self._legs(r, times):
                 path = self.oracle.path(self.points[a], self.points[b])
                 for room in rooms:
-                    f = _first_inside(path, self.doors[room])
+                    entered = [_first_inside(path, rect) for rect in self.doors[room]]
+                    f = min((e for e in entered if e is not None), default=None)
                     if f is not None:
                         t = depart + f * (arrive - depart)
                         if best is None or t < best[0]:

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline import conventions as cv
+from pipeline.io import space_doors
 
 log = logging.getLogger(__name__)
 
@@ -113,9 +114,7 @@ def rooms_at(world: dict, points_xy) -> set[str]:
     """Ids of the rooms (or the corridor) whose floor or door opening holds any of the points."""
     found = set()
     for room in world["rooms"]:
-        for rect in (room["rect"], room["door"]):
-            if rect is None:
-                continue
+        for rect in (room["rect"], *(d["rect"] for d in space_doors(room))):
             x0, y0, x1, y1 = rect
             if any(x0 <= x <= x1 and y0 <= y <= y1 for x, y in points_xy):
                 found.add(room["id"])

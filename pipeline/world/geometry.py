@@ -150,6 +150,15 @@ def furniture_into(builder: MeshBuilder, piece: Furniture) -> None:
         builder.box({"default": "cardboard"}, piece.center, piece.size, piece.yaw, bottom=False)
 
 
+def _lintel_face(r: Rect, toward) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The (left, right) floor points of an opening's face, seen from ``toward``'s side."""
+    tx, ty = int(toward[0]), int(toward[1])
+    if ty:  # a wall along x: seen from +y the viewer looks -y, x1 is on the left
+        y = r.y1 if ty > 0 else r.y0
+        return ((r.x1, y), (r.x0, y)) if ty > 0 else ((r.x0, y), (r.x1, y))
+    return ((r.x1, r.y0), (r.x1, r.y1)) if tx > 0 else ((r.x0, r.y1), (r.x0, r.y0))
+
+
 def build_parts(layout: Layout, extent: float, rng: np.random.Generator) -> MeshBuilder:
     """Mesh every surface of the building.
 
@@ -158,27 +167,23 @@ def build_parts(layout: Layout, extent: float, rng: np.random.Generator) -> Mesh
     """
     b = MeshBuilder(extent)
     h, hd = layout.ceiling_height, layout.door_height
-    # 1. Floors and ceilings (door openings have a floor and the lintel's underside).
+    # 1. Floors and ceilings (door openings have the floor of the space they open onto
+    # and the lintel's underside).
     for room in layout.all_rooms:
         b.horizontal(f"floor_{room.id}", room.rect, 0.0, facing_up=True)
         b.horizontal("ceiling", room.rect, h, facing_up=False)
-        if room.door is not None:
-            b.horizontal("floor_corridor", room.door, 0.0, facing_up=True)
-            b.horizontal(f"wall_{room.id}", room.door, hd, facing_up=False)
+        for door in room.doors:
+            b.horizontal(f"floor_{door.into}", door.rect, 0.0, facing_up=True)
+            b.horizontal(f"wall_{room.id}", door.rect, hd, facing_up=False)
     # 2. Wall faces; p1 is on the viewer's left (free space lies left of p0 -> p1).
     for face in layout.walls:
         off = tuple(rng.uniform(0.0, 1.0, size=2))
         b.vertical(f"wall_{face.room}", face.p1, face.p0, 0.0, face.height, uv_offset=off)
-    # 3. Lintels above doors, on the corridor side and the room side.
-    for room in layout.rooms:
-        dr = room.door
-        y_c, y_r = (dr.y0, dr.y1) if room.side == "north" else (dr.y1, dr.y0)
-        # Corridor side: a north door is seen looking +y, so x0 is on the left.
-        left_c, right_c = (
-            ((dr.x0, y_c), (dr.x1, y_c)) if room.side == "north" else ((dr.x1, y_c), (dr.x0, y_c))
-        )
-        b.vertical("wall_corridor", left_c, right_c, hd, h)
-        b.vertical(f"wall_{room.id}", right_c[:1] + (y_r,), left_c[:1] + (y_r,), hd, h)
+    # 3. Lintels above doors, on the far side and the room's side.
+    for door in layout.doors:
+        for space, toward in ((door.into, door.normal), (door.room, tuple(-np.array(door.normal)))):
+            left, right = _lintel_face(door.rect, toward)
+            b.vertical(f"wall_{space}", left, right, hd, h)
     # 4. Furniture.
     for piece in layout.furniture:
         furniture_into(b, piece)

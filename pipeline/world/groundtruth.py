@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import shapely  # noqa: E402
+from shapely.geometry.polygon import orient  # noqa: E402
 
 from pipeline.config import Config  # noqa: E402
 from pipeline.vision.topview import draw_floorplan  # noqa: E402
@@ -30,6 +31,7 @@ def world_record(layout: Layout, cfg: Config, materials: dict, num_triangles: in
     )
     return {
         "seed": cfg.world.seed,
+        "layout": cfg.world.layout,
         "bounds": [xmin, ymin, xmax, ymax],
         "ceiling_height": layout.ceiling_height,
         "door_height": layout.door_height,
@@ -44,9 +46,14 @@ def world_record(layout: Layout, cfg: Config, materials: dict, num_triangles: in
         "rooms": [
             {
                 "id": r.id,
+                "kind": r.kind,
                 "side": r.side,
                 "rect": r.rect.as_list(),
                 "door": r.door.as_list() if r.door else None,
+                "doors": [
+                    {"rect": d.rect.as_list(), "into": d.into, "normal": list(d.normal)}
+                    for d in r.doors
+                ],
             }
             for r in layout.all_rooms
         ],
@@ -64,21 +71,36 @@ def world_record(layout: Layout, cfg: Config, materials: dict, num_triangles: in
 def door_segments(layout: Layout) -> list[list[float]]:
     """Door openings as segments across the middle of the wall, ``[x1, y1, x2, y2]``."""
     out = []
-    for room in layout.rooms:
-        d = room.door
-        ym = (d.y0 + d.y1) / 2
-        out.append([d.x0, ym, d.x1, ym])
+    for d in layout.doors:
+        r = d.rect
+        if d.across_y:
+            ym = (r.y0 + r.y1) / 2
+            out.append([r.x0, ym, r.x1, ym])
+        else:
+            xm = (r.x0 + r.x1) / 2
+            out.append([xm, r.y0, xm, r.y1])
     return out
 
 
 def floorplan(layout: Layout) -> dict:
-    """Content of ``floorplan_gt.json`` (the form docs/DESIGN.md gives for floor plans)."""
+    """Content of ``floorplan_gt.json`` (the form docs/DESIGN.md gives for floor plans).
+
+    The rooms are the spaces walls enclose: each room, and the corridors as one (a side
+    corridor opens onto the main one with no wall between), named by the main one.
+    """
+    open_space = shapely.union_all([c.rect.polygon for c in layout.corridors]).simplify(0.0)
     return {
         "walls": [[*w.p0, *w.p1] for w in layout.walls],
         "doors": door_segments(layout),
         "rooms": [
             {"id": r.id, "polygon": [list(c) for c in r.rect.polygon.exterior.coords[:-1]]}
-            for r in layout.all_rooms
+            for r in layout.rooms
+        ]
+        + [
+            {
+                "id": layout.corridor.id,
+                "polygon": [list(c) for c in orient(open_space, sign=1.0).exterior.coords[:-1]],
+            }
         ],
     }
 

@@ -1,8 +1,16 @@
-"""Procedural building layout: rooms along a corridor, doors, furniture, posters, lights.
+"""Procedural building layout: rooms, corridors or a hall, doors, furniture, posters, lights.
 
 Pure: a `WorldConfig` and a seeded generator in, a `Layout` of plain geometry out.
-Rooms alternate north and south of a corridor that runs along +x from x = 0;
-each room has one door into the corridor; every wall has the configured thickness.
+Three layouts (``world.layout``), all entered from the west end of a space along +x
+from x = 0, every wall of the drawn thickness:
+
+- ``corridor``: rooms alternate north and south of one corridor, one door each;
+- ``branched``: side corridors run north off the main corridor at right angles, rooms
+  west and east of them and south of the main corridor; a room next to both corridors
+  may have a second door into the main one;
+- ``hall``: a wide open hall with free-standing furniture, its long sides divided by
+  partition walls into areas (the rooms), each opening onto the hall, neighbours
+  sometimes through a door in the partition between them.
 """
 
 from __future__ import annotations
@@ -59,13 +67,62 @@ class Rect:
 
 
 @dataclass(frozen=True)
+class Door:
+    """An opening through a wall, from a room into the space beyond it."""
+
+    rect: Rect  # the opening's floor footprint, the wall's thickness deep
+    room: str  # the room whose door it is
+    into: str  # the space on the other side: a corridor, the hall or another room
+    normal: tuple[int, int]  # unit, along x or y: from the room into ``into``
+
+    @property
+    def across_y(self) -> bool:
+        """Whether the opening is crossed along y (its wall runs along x)."""
+        return self.normal[0] == 0
+
+    def zone(self, toward: tuple[int, int], depth: float, pad: float) -> Polygon:
+        """The floor before the opening on the side ``toward`` points to.
+
+        It is ``depth`` deep and ``pad`` wider than the opening either side.
+        """
+        r = self.rect
+        if self.across_y:
+            edge = r.y1 if toward[1] > 0 else r.y0
+            return box(
+                r.x0 - pad,
+                min(edge, edge + toward[1] * depth),
+                r.x1 + pad,
+                max(edge, edge + toward[1] * depth),
+            )
+        edge = r.x1 if toward[0] > 0 else r.x0
+        return box(
+            min(edge, edge + toward[0] * depth),
+            r.y0 - pad,
+            max(edge, edge + toward[0] * depth),
+            r.y1 + pad,
+        )
+
+
+@dataclass(frozen=True)
 class Room:
-    """A room (or the corridor): its floor rectangle and the door to the corridor."""
+    """A room, a corridor or the hall: its floor rectangle and its doors.
+
+    A room's doors open out of it; corridors and the hall have none of their own
+    (rooms open onto them).
+    """
 
     id: str
     rect: Rect
-    side: str  # "north" | "south" | "corridor"
-    door: Rect | None  # the opening through the wall, floor footprint
+    side: (
+        str  # where the room lies off the space its first door opens onto (a corridor: "corridor")
+    )
+    doors: tuple[Door, ...] = ()
+    kind: str = "room"  # "room" | "corridor" | "hall"
+
+    @property
+    def door(self) -> Rect | None:
+        """The first door's opening, if any."""
+        return self.doors[0].rect if self.doors else None
 
 
 @dataclass(frozen=True)
@@ -147,8 +204,10 @@ class Layout:
     """The generated building."""
 
     rooms: list[Room]
-    corridor: Room
-    free: Polygon  # the floor area open to walk on (rooms, corridor, door openings)
+    corridors: list[
+        Room
+    ]  # the spaces rooms open onto (corridors or the hall); the first is entered
+    free: Polygon  # the floor area open to walk on (rooms, corridors, door openings)
     walls: list[WallFace]
     furniture: list[Furniture] = field(default_factory=list)
     posters: list[Poster] = field(default_factory=list)
@@ -159,9 +218,19 @@ class Layout:
     entrance: Entrance | None = None
 
     @property
+    def corridor(self) -> Room:
+        """The space the team enters: the (main) corridor, or the hall."""
+        return self.corridors[0]
+
+    @property
     def all_rooms(self) -> list[Room]:
-        """Rooms and the corridor."""
-        return [*self.rooms, self.corridor]
+        """Rooms, then the corridors (or the hall)."""
+        return [*self.rooms, *self.corridors]
+
+    @property
+    def doors(self) -> list[Door]:
+        """Every door, room by room."""
+        return [d for room in self.rooms for d in room.doors]
 
     def room_of(self, xy) -> str | None:
         """Id of the room (or corridor) containing a floor point, if any."""
@@ -199,27 +268,30 @@ def draw_dimensions(cfg: WorldConfig) -> Dimensions:
 def generate(cfg: WorldConfig, rng: np.random.Generator) -> Layout:
     """Generate a building.
 
-    Steps: 0. its dimensions, 1. rooms and doors along the corridor, 2. free space and
-    wall faces, 3. furniture against the walls, clear of doors, 4. posters, 5. lights.
+    Steps: 0. its dimensions, 1. rooms, doors and the spaces they open onto (the
+    layout's own plan), 2. free space and wall faces, 3. furniture against the walls,
+    clear of doors (in the hall, free-standing too), 4. posters, 5. lights.
     """
     dims = draw_dimensions(cfg)
-    rooms, corridor = _rooms_and_corridor(cfg, dims, rng)
-    free = _free_space(rooms, corridor)
-    walls = _wall_faces(free, [*rooms, corridor], dims)
+    rooms, corridors = LAYOUTS[cfg.layout](cfg, dims, rng)
+    free = _free_space([*rooms, *corridors])
+    walls = _wall_faces(free, [*rooms, *corridors], dims)
     layout = Layout(
         rooms=rooms,
-        corridor=corridor,
+        corridors=corridors,
         free=free,
         walls=walls,
         ceiling_height=dims.ceiling_height,
         door_height=dims.door_height,
         wall_thickness=dims.wall_thickness,
     )
+    layout.entrance = _entrance(layout.corridor, cfg.robot_radius, cfg.occupancy_resolution)
     layout.furniture = _place_furniture(layout, cfg, rng)
+    if cfg.layout == "hall":
+        layout.furniture += _hall_furniture(layout, cfg, rng)
     layout.furniture += _scatter_clutter(layout, cfg)
     layout.posters = _hang_posters(layout, cfg, rng)
     layout.lights = _place_lights(layout, cfg)
-    layout.entrance = _entrance(corridor, cfg.robot_radius, cfg.occupancy_resolution)
     return layout
 
 
@@ -246,86 +318,251 @@ def _uniform(rng: np.random.Generator, lo_hi) -> float:
     return float(round(rng.uniform(lo, hi), 3))
 
 
-def _rooms_and_corridor(
+def _door(
+    rng,
+    lo: float,
+    hi: float,
+    half: float,
+    fixed: tuple[float, float],
+    room: str,
+    into: str,
+    normal: tuple[int, int],
+) -> Door:
+    """A door centred at a uniform draw in ``[lo, hi]`` along its wall.
+
+    ``fixed`` is the wall's extent across (``y0, y1`` for a wall along x, else ``x0, x1``).
+    """
+    c = round(rng.uniform(lo, hi), 3)
+    a, b = fixed
+    rect = Rect(c - half, a, c + half, b) if normal[0] == 0 else Rect(a, c - half, b, c + half)
+    return Door(rect, room, into, normal)
+
+
+def _corridor_plan(
     cfg: WorldConfig, dims: Dimensions, rng: np.random.Generator
-) -> tuple[list[Room], Room]:
+) -> tuple[list[Room], list[Room]]:
+    """Rooms alternating north and south of one corridor along +x, one door each."""
     t, cw = dims.wall_thickness, cfg.corridor_width
     cursor = {"north": 0.0, "south": 0.0}
     rooms = []
     for i in range(cfg.num_rooms):
-        side = "north" if i % 2 == 0 else "south"
-        w, d = _uniform(rng, cfg.room_width), _uniform(rng, cfg.room_depth)
-        x0 = cursor[side]
-        x1 = round(x0 + w, 3)
-        cursor[side] = round(x1 + t, 3)
-        if side == "north":
-            rect = Rect(x0, cw + t, x1, round(cw + t + d, 3))
-        else:
-            rect = Rect(x0, round(-t - d, 3), x1, -t)
-        margin = 0.2 + cfg.door_width / 2
-        dc = round(rng.uniform(x0 + margin, x1 - margin), 3)
-        half = cfg.door_width / 2
-        door = (
-            Rect(dc - half, cw, dc + half, cw + t)
-            if side == "north"
-            else Rect(dc - half, -t, dc + half, 0.0)
+        side, rect = _next_along(cfg, rng, cursor, i, t, cw)
+        rooms.append(
+            Room(f"room{i}", rect, side, (_corridor_door(cfg, rng, f"room{i}", rect, side, t, cw),))
         )
-        rooms.append(Room(f"room{i}", rect, side, door))
     length = max(c - t for c in cursor.values() if c > 0)
-    corridor = Room("corridor", Rect(0.0, 0.0, length, cw), "corridor", None)
-    return rooms, corridor
+    return rooms, [Room("corridor", Rect(0.0, 0.0, length, cw), "corridor", kind="corridor")]
 
 
-def _free_space(rooms: list[Room], corridor: Room) -> Polygon:
-    parts = (
-        [corridor.rect.polygon] + [r.rect.polygon for r in rooms] + [r.door.polygon for r in rooms]
+def _next_along(cfg, rng, cursor: dict, i: int, t: float, width: float) -> tuple[str, Rect]:
+    """Room ``i`` of a row alternating north and south of a space ``width`` wide along +x.
+
+    ``cursor`` holds where each side's next room starts and moves past this one.
+    """
+    side = "north" if i % 2 == 0 else "south"
+    w, d = _uniform(rng, cfg.room_width), _uniform(rng, cfg.room_depth)
+    x0 = cursor[side]
+    x1 = round(x0 + w, 3)
+    cursor[side] = round(x1 + t, 3)
+    if side == "north":
+        return side, Rect(x0, width + t, x1, round(width + t + d, 3))
+    return side, Rect(x0, round(-t - d, 3), x1, -t)
+
+
+def _corridor_door(
+    cfg, rng, room: str, rect: Rect, side: str, t: float, cw: float, into: str = "corridor"
+) -> Door:
+    """A room's door through the wall between it and a space along x (y from 0 to cw)."""
+    margin = 0.2 + cfg.door_width / 2
+    if side == "north":
+        fixed, normal = (cw, rect.y0), (0, -1)
+    else:
+        fixed, normal = (rect.y1, 0.0), (0, 1)
+    return _door(
+        rng, rect.x0 + margin, rect.x1 - margin, cfg.door_width / 2, fixed, room, into, normal
     )
+
+
+#: branched: the slots a side corridor's block fills, in order (rooms go round the blocks)
+BLOCK_SLOTS = ("west", "east", "south", "west", "east")
+SECOND_DOOR_P = 0.5  # chance that a room beside two spaces gets a door into the second
+
+
+def _branched_plan(
+    cfg: WorldConfig, dims: Dimensions, rng: np.random.Generator
+) -> tuple[list[Room], list[Room]]:
+    """Side corridors north off a main corridor, rooms west and east of them and south.
+
+    Rooms go round the blocks (one side corridor each) into the slots `BLOCK_SLOTS`:
+    a row of a west and an east room, the room south of the main corridor opposite
+    the block, a second row. A room's width runs along the corridor it opens onto, its
+    depth away from it; a first-row room may get a second door into the main corridor.
+    """
+    t, cw, n = dims.wall_thickness, cfg.corridor_width, cfg.num_rooms
+    margin = 0.2 + cfg.door_width / 2
+    half = cfg.door_width / 2
+    k = max(1, math.ceil(n / len(BLOCK_SLOTS)))
+    slots = [(i, BLOCK_SLOTS[i // k], i % k) for i in range(n)]
+    size = {i: (_uniform(rng, cfg.room_width), _uniform(rng, cfg.room_depth)) for i in range(n)}
+    rooms: dict[int, Room] = {}
+    corridors = [None]
+    x_north, x_south = 0.0, 0.0
+    for b in range(k):
+        mine = [(i, slot) for i, slot, blk in slots if blk == b]
+        depth = {
+            c: max([size[i][1] for i, s in mine if s == c], default=0.0) for c in ("west", "east")
+        }
+        xs0 = round(x_north + depth["west"] + (t if depth["west"] else 0.0), 3)
+        xs1 = round(xs0 + cw, 3)
+        cid = f"corridor{b + 1}"
+        top = {"west": cw + t, "east": cw + t}
+        for i, slot in mine:
+            w, d = size[i]
+            rid = f"room{i}"
+            if slot == "south":
+                x0 = max(x_south, x_north)
+                rect = Rect(x0, round(-t - d, 3), round(x0 + w, 3), -t)
+                x_south = round(rect.x1 + t, 3)
+                rooms[i] = Room(
+                    rid, rect, "south", (_corridor_door(cfg, rng, rid, rect, "south", t, cw),)
+                )
+                continue
+            y0 = round(top[slot], 3)
+            y1 = round(y0 + w, 3)
+            top[slot] = y1 + t
+            if slot == "west":
+                rect = Rect(round(xs0 - t - d, 3), y0, round(xs0 - t, 3), y1)
+                fixed, normal = (rect.x1, xs0), (1, 0)
+            else:
+                rect = Rect(round(xs1 + t, 3), y0, round(xs1 + t + d, 3), y1)
+                fixed, normal = (xs1, rect.x0), (-1, 0)
+            doors = [_door(rng, y0 + margin, y1 - margin, half, fixed, rid, cid, normal)]
+            if y0 == round(cw + t, 3) and rng.uniform() < SECOND_DOOR_P:
+                doors.append(_corridor_door(cfg, rng, rid, rect, "north", t, cw))
+            rooms[i] = Room(rid, rect, slot, tuple(doors))
+        corridors.append(
+            Room(cid, Rect(xs0, cw, xs1, round(max(top.values()) - t, 3)), "north", kind="corridor")
+        )
+        x_north = round(xs1 + (t + depth["east"] if depth["east"] else 0.0) + t, 3)
+    length = round(max(x_north, x_south) - t, 3)
+    corridors[0] = Room("corridor", Rect(0.0, 0.0, length, cw), "corridor", kind="corridor")
+    return [rooms[i] for i in range(n)], corridors
+
+
+HALL_WIDTH_CORRIDORS = 2.5  # the hall is at least this many corridor widths wide
+
+
+def _hall_plan(
+    cfg: WorldConfig, dims: Dimensions, rng: np.random.Generator
+) -> tuple[list[Room], list[Room]]:
+    """A hall along +x, its long sides partitioned into areas (the rooms) opening onto it.
+
+    The hall's width is a room depth's draw (at least `HALL_WIDTH_CORRIDORS` corridor
+    widths); areas alternate north and south as along a corridor, and an area may have
+    a second door through the partition into its western neighbour.
+    """
+    t = dims.wall_thickness
+    hw = max(HALL_WIDTH_CORRIDORS * cfg.corridor_width, _uniform(rng, cfg.room_depth))
+    hw = round(hw, 3)
+    margin = 0.2 + cfg.door_width / 2
+    cursor = {"north": 0.0, "south": 0.0}
+    last: dict[str, Room] = {}
+    rooms = []
+    for i in range(cfg.num_rooms):
+        side, rect = _next_along(cfg, rng, cursor, i, t, hw)
+        rid = f"room{i}"
+        doors = [_corridor_door(cfg, rng, rid, rect, side, t, hw, into="hall")]
+        west = last.get(side)
+        if west is not None and rng.uniform() < SECOND_DOOR_P:
+            lo = max(rect.y0, west.rect.y0) + margin
+            hi = min(rect.y1, west.rect.y1) - margin
+            if hi > lo:
+                doors.append(
+                    _door(
+                        rng,
+                        lo,
+                        hi,
+                        cfg.door_width / 2,
+                        (west.rect.x1, rect.x0),
+                        rid,
+                        west.id,
+                        (-1, 0),
+                    )
+                )
+        room = Room(rid, rect, side, tuple(doors))
+        rooms.append(room)
+        last[side] = room
+    length = max(c - t for c in cursor.values() if c > 0)
+    return rooms, [Room("hall", Rect(0.0, 0.0, length, hw), "hall", kind="hall")]
+
+
+LAYOUTS = {"corridor": _corridor_plan, "branched": _branched_plan, "hall": _hall_plan}
+
+
+def _free_space(spaces: list[Room]) -> Polygon:
+    parts = [r.rect.polygon for r in spaces] + [d.rect.polygon for r in spaces for d in r.doors]
     free = shapely.union_all(parts).simplify(0.0)
     if free.geom_type != "Polygon":
         raise RuntimeError("building layout is not connected")
     return orient(free, sign=1.0)
 
 
-def _wall_faces(free: Polygon, rooms: list[Room], dims: Dimensions) -> list[WallFace]:
-    coords = list(free.exterior.coords)
-    doors = [r.door for r in rooms if r.door is not None]
+def _wall_faces(free: Polygon, spaces: list[Room], dims: Dimensions) -> list[WallFace]:
+    """Faces along the free space's outline and around its holes (walls standing free).
+
+    Both run with the free space on their left (``orient`` sign 1).
+    """
+    doors = [d for r in spaces for d in r.doors]
     faces = []
-    for p0, p1 in zip(coords[:-1], coords[1:], strict=True):
-        d = np.subtract(p1, p0)
-        length = float(np.hypot(*d))
-        if length < 1e-9:
-            continue
-        inward = np.array([-d[1], d[0]]) / length
-        probe = (np.add(p0, p1) / 2) + 0.01 * inward
-        in_door = any(dr.x0 < probe[0] < dr.x1 and dr.y0 < probe[1] < dr.y1 for dr in doors)
-        room = next(
-            r.id
-            for r in rooms
-            if (
-                r.door and r.door.x0 <= probe[0] <= r.door.x1 and r.door.y0 <= probe[1] <= r.door.y1
+    for ring in [free.exterior, *free.interiors]:
+        coords = list(ring.coords)
+        for p0, p1 in zip(coords[:-1], coords[1:], strict=True):
+            d = np.subtract(p1, p0)
+            length = float(np.hypot(*d))
+            if length < 1e-9:
+                continue
+            inward = np.array([-d[1], d[0]]) / length
+            probe = (np.add(p0, p1) / 2) + 0.01 * inward
+            door = next((dr for dr in doors if _inside(dr.rect, probe, strict=True)), None)
+            room = (
+                door.room
+                if door is not None
+                else next(
+                    r.id
+                    for r in spaces
+                    if any(_inside(dr.rect, probe) for dr in r.doors) or _inside(r.rect, probe)
+                )
             )
-            or (r.rect.x0 <= probe[0] <= r.rect.x1 and r.rect.y0 <= probe[1] <= r.rect.y1)
-        )
-        height = dims.door_height if in_door else dims.ceiling_height
-        faces.append(
-            WallFace(
-                (round(p0[0], 6), round(p0[1], 6)),
-                (round(p1[0], 6), round(p1[1], 6)),
-                height,
-                room,
-                in_door,
+            height = dims.door_height if door is not None else dims.ceiling_height
+            faces.append(
+                WallFace(
+                    (round(p0[0], 6), round(p0[1], 6)),
+                    (round(p1[0], 6), round(p1[1], 6)),
+                    height,
+                    room,
+                    door is not None,
+                )
             )
-        )
     return faces
 
 
-def _door_zone(room: Room) -> Polygon:
-    """Floor area in front of a room's door that furniture must leave clear."""
-    dr, r = room.door, room.rect
-    pad = 0.3
-    if room.side == "north":
-        return box(dr.x0 - pad, r.y0, dr.x1 + pad, r.y0 + DOOR_CLEARANCE)
-    return box(dr.x0 - pad, r.y1 - DOOR_CLEARANCE, dr.x1 + pad, r.y1)
+def _inside(r: Rect, p, strict: bool = False) -> bool:
+    if strict:
+        return r.x0 < p[0] < r.x1 and r.y0 < p[1] < r.y1
+    return r.x0 <= p[0] <= r.x1 and r.y0 <= p[1] <= r.y1
+
+
+DOOR_ZONE_PAD = 0.3  # the clear area is this much wider than the opening either side, m
+
+
+def _door_zones(layout: Layout, space: str) -> list[Polygon]:
+    """Floor areas before every door of a space (its own and those into it) kept clear."""
+    zones = []
+    for d in layout.doors:
+        if space in (d.room, d.into):
+            toward = d.normal if d.into == space else (-d.normal[0], -d.normal[1])
+            zones.append(d.zone(toward, DOOR_CLEARANCE, DOOR_ZONE_PAD))
+    return zones
 
 
 WALL_SIDES = ("south", "north", "west", "east")
@@ -352,7 +589,7 @@ def _place_furniture(layout: Layout, cfg: WorldConfig, rng: np.random.Generator)
     kinds = list(FURNITURE)
     for room in layout.rooms:
         r = room.rect
-        keep_clear = [_door_zone(room)]
+        keep_clear = _door_zones(layout, room.id)
         count = int(rng.integers(cfg.furniture_per_room[0], cfg.furniture_per_room[1] + 1))
         n_room = 0
         for _attempt in range(40 * max(count, 1)):
@@ -381,6 +618,67 @@ def _place_furniture(layout: Layout, cfg: WorldConfig, rng: np.random.Generator)
     return placed
 
 
+HALL_AREA_PER_DRAW = 40.0  # the hall draws a room's furniture count per this much floor, m²
+
+
+def _hall_furniture(layout: Layout, cfg: WorldConfig, rng: np.random.Generator) -> list[Furniture]:
+    """Desks, shelves and cabinets standing free in the hall, any way round.
+
+    They keep `clutter_clearance` from the walls and each other (a robot passes
+    between), and stay out of the doors' zones and the entrance.
+    """
+    hall = layout.corridor
+    gap = clutter_clearance(cfg)
+    keep_clear = [*_door_zones(layout, hall.id), layout.entrance.rect.polygon]
+    draws = max(1, round(hall.rect.polygon.area / HALL_AREA_PER_DRAW))
+    lo, hi = cfg.furniture_per_room
+    count = sum(int(rng.integers(lo, hi + 1)) for _ in range(draws))
+    kinds = {k: v for k, v in FURNITURE.items() if k != "box"}
+    return _scatter(
+        rng, kinds, count, hall, gap, keep_clear, others=[], first=len(layout.furniture)
+    )
+
+
+def _scatter(
+    rng: np.random.Generator,
+    catalogue: dict,
+    count: int,
+    space: Room,
+    gap: float,
+    keep_clear: list[Polygon],
+    others: list[Polygon],
+    first: int,
+) -> list[Furniture]:
+    """Up to ``count`` pieces anywhere in ``space``, any way round (40 tries a piece).
+
+    Each keeps ``gap`` from the walls and from ``others`` (to which it is added) and
+    stays out of ``keep_clear``; ids count on from ``f{first}``.
+    """
+    r = space.rect
+    inside = r.polygon.buffer(-gap)
+    kinds = list(catalogue)
+    placed: list[Furniture] = []
+    for _attempt in range(40 * max(count, 1)):
+        if len(placed) >= count:
+            break
+        kind = kinds[int(rng.integers(len(kinds)))]
+        w, d, h = (_uniform(rng, span) for span in catalogue[kind])
+        centre = (
+            round(float(rng.uniform(r.x0, r.x1)), 4),
+            round(float(rng.uniform(r.y0, r.y1)), 4),
+        )
+        yaw = round(float(rng.uniform(-math.pi, math.pi)), 4)
+        piece = Furniture(f"f{first + len(placed)}", kind, space.id, centre, (w, d, h), yaw)
+        fp = piece.footprint()
+        if not inside.contains(fp) or any(fp.intersects(z) for z in keep_clear):
+            continue
+        if any(fp.distance(o) < gap for o in others):
+            continue
+        placed.append(piece)
+        others.append(fp)
+    return placed
+
+
 def clutter_clearance(cfg: WorldConfig) -> float:
     """How far clutter keeps from walls, furniture and other clutter, m: a robot passes."""
     return max(CLUTTER_CLEARANCE, 2 * cfg.robot_radius + cfg.occupancy_resolution)
@@ -396,36 +694,14 @@ def _scatter_clutter(layout: Layout, cfg: WorldConfig) -> list[Furniture]:
     if hi == 0:
         return []
     rng = np.random.default_rng([cfg.seed, CLUTTER_STREAM])
-    kinds = list(CLUTTER)
     placed: list[Furniture] = []
-    first = len(layout.furniture)
     gap = clutter_clearance(cfg)
     for room in layout.rooms:
-        r = room.rect
-        inside = r.polygon.buffer(-gap)
-        keep_clear = _door_zone(room)
         others = [f.footprint() for f in layout.furniture if f.room == room.id]
         count = int(rng.integers(lo, hi + 1))
-        n_room = 0
-        for _attempt in range(40 * max(count, 1)):
-            if n_room >= count:
-                break
-            kind = kinds[int(rng.integers(len(kinds)))]
-            w, d, h = (_uniform(rng, span) for span in CLUTTER[kind])
-            centre = (
-                round(float(rng.uniform(r.x0, r.x1)), 4),
-                round(float(rng.uniform(r.y0, r.y1)), 4),
-            )
-            yaw = round(float(rng.uniform(-math.pi, math.pi)), 4)
-            piece = Furniture(f"f{first + len(placed)}", kind, room.id, centre, (w, d, h), yaw)
-            fp = piece.footprint()
-            if not inside.contains(fp) or fp.intersects(keep_clear):
-                continue
-            if any(fp.distance(o) < gap for o in others):
-                continue
-            placed.append(piece)
-            others.append(fp)
-            n_room += 1
+        keep_clear = _door_zones(layout, room.id)
+        first = len(layout.furniture) + len(placed)
+        placed += _scatter(rng, CLUTTER, count, room, gap, keep_clear, others, first)
     return placed
 
 
@@ -469,24 +745,42 @@ def _hang_posters(layout: Layout, cfg: WorldConfig, rng: np.random.Generator) ->
     return posters
 
 
+LIGHT_SPACING = 4.0  # corridors and the hall get a light per this many metres, m
+
+
 def _place_lights(layout: Layout, cfg: WorldConfig) -> list[Light]:
+    """Ceiling lights: per room and corridor along its long axis, a grid in the hall.
+
+    A room gets ``lights_per_room``, a corridor one per `LIGHT_SPACING` metres, the hall
+    a grid at that spacing.
+    """
     lights = []
     z = layout.ceiling_height - 0.005
     for room in layout.all_rooms:
         r = room.rect
-        along_x = (r.x1 - r.x0) >= (r.y1 - r.y0)
-        if room.id == "corridor":
-            n = max(1, round((r.x1 - r.x0) / 4.0))
-        else:
-            n = cfg.lights_per_room
+        lx, ly = r.x1 - r.x0, r.y1 - r.y0
+        along_x = lx >= ly
         size = (1.2, 0.6) if along_x else (0.6, 1.2)
-        if room.id == "corridor":
-            size = (1.2, min(0.6, (r.y1 - r.y0) / 2))
-        for k in range(n):
-            f = (k + 0.5) / n
-            cx = r.x0 + f * (r.x1 - r.x0) if along_x else (r.x0 + r.x1) / 2
-            cy = (r.y0 + r.y1) / 2 if along_x else r.y0 + f * (r.y1 - r.y0)
-            lights.append(
-                Light(f"light{len(lights)}", room.id, (round(cx, 4), round(cy, 4), z), size)
-            )
+        if room.kind == "room":
+            grid = (cfg.lights_per_room, 1) if along_x else (1, cfg.lights_per_room)
+        elif room.kind == "corridor":
+            n = max(1, round(max(lx, ly) / LIGHT_SPACING))
+            grid = (n, 1) if along_x else (1, n)
+            size = (1.2, min(0.6, ly / 2)) if along_x else (min(0.6, lx / 2), 1.2)
+        else:
+            grid = (max(1, round(lx / LIGHT_SPACING)), max(1, round(ly / LIGHT_SPACING)))
+        for i in range(grid[0]):
+            for j in range(grid[1]):
+                cx = _spread(r.x0, r.x1, i, grid[0], along_x)
+                cy = _spread(r.y0, r.y1, j, grid[1], not along_x)
+                lights.append(
+                    Light(f"light{len(lights)}", room.id, (round(cx, 4), round(cy, 4), z), size)
+                )
     return lights
+
+
+def _spread(a0: float, a1: float, k: int, n: int, along: bool) -> float:
+    """The k-th of n evenly spread positions on ``[a0, a1]`` (one across: the middle)."""
+    if n == 1 and not along:
+        return (a0 + a1) / 2
+    return a0 + (k + 0.5) / n * (a1 - a0)

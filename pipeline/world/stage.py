@@ -41,11 +41,15 @@ def _textures(wcfg: WorldConfig, kinds: dict[str, str], names: list[str]) -> dic
 
 def _material_kinds(layout: Layout, rng: np.random.Generator) -> dict[str, str]:
     """Texture kind of every material used by the mesh parts."""
-    kinds = {"ceiling": "ceiling", "floor_corridor": "tiles"}
-    kinds["wall_corridor"] = WALL_KINDS[int(rng.integers(len(WALL_KINDS)))]
+    main = layout.corridor.id
+    kinds = {"ceiling": "ceiling", f"floor_{main}": "tiles"}
+    kinds[f"wall_{main}"] = WALL_KINDS[int(rng.integers(len(WALL_KINDS)))]
     for room in layout.rooms:
         kinds[f"wall_{room.id}"] = WALL_KINDS[int(rng.integers(len(WALL_KINDS)))]
         kinds[f"floor_{room.id}"] = FLOOR_KINDS[int(rng.integers(len(FLOOR_KINDS)))]
+    for corridor in layout.corridors[1:]:  # side corridors: tiled, walls of their own
+        kinds[f"floor_{corridor.id}"] = "tiles"
+        kinds[f"wall_{corridor.id}"] = WALL_KINDS[int(rng.integers(len(WALL_KINDS)))]
     kinds.update({m: m for m in FURNITURE_MATERIALS})
     for poster in layout.posters:
         kinds[f"poster_{poster.id}"] = poster.kind

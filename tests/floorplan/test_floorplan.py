@@ -183,6 +183,43 @@ def test_the_bands_follow_the_buildings_heights(ceiling, door, wall):
     assert doors["correct"] == doors["num_gt"] == len(layout.rooms)
 
 
+@pytest.mark.parametrize(
+    "layout_name, rooms, ceiling, door, wall, seed",
+    [
+        ("branched", 4, 2.8, 2.1, 0.15, 3),
+        ("branched", 6, 2.4, 2.0, 0.1, 5),
+        ("hall", 5, 3.5, 2.35, 0.3, 7),
+        ("hall", 4, 2.8, 2.1, 0.15, 3),
+    ],
+)
+def test_the_plan_of_branched_and_hall_buildings(layout_name, rooms, ceiling, door, wall, seed):
+    """Side corridors joining the main one, rooms with two doors, free-standing walls
+    between neighbours' doors and the hall's furniture: the plan still finds every
+    wall, room and door."""
+    base = config_mod.load(config_mod.REPO_ROOT / "configs" / "default.yaml").world
+    wcfg = dataclasses.replace(
+        base,
+        layout=layout_name,
+        num_rooms=rooms,
+        seed=seed,
+        ceiling_height=(ceiling,) * 2,
+        door_height=(door,) * 2,
+        wall_thickness=(wall,) * 2,
+    )
+    layout = generate(wcfg, np.random.default_rng(seed))
+    pts, nrm = _mesh_map(layout, np.random.default_rng(4))
+    plan = extract(pts, nrm, PARAMS)
+    assert plan["status"] == "ok", plan["reason"]
+    gt = groundtruth.floorplan(layout)
+    walls = wall_metrics(plan["walls"], gt["walls"])
+    assert next(r["f1"] for r in walls["tolerances"] if r["tolerance_m"] == 0.10) > 0.95
+    found = room_metrics(plan["rooms"], gt["rooms"])
+    assert found["num_estimated"] == found["num_gt"] == rooms + 1
+    assert min(r["iou"] for r in found["rooms"]) > 0.85
+    doors = door_metrics(plan["doors"], gt["doors"])
+    assert doors["correct"] == doors["num_gt"] == len(layout.doors) > rooms - 1
+
+
 def test_wall_metrics_score_exact_shifted_and_missing_walls():
     gt = [[0, 0, 4, 0], [4, 0, 4, 3]]
     same = wall_metrics(gt, gt)

@@ -77,7 +77,7 @@ def test_hidden_tasks_appear_at_the_doorway_and_are_assigned():
     tasks = _cities(rng, 6, 0, 9) + [TaskSpec("door", "city", ((10.0, 10.0),))]
     tasks += _cities(rng, 3, 12, 18, prefix="h", hidden="roomX")
     mission = Mission(
-        Oracle(), ["r0", "r1"], np.array([[0.0, 0.0], [1.0, 0.0]]), tasks, {"roomX": door}, {}
+        Oracle(), ["r0", "r1"], np.array([[0.0, 0.0], [1.0, 0.0]]), tasks, {"roomX": [door]}, {}
     )
     res = mission.run()
     disc = [e for e in res.events if e["kind"] == "discovery"]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import shapely
 from scipy import ndimage
-from shapely.geometry import Point, Polygon
+from shapely.geometry import Polygon
 
 from pipeline import config as config_mod
 from pipeline import world
@@ -16,11 +16,12 @@ from pipeline.world import groundtruth
 from pipeline.world.layout import (
     CLUTTER,
     FURNITURE,
-    _door_zone,
+    _door_zones,
     clutter_clearance,
     draw_dimensions,
     generate,
 )
+from tests.world.raycast import front_face_hits
 
 
 def _digest(root):
@@ -109,7 +110,7 @@ def test_clutter_stands_anywhere_on_the_floor_clear_of_doors_and_furniture(defau
     for f in clutter:
         fp, room = f.footprint(), rooms[f.room]
         assert room.rect.polygon.buffer(-gap + 1e-6).contains(fp)
-        assert not fp.intersects(_door_zone(room))
+        assert not any(fp.intersects(z) for z in _door_zones(layout, room.id))
         others = [o.footprint() for o in layout.furniture if o is not f and o.room == f.room]
         assert min(fp.distance(o) for o in others) >= gap - 1e-9
     res, radius = wcfg.occupancy_resolution, wcfg.robot_radius
@@ -131,8 +132,9 @@ def test_furniture_stays_in_its_room_and_off_the_doors(default_layout):
         room = rooms[f.room]
         fp = f.footprint()
         assert room.rect.polygon.buffer(1e-6).contains(fp)
-        door_mid = Point((room.door.x0 + room.door.x1) / 2, (room.door.y0 + room.door.y1) / 2)
-        assert fp.distance(door_mid) > 1.0
+        for door in room.doors:
+            door_mid = door.rect.polygon.centroid
+            assert fp.distance(door_mid) > 1.0
     for i, a in enumerate(layout.furniture):
         for b in layout.furniture[i + 1 :]:
             assert not a.footprint().intersects(b.footprint())
@@ -140,29 +142,12 @@ def test_furniture_stays_in_its_room_and_off_the_doors(default_layout):
 
 def test_mesh_faces_point_at_the_free_space(tiny_run, tiny_cfg):
     """Rays cast from inside the building hit only front faces (Mitsuba's diffuse is one-sided)."""
-    import open3d as o3d
-
     v, f = read_ply_mesh(tiny_run / tiny_cfg.world_dir / "mesh.ply")
-    scene = o3d.t.geometry.RaycastingScene()
-    scene.add_triangles(o3d.core.Tensor(v.astype(np.float32)), o3d.core.Tensor(f.astype(np.uint32)))
     with np.load(tiny_run / tiny_cfg.world_dir / "occupancy.npz") as occ:
         grid, origin, res = occ["grid"], occ["origin"], float(occ["resolution"])
-    iy, ix = np.nonzero(grid == 0)
-    rng = np.random.default_rng(0)
-    pick = rng.choice(len(ix), 40, replace=False)
-    origins = np.stack(
-        [origin[0] + (ix[pick] + 0.5) * res, origin[1] + (iy[pick] + 0.5) * res, np.full(40, 0.4)],
-        1,
-    )
-    dirs = rng.normal(size=(40, 200, 3))
-    dirs /= np.linalg.norm(dirs, axis=2, keepdims=True)
-    rays = np.concatenate([np.repeat(origins[:, None], 200, 1), dirs], axis=2).reshape(-1, 6)
-    hit = scene.cast_rays(o3d.core.Tensor(rays.astype(np.float32)))
-    t = hit["t_hit"].numpy()
-    assert np.isfinite(t).all()  # closed: every ray hits a surface
-    normals = hit["primitive_normals"].numpy()
-    facing = (normals * rays[:, 3:]).sum(axis=1)
-    assert (facing < 0).mean() > 0.999
+    closed, front = front_face_hits(v, f, grid, origin, res)
+    assert closed  # every ray hits a surface
+    assert front > 0.999
 
 
 def test_floorplan_gt_walls_are_the_faces_bounding_the_rooms(tiny_run, tiny_cfg):

@@ -1,8 +1,10 @@
-# Evaluation mission (issue 16): low ceilings and small rooms, clutter, a floor
+# Evaluation mission (issue 16): a branched building (a side corridor off the main one,
+# rooms off both, some with two doors), low ceilings and small rooms, clutter, a floor
 # tilting half a degree.
-run: corridor_105
+run: branched_105
 world:
   seed: 105
+  layout: branched
   num_rooms: 4
   room_width: [3.5, 4.5]
   room_depth: [3.5, 4.5]
