@@ -173,6 +173,17 @@ def priors(cfg: Config, result: MissionResult, starts: dict, yaws: dict, rng) ->
     return out, log_
 
 
+def free_places(places: list, robots) -> list:
+    """The entrance's places no robot given its start stands on or beside.
+
+    Places are a robot's width and a margin apart; one nearer than that to a given
+    start is taken.
+    """
+    given = [(r.x, r.y) for r in robots if r.x is not None]
+    apart = min((math.dist(a, b) for i, a in enumerate(places) for b in places[i + 1 :]), default=0)
+    return [p for p in places if all(math.dist(p, g) >= apart - 1e-9 for g in given)]
+
+
 def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     """Stations and plan records of an auctioned mission."""
     pcfg = cfg.plan
@@ -182,7 +193,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
         raise ConfigError(f"{cfg.path}: plan.robots: auction mode needs at least one robot")
     starts = {}
     entrance = world.get("entrance")  # absent from a world.json written before entrances
-    places = iter(entrance["starts"] if entrance else ())
+    places = iter(free_places(entrance["starts"] if entrance else [], pcfg.robots))
     for i, r in enumerate(pcfg.robots):
         x, y = r.x, r.y
         if x is None:  # side by side at the entrance, in the robots' order

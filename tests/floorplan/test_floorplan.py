@@ -190,12 +190,14 @@ def test_the_bands_follow_the_buildings_heights(ceiling, door, wall):
         ("branched", 6, 2.4, 2.0, 0.1, 5),
         ("hall", 5, 3.5, 2.35, 0.3, 7),
         ("hall", 4, 2.8, 2.1, 0.15, 3),
+        ("corridor", 4, 2.8, 2.1, 0.45, 3),
+        ("branched", 4, 2.8, 2.1, 0.45, 3),
     ],
 )
 def test_the_plan_of_branched_and_hall_buildings(layout_name, rooms, ceiling, door, wall, seed):
     """Side corridors joining the main one, rooms with two doors, free-standing walls
-    between neighbours' doors and the hall's furniture: the plan still finds every
-    wall, room and door."""
+    between neighbours' doors, the hall's furniture, walls thicker than the plan's
+    0.3 m gap rule: the plan still finds every wall, room and door."""
     base = config_mod.load(config_mod.REPO_ROOT / "configs" / "default.yaml").world
     wcfg = dataclasses.replace(
         base,

@@ -150,6 +150,15 @@ def test_robots_without_a_start_line_up_at_the_entrance(tiny_world, tiny_cfg):
     cells = cv.world_to_grid(np.array(entrance["starts"]), occ["origin"], occ["resolution"])
     assert all(occ["grid"][iy, ix] == 0 for ix, iy in cells)
     assert read_json(cfg.plan_dir / "plan.json")["team_cost"] > 0  # and the mission ran
+    # a robot given its start on one place and one between two: the others go round them
+    first, second, third = entrance["starts"][:3]
+    between = ((second[0] + third[0]) / 2, (second[1] + third[1]) / 2)
+    given = (RobotConfig("g0", *first), RobotConfig("g1", *between), *robots[:2])
+    cfg = dataclasses.replace(cfg, plan=dataclasses.replace(cfg.plan, robots=given))
+    shutil.rmtree(cfg.plan_dir)
+    plan.run(cfg)
+    starts = [r["start"][:2] for r in read_json(cfg.plan_dir / "plan.json")["robots"]]
+    assert starts == [first, list(between), *entrance["starts"][3:5]]
     many = tuple(RobotConfig(f"r{i}") for i in range(len(entrance["starts"]) + 1))
     cfg = dataclasses.replace(cfg, plan=dataclasses.replace(cfg.plan, robots=many))
     shutil.rmtree(cfg.plan_dir)
