@@ -554,6 +554,12 @@ def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
                 f"{source}: world.door_width: {world['door_width']} m does not fit in the "
                 f"narrowest room ({world['room_width'][0]} m) with 0.2 m of wall either side"
             )
+        if world.get("layout") == "branched" and world["door_width"] + 0.4 > world["room_depth"][0]:
+            raise ConfigError(
+                f"{source}: world.room_depth: {world['room_depth'][0]} m does not fit a door "
+                f"({world['door_width']} m and 0.2 m of wall either side): a branched "
+                "building's first-row rooms may have a door along their depth"
+            )
         if _range(world["door_height"])[1] >= _range(world["ceiling_height"])[0]:
             raise ConfigError(
                 f"{source}: world.door_height: {world['door_height']} must be below "

@@ -173,15 +173,32 @@ def priors(cfg: Config, result: MissionResult, starts: dict, yaws: dict, rng) ->
     return out, log_
 
 
-def free_places(places: list, robots) -> list:
+def room_openings(world: dict, reach: float) -> dict[str, list[np.ndarray]]:
+    """Per space, its doorways grown by ``reach``: its own doors and those into it.
+
+    In a hall an area is also entered through its neighbour's partition door.
+    """
+    doors: dict[str, list[np.ndarray]] = {}
+    for r in world["rooms"]:
+        for d in space_doors(r):
+            opening = np.add(d["rect"], [-reach, -reach, reach, reach])
+            doors.setdefault(r["id"], []).append(opening)
+            doors.setdefault(d["into"], []).append(opening)
+    return doors
+
+
+def free_places(places: list, spacing: float | None, robots) -> list:
     """The entrance's places no robot given its start stands on or beside.
 
-    Places are a robot's width and a margin apart; one nearer than that to a given
-    start is taken.
+    Places are ``spacing`` apart (a robot's width and a margin; a world.json from
+    before it was recorded: the places' least distance); one nearer than that to a
+    given start is taken.
     """
     given = [(r.x, r.y) for r in robots if r.x is not None]
-    apart = min((math.dist(a, b) for i, a in enumerate(places) for b in places[i + 1 :]), default=0)
-    return [p for p in places if all(math.dist(p, g) >= apart - 1e-9 for g in given)]
+    if spacing is None:
+        pairs = (math.dist(a, b) for i, a in enumerate(places) for b in places[i + 1 :])
+        spacing = min(pairs, default=0.0)
+    return [p for p in places if all(math.dist(p, g) >= spacing - 1e-9 for g in given)]
 
 
 def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
@@ -193,7 +210,8 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
         raise ConfigError(f"{cfg.path}: plan.robots: auction mode needs at least one robot")
     starts = {}
     entrance = world.get("entrance")  # absent from a world.json written before entrances
-    places = iter(free_places(entrance["starts"] if entrance else [], pcfg.robots))
+    spots = entrance["starts"] if entrance else []
+    places = iter(free_places(spots, entrance.get("spacing") if entrance else None, pcfg.robots))
     for i, r in enumerate(pcfg.robots):
         x, y = r.x, r.y
         if x is None:  # side by side at the entrance, in the robots' order
@@ -232,11 +250,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     # 2. The mission: market, schedule, failures, discoveries.
     # a robot "reaches a doorway" when it comes this close to the opening
     reach = DOORWAY_OFFSET + 0.1
-    doors = {
-        r["id"]: [np.add(d["rect"], [-reach, -reach, reach, reach]) for d in space_doors(r)]
-        for r in world["rooms"]
-        if space_doors(r)
-    }
+    doors = room_openings(world, reach)
     mission = Mission(
         Oracle(costs),
         ids,

@@ -42,6 +42,7 @@ def world_record(layout: Layout, cfg: Config, materials: dict, num_triangles: in
             "rect": layout.entrance.rect.as_list(),
             "heading_deg": layout.entrance.heading_deg,
             "starts": [list(p) for p in layout.entrance.starts],
+            "spacing": layout.entrance.spacing,
         },
         "rooms": [
             {

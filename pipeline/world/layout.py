@@ -197,6 +197,7 @@ class Entrance:
     rect: Rect
     heading_deg: float  # into the building
     starts: list[tuple[float, float]]  # row by row, the first row nearest the way in
+    spacing: float  # between neighbouring places: a robot's width and a margin, m
 
 
 @dataclass
@@ -310,7 +311,7 @@ def _entrance(corridor: Room, radius: float, resolution: float) -> Entrance:
     across += (r.y1 - edge - across[-1]) / 2 if len(across) else 0.0  # centred
     along = np.arange(r.x0 + edge, r.x0 + depth - edge + 1e-9, step)
     starts = [(round(float(x), 3), round(float(y), 3)) for x in along for y in across]
-    return Entrance(Rect(r.x0, r.y0, round(r.x0 + depth, 3), r.y1), 0.0, starts)
+    return Entrance(Rect(r.x0, r.y0, round(r.x0 + depth, 3), r.y1), 0.0, starts, round(step, 6))
 
 
 def _uniform(rng: np.random.Generator, lo_hi) -> float:
@@ -332,7 +333,7 @@ def _door(
 
     ``fixed`` is the wall's extent across (``y0, y1`` for a wall along x, else ``x0, x1``).
     """
-    c = round(rng.uniform(lo, hi), 3)
+    c = round(rng.uniform(lo, max(lo, hi)), 3)  # a wall just wide enough: lo may round above hi
     a, b = fixed
     rect = Rect(c - half, a, c + half, b) if normal[0] == 0 else Rect(a, c - half, b, c + half)
     return Door(rect, room, into, normal)
@@ -492,7 +493,7 @@ def _hall_plan(
         room = Room(rid, rect, side, tuple(doors))
         rooms.append(room)
         last[side] = room
-    length = max(c - t for c in cursor.values() if c > 0)
+    length = round(max(c - t for c in cursor.values() if c > 0), 3)
     return rooms, [Room("hall", Rect(0.0, 0.0, length, hw), "hall", kind="hall")]
 
 
@@ -718,7 +719,7 @@ def _hang_posters(layout: Layout, cfg: WorldConfig, rng: np.random.Generator) ->
             face = faces[fi]
             width = _uniform(rng, (0.4, min(1.4, face.length - 0.4)))
             height = _uniform(rng, (0.4, 0.9))
-            s0 = float(rng.uniform(0.2, face.length - 0.2 - width))
+            s0 = float(rng.uniform(0.2, max(0.2, face.length - 0.2 - width)))  # width mm-rounded
             if any(s0 < b + 0.15 and a < s0 + width + 0.15 for a, b in taken.get(fi, [])):
                 continue
             z0 = _uniform(rng, (0.45, 1.1))

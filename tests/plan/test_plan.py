@@ -159,6 +159,7 @@ def test_robots_without_a_start_line_up_at_the_entrance(tiny_world, tiny_cfg):
     plan.run(cfg)
     starts = [r["start"][:2] for r in read_json(cfg.plan_dir / "plan.json")["robots"]]
     assert starts == [first, list(between), *entrance["starts"][3:5]]
+    assert entrance["spacing"] == pytest.approx(math.dist(first, second))
     many = tuple(RobotConfig(f"r{i}") for i in range(len(entrance["starts"]) + 1))
     cfg = dataclasses.replace(cfg, plan=dataclasses.replace(cfg.plan, robots=many))
     shutil.rmtree(cfg.plan_dir)

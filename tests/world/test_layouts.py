@@ -9,7 +9,7 @@ from shapely.geometry import Point, Polygon
 
 from pipeline import config as config_mod
 from pipeline.io import space_doors, space_kind
-from pipeline.plan.auction_plan import DOORWAY_OFFSET, doorway_point
+from pipeline.plan.auction_plan import DOORWAY_OFFSET, doorway_point, room_openings
 from pipeline.world import groundtruth
 from pipeline.world.geometry import build_parts
 from pipeline.world.layout import HALL_WIDTH_CORRIDORS, _door_zones, clutter_clearance, generate
@@ -182,3 +182,34 @@ def test_the_corridor_layout_is_the_building_from_before_layouts():
     assert layout.corridor.rect.as_list() == [0.0, 0.0, 10.673, 2.0]
     assert (len(layout.furniture), len(layout.posters), len(layout.lights)) == (17, 23, 11)
     assert [len(r.doors) for r in layout.rooms] == [1, 1, 1, 1]
+
+
+def test_a_hidden_area_is_entered_through_its_own_doors_and_its_neighbours():
+    cfg = config_mod.from_dict({"run": "t", "world": {"layout": "hall", "num_rooms": 6}})
+    between = []
+    for seed in range(6):
+        wcfg = dataclasses.replace(cfg.world, seed=seed)
+        layout = generate(wcfg, np.random.default_rng(seed))
+        record = groundtruth.world_record(layout, dataclasses.replace(cfg, world=wcfg), {}, 0)
+        openings = room_openings(record, 0.0)
+        for d in layout.doors:
+            for space in (d.room, d.into):
+                assert any(np.allclose(o, d.rect.as_list()) for o in openings[space])
+            between += [d] if d.into != layout.corridor.id else []
+    assert between  # some area was entered through its neighbour
+
+
+@pytest.mark.parametrize("rooms, width", [(11, (1.4, 1.45)), (6, (1.4, 1.4))])
+def test_rooms_just_wide_enough_for_a_door_generate(rooms, width):
+    """A room exactly a door and 0.2 m either side wide: the door's range may round empty."""
+    for name in ("corridor", "branched", "hall"):
+        for seed in range(4):
+            _, layout = _layout(name, rooms, seed, room_width=width, room_depth=(1.4, 1.6))
+            assert len(layout.rooms) == rooms
+
+
+def test_a_branched_room_must_fit_a_door_along_its_depth():
+    with pytest.raises(config_mod.ConfigError, match="world.room_depth"):
+        config_mod.from_dict(
+            {"run": "t", "world": {"layout": "branched", "room_depth": [1.0, 1.2]}}
+        )
