@@ -117,7 +117,15 @@ def _worlds(args, cfg):
 
     if args.cores < 1:
         raise InputError(f"--cores: expected a positive number, got {args.cores}")
-    worlds.run(Path(args.configs), args.cores, args.table_only)
+    failed = worlds.run(Path(args.configs), args.cores, args.table_only)
+    if failed:
+        print(
+            f"colony worlds: {len(failed)} missions failed ({', '.join(failed)}); "
+            "they are counted in the table",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
 
 
 def _evaluate(args, cfg):
@@ -383,11 +391,11 @@ def main(argv: list[str] | None = None) -> int:
         if cfg is not None:
             folders = {k: getattr(args, f"folder_{k}") for k in STAGE_FOLDERS.get(args.command, ())}
             cfg = cfg.with_folders(**folders)
-        STAGES[args.command][1](args, cfg)
+        code = STAGES[args.command][1](args, cfg)
     except (config_mod.ConfigError, InputError) as exc:
         print(f"colony {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    return 0
+    return code or 0
 
 
 if __name__ == "__main__":

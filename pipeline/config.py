@@ -345,6 +345,7 @@ class TargetsConfig:
 
     render_within_tolerance_min: float  #: least share of GT depth within tolerance
     plan_all_tasks_done: bool  #: every task that appeared is done
+    calibrate_calibrated_share: float  #: least share of the stations calibrated
     calibrate_rotation_deg: float  #: largest median rotation error, deg
     calibrate_direction_deg: float  #: largest median direction error, deg
     calibrate_scale_pct: float  #: largest median scale error, %
@@ -354,6 +355,8 @@ class TargetsConfig:
     integrate_ate_ratio: float  #: largest ATE over odometry's
     integrate_map_f1: float  #: least map F1 at 10 cm
     floorplan_wall_f1: float  #: least wall-face F1 at 10 cm
+    floorplan_rooms_found: float | None  #: least share of GT rooms found (None: not judged)
+    floorplan_room_iou: float | None  #: least mean room IoU (None: not judged)
     runtime_min: float  #: longest mission runtime, min
 
 

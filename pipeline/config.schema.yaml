@@ -829,6 +829,7 @@ properties:
     properties:
       render_within_tolerance_min: {type: number, minimum: 0, maximum: 1, default: 0.99, description: "GT depth self-check: least share of an image's pixels within evaluate.mesh_tolerance of the mesh."}
       plan_all_tasks_done: {type: boolean, default: true, description: Every task that appeared is done.}
+      calibrate_calibrated_share: {type: number, minimum: 0, maximum: 1, default: 0.9, description: Least share of the stations calibrated.}
       calibrate_rotation_deg: {type: number, exclusiveMinimum: 0, default: 0.05, description: Largest median rotation error, degrees.}
       calibrate_direction_deg: {type: number, exclusiveMinimum: 0, default: 0.5, description: Largest median translation direction error, degrees.}
       calibrate_scale_pct: {type: number, exclusiveMinimum: 0, default: 2.0, description: Largest median scale error, percent.}
@@ -838,6 +839,8 @@ properties:
       integrate_ate_ratio: {type: number, exclusiveMinimum: 0, default: 0.2, description: Largest ATE of the optimised poses over the odometry's.}
       integrate_map_f1: {type: number, minimum: 0, maximum: 1, default: 0.8, description: Least global map F1 at 10 cm.}
       floorplan_wall_f1: {type: number, minimum: 0, maximum: 1, default: 0.85, description: Least wall-face F1 at 10 cm.}
+      floorplan_rooms_found: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 1.0, description: "Least share of the GT rooms (the corridors joined into one) found: an estimated room overlaps it by IoU 0.5 or more. null: not judged."}
+      floorplan_room_iou: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 0.85, description: "Least mean IoU over the GT rooms (a room not found counts 0). null: not judged."}
       runtime_min: {type: number, exclusiveMinimum: 0, default: 10.0, description: "Longest mission runtime, minutes (first job's start to last job's end)."}
 
 $defs:

@@ -5,8 +5,10 @@ workflow on each config of the folder, one after another as `colony sweep` does,
 reads each run's metrics and writes ``results/worlds/table.json``, ``table.md`` and
 ``reports/worlds/index.html``: per mission the key score of every stage, then the
 median and the worst over the missions, each against its evaluation target (the
-worst is the one furthest on the wrong side). ``--table-only`` tabulates finished
-runs without running anything.
+worst is the one furthest on the wrong side), and under the table why each missed
+target is missed (`pipeline.evaluate.summary.diagnoses`). A mission whose workflow
+fails is counted, with the failing rules, and the others still run; the command then
+exits non-zero. ``--table-only`` tabulates finished runs without running anything.
 
 No default was tuned on the missions of ``configs/worlds/``; the tuning missions are
 ``configs/default.yaml`` (world seed 2026) and ``configs/tune.yaml`` (7101).
@@ -18,19 +20,19 @@ import logging
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from html import escape
 from pathlib import Path
 
 import numpy as np
 
 from pipeline.config import ConfigError, load
+from pipeline.evaluate.summary import diagnoses, rooms_found
 from pipeline.io import InputError, read_json, staged_outputs, write_json
 
 log = logging.getLogger(__name__)
 
 #: the table's folders: results/worlds/, reports/worlds/
 TABLE_RUN = "worlds"
-#: a GT room counts as found when an estimated room overlaps it by this IoU
-ROOM_FOUND_IOU = 0.5
 
 
 @dataclass(frozen=True)
@@ -49,13 +51,6 @@ class Column:
         if value is None or self.target is None:
             return None
         return value >= self.target if self.higher_is_better else value <= self.target
-
-
-def _rooms_found(m: dict) -> float | None:
-    rooms = m["floorplan"].get("rooms")
-    if not rooms or not rooms["num_gt"]:
-        return None
-    return sum(r["iou"] >= ROOM_FOUND_IOU for r in rooms["rooms"]) / rooms["num_gt"]
 
 
 def _share(num, den):
@@ -110,7 +105,14 @@ COLUMNS = (
     Column("ate_ratio", "ATE / odometry's", lambda m: m["integrate"]["ate_ratio"], 0.25, False),
     Column("map_f1", "map F1 at 10 cm", lambda m: m["integrate"]["map_f1_10cm"], 0.85, True),
     Column("wall_f1", "wall F1 at 10 cm", lambda m: m["floorplan"].get("wall_f1_10cm"), 0.85, True),
-    Column("rooms_found", "rooms found (share)", _rooms_found, 1.0, True, ".2f"),
+    Column(
+        "rooms_found",
+        "rooms found (share)",
+        lambda m: rooms_found(m["floorplan"]),
+        1.0,
+        True,
+        ".2f",
+    ),
     Column("room_iou", "mean room IoU", lambda m: m["floorplan"].get("room_mean_iou"), 0.85, True),
     Column(
         "runtime_min",
@@ -124,11 +126,11 @@ COLUMNS = (
     ),
 )
 
-STAGES = ("calibrate", "dense", "integrate", "floorplan", "summary")
+STAGES = ("plan", "calibrate", "dense", "integrate", "floorplan", "summary")
 
 
 def mission_row(results_dir: Path) -> dict:
-    """A finished run's key scores (``results/<run>/``)."""
+    """A finished run's key scores (``results/<run>/``), and why each is where it is."""
     metrics = {}
     for stage in STAGES:
         path = results_dir / "metrics" / f"{stage}.json"
@@ -139,16 +141,46 @@ def mission_row(results_dir: Path) -> dict:
     for c in COLUMNS:
         v = c.read(metrics)
         values[c.key] = None if v is None or not math.isfinite(v) else float(v)
-    return {"run": results_dir.name, "values": values}
+    why = diagnoses(metrics, metrics["summary"].get("benchmarks", []))
+    return {"run": results_dir.name, "status": "ok", "values": values, "why": why}
+
+
+def failed_row(run: str, reason: str) -> dict:
+    """A mission whose workflow failed: no values, the reason."""
+    return {
+        "run": run,
+        "status": "failed",
+        "reason": reason,
+        "values": {c.key: None for c in COLUMNS},
+        "why": {},
+    }
+
+
+def failing_rules(stderr: str) -> str:
+    """The ``Error in rule`` lines of a Snakemake log, else its last line."""
+    lines = [ln.strip() for ln in stderr.splitlines() if ln.strip()]
+    errors = sorted({ln.rstrip(":") for ln in lines if ln.startswith("Error in rule")})
+    return "; ".join(errors) if errors else (lines[-1] if lines else "no output")
 
 
 def aggregate(rows: list[dict]) -> dict:
-    """Per column: the median and the worst over the missions with a value, and the misses."""
+    """Per column: the median and the worst over the missions with a value, and the misses.
+
+    ``missed``: the missions whose value misses the target; ``no_value``: those without
+    one (a failed mission, a stage that did not run its job), which miss it too.
+    """
     out = {}
     for c in COLUMNS:
         vals = [(r["values"][c.key], r["run"]) for r in rows if r["values"][c.key] is not None]
+        no_value = [r["run"] for r in rows if r["values"][c.key] is None]
         if not vals:
-            out[c.key] = {"median": None, "worst": None, "worst_run": None, "missed": []}
+            out[c.key] = {
+                "median": None,
+                "worst": None,
+                "worst_run": None,
+                "missed": [],
+                "no_value": no_value,
+            }
             continue
         worst = min(vals) if c.higher_is_better else max(vals)
         out[c.key] = {
@@ -156,7 +188,27 @@ def aggregate(rows: list[dict]) -> dict:
             "worst": worst[0],
             "worst_run": worst[1],
             "missed": [run for v, run in vals if c.met(v) is False],
+            "no_value": no_value,
         }
+    return out
+
+
+def misses(rows: list[dict]) -> list[tuple[str, list[str]]]:
+    """Per mission, each missed target with its value and why: ``(run, [line, ...])``."""
+    out = []
+    for r in rows:
+        if r["status"] != "ok":
+            out.append((r["run"], [f"the workflow failed: {r['reason']}"]))
+            continue
+        lines = []
+        for c in COLUMNS:
+            v = r["values"][c.key]
+            if c.target is not None and (v is None or c.met(v) is False):
+                value = "no value" if v is None else format(v, c.fmt)
+                why = r["why"].get(c.key)
+                lines.append(f"{c.label} {value}" + (f": {why}" if why else ""))
+        if lines:
+            out.append((r["run"], lines))
     return out
 
 
@@ -190,6 +242,14 @@ def markdown(rows: list[dict], agg: dict) -> str:
         lines.append(
             f"| **{what}** | " + " | ".join(_cell(c, agg[c.key][what]) for c in COLUMNS) + " |"
         )
+    lines.append(
+        "| **no value** | " + " | ".join(str(len(agg[c.key]["no_value"])) for c in COLUMNS) + " |"
+    )
+    why = misses(rows)
+    if why:
+        lines += ["", "Why targets were missed (each mission's own metrics):", ""]
+        for run, items in why:
+            lines.append(f"- **{run}**: " + "; ".join(items) + ".")
     return "\n".join(lines) + "\n"
 
 
@@ -205,7 +265,10 @@ worst is the mission furthest on the wrong side of the target.</p>
 <table><tr><th>mission</th>{heads}</tr>
 <tr><th>target</th>{targets}</tr>
 {rows}
-</table></body></html>
+</table>
+<h2>Why targets were missed</h2>
+<p>Read off each mission's own metrics; a failed mission misses every target.</p>
+<ul>{why}</ul></body></html>
 """
 
 
@@ -226,7 +289,19 @@ def html(rows: list[dict], agg: dict, folder: str) -> str:
         body.append(
             f"<tr><th>{what}</th>" + "".join(td(c, agg[c.key][what]) for c in COLUMNS) + "</tr>"
         )
+    body.append(
+        "<tr><th>no value</th>"
+        + "".join(f"<td>{len(agg[c.key]['no_value'])}</td>" for c in COLUMNS)
+        + "</tr>"
+    )
+    why = "".join(
+        f'<li><a href="../{run}/index.html">{run}</a>: '
+        + "; ".join(escape(x) for x in items)
+        + "</li>"
+        for run, items in misses(rows)
+    )
     return PAGE.format(
+        why=why or "<li>none: every mission meets every target</li>",
         n=len(rows),
         folder=folder,
         heads="".join(f"<th>{c.label}</th>" for c in COLUMNS),
@@ -256,8 +331,11 @@ def mission_configs(folder: Path) -> list[Path]:
     return paths
 
 
-def run(folder: Path, cores: int, table_only: bool = False) -> Path:
-    """Run (unless ``table_only``) and tabulate every mission of ``folder``."""
+def run(folder: Path, cores: int, table_only: bool = False) -> list[str]:
+    """Run (unless ``table_only``) and tabulate every mission of ``folder``.
+
+    Returns the missions whose workflow failed (they are in the table, counted).
+    """
     from pipeline.sweep import find_snakefile, run_workflow
 
     if not table_only:
@@ -268,7 +346,12 @@ def run(folder: Path, cores: int, table_only: bool = False) -> Path:
         cfg = load(p)
         if not table_only:
             log.info("worlds %s: running the workflow", cfg.run)
-            run_workflow(p, cores, f"colony worlds ({cfg.run})")
+            try:
+                run_workflow(p, cores, f"colony worlds ({cfg.run})")
+            except RuntimeError as exc:
+                log.error("worlds %s: %s", cfg.run, exc)
+                rows.append(failed_row(cfg.run, failing_rules(str(exc))))
+                continue
         rows.append(mission_row(cfg.results_dir))
     agg = aggregate(rows)
     out_dir, report_dir = Path("results") / TABLE_RUN, Path("reports") / TABLE_RUN
@@ -295,4 +378,4 @@ def run(folder: Path, cores: int, table_only: bool = False) -> Path:
     with staged_outputs(report_dir, replace_dir=True) as tmp:
         (tmp / "index.html").write_text(html(rows, agg, str(folder)))
     log.info("worlds: %s", report_dir / "index.html")
-    return report_dir / "index.html"
+    return [r["run"] for r in rows if r["status"] != "ok"]

@@ -14,6 +14,7 @@ def _finished(root, run, rotation, wall_f1, ious):
     m = root / "results" / run / "metrics"
     m.mkdir(parents=True)
     metrics = {
+        "plan": {"num_tasks_done": 10, "num_tasks_appeared": 10},
         "calibrate": {
             "num_ok": 9,
             "num_stations": 10,
@@ -27,7 +28,10 @@ def _finished(root, run, rotation, wall_f1, ious):
         "floorplan": {
             "wall_f1_10cm": wall_f1,
             "room_mean_iou": sum(ious) / len(ious),
-            "rooms": {"num_gt": len(ious), "rooms": [{"iou": v} for v in ious]},
+            "rooms": {
+                "num_gt": len(ious),
+                "rooms": [{"gt_room": f"room{k}", "iou": v} for k, v in enumerate(ious)],
+            },
         },
         "summary": {"wall_clock_s": 600.0},
     }
@@ -61,6 +65,9 @@ def test_the_table_gives_each_mission_then_the_median_and_the_worst(in_tmp):
     assert {c["key"] for c in table["columns"]} == {c.key for c in COLUMNS}
     md = (in_tmp / "results" / "worlds" / "table.md").read_text()
     assert "| **median** |" in md and "| **worst** |" in md and "0.080 ✗" in md
+    # under the table, each mission's misses, with why where its metrics say
+    assert "- **b**: median rotation error (deg) 0.080; wall F1 at 10 cm 0.800" in md
+    assert "- **a**" not in md
     page = (in_tmp / "reports" / "worlds" / "index.html").read_text()
     assert 'href="../b/index.html"' in page and 'class="miss"' in page
 
@@ -69,9 +76,37 @@ def test_an_unfinished_mission_or_an_empty_folder_is_bad_input(in_tmp, capsys):
     folder = _configs(in_tmp, ["a", "b"])
     _finished(in_tmp, "a", 0.01, 0.9, [0.9])
     assert cli.main(["worlds", "--configs", str(folder), "--table-only"]) == 2
-    assert "results/b/metrics/calibrate.json" in capsys.readouterr().err
+    assert "results/b/metrics/plan.json: not found" in capsys.readouterr().err
     assert not (in_tmp / "results" / "worlds").exists()
     empty = in_tmp / "none"
     empty.mkdir()
     assert cli.main(["worlds", "--configs", str(empty), "--table-only"]) == 2
     assert "no mission configs" in capsys.readouterr().err
+
+
+def test_a_failed_mission_is_counted_and_the_others_still_run(in_tmp, monkeypatch, capsys):
+    from pipeline import sweep
+
+    folder = _configs(in_tmp, ["a", "b", "c"])
+    ran = []
+
+    def workflow(config, cores, what):
+        run = yaml.safe_load(open(config))["run"]
+        ran.append(run)
+        if run == "b":
+            raise RuntimeError(f"{what}: the workflow failed:\nError in rule dense:\n  jobid: 3\n")
+        _finished(in_tmp, run, 0.01, 0.9, [0.9])
+
+    monkeypatch.setattr(sweep, "find_snakefile", lambda what: in_tmp / "Snakefile")
+    monkeypatch.setattr(sweep, "run_workflow", workflow)
+    assert cli.main(["worlds", "--configs", str(folder)]) == 1
+    assert ran == ["a", "b", "c"]
+    assert "1 missions failed (b)" in capsys.readouterr().err
+    table = json.loads((in_tmp / "results" / "worlds" / "table.json").read_text())
+    b = table["missions"][1]
+    assert b["status"] == "failed" and b["reason"] == "Error in rule dense"
+    assert set(b["values"].values()) == {None}
+    agg = table["aggregate"]["calibrated"]
+    assert agg["no_value"] == ["b"] and agg["median"] == 0.9 and agg["missed"] == []
+    md = (in_tmp / "results" / "worlds" / "table.md").read_text()
+    assert "- **b**: the workflow failed: Error in rule dense." in md

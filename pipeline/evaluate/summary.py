@@ -3,9 +3,10 @@
 ``colony evaluate --stage summary`` reads the other stages' metrics
 (``results/<run>/metrics/<stage>.json``) and the Snakemake benchmark files, and writes
 ``metrics/summary.json``: one scorecard row per key number with its target
-(``targets:`` of the run config, so a small mission is judged by its own) and whether
-it is met, every casualty and the stations it touched, and each job's runtime with the
-mission's wall-clock time. The report renders these; it computes nothing.
+(``targets:`` of the run config, so a small mission is judged by its own), whether it
+is met and why it is where it is (`diagnoses`: read off the same metrics), every
+casualty and the stations it touched, and each job's runtime with the mission's
+wall-clock time. The report renders these; it computes nothing.
 """
 
 from __future__ import annotations
@@ -20,6 +21,10 @@ from pipeline.io import InputError, read_json
 
 #: the metrics the summary reads
 STAGES = ("world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan")
+#: a GT room counts as found when an estimated room overlaps it by this IoU
+ROOM_FOUND_IOU = 0.5
+#: how many of the worst stations, views or rooms a diagnosis names
+NAMED = 3
 
 
 def read_benchmarks(bench_dir: Path) -> list[dict]:
@@ -93,17 +98,178 @@ def casualties(m: dict) -> dict:
     return {"robots": robots, "cameras": cameras, "failed_stations": failed}
 
 
-def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
-    """One line per stage: its key error against GT, its target, and whether it is met."""
+def rooms_found(floorplan: dict) -> float | None:
+    """The share of the GT rooms an estimated room overlaps by `ROOM_FOUND_IOU` or more."""
+    rooms = floorplan.get("rooms")
+    if not rooms or not rooms["num_gt"]:
+        return None
+    return sum(r["iou"] >= ROOM_FOUND_IOU for r in rooms["rooms"]) / rooms["num_gt"]
 
-    def row(stage, quantity, value, target, ok, fmt=".3f"):
+
+def _worst(items, fmt: str, higher_is_worse: bool = True) -> str:
+    """``id value, ...`` of the `NAMED` worst ``(id, value)`` items."""
+    ranked = sorted(items, key=lambda kv: kv[1], reverse=higher_is_worse)[:NAMED]
+    return ", ".join(f"{k} {format(v, fmt)}" for k, v in ranked)
+
+
+def _tolerance(rows: list[dict], tol: float = 0.1) -> dict:
+    return next((r for r in rows if abs(r["tolerance_m"] - tol) < 1e-9), {})
+
+
+def _calibrate_why(c: dict) -> dict[str, str]:
+    colony = [(s["id"], s["methods"]["colony"]) for s in c.get("stations", [])]
+    if not colony:
+        return {}
+    failed: dict[str, list[str]] = {}
+    for sid, r in colony:
+        if r["status"] != "ok":
+            failed.setdefault((r.get("reason") or "no reason").split(" (")[0], []).append(sid)
+    out = {
+        "calibrated": (
+            f"{sum(map(len, failed.values()))} of {len(colony)} failed: "
+            + "; ".join(f"{why} ({', '.join(ids)})" for why, ids in failed.items())
+            if failed
+            else f"all {len(colony)} calibrated"
+        )
+    }
+    for key, field, fmt in (
+        ("rotation_deg", "rotation_error_deg", ".3f"),
+        ("direction_deg", "direction_error_deg", ".3f"),
+        ("scale_pct", "scale_error_pct", ".2f"),
+    ):
+        errs = [(sid, r[field]) for sid, r in colony if r.get(field) is not None]
+        out[key] = f"worst of {len(errs)} calibrated: {_worst(errs, fmt)}" if errs else "none"
+    return out
+
+
+def _dense_why(d: dict) -> dict[str, str]:
+    out = {}
+    if d.get("stations"):
+        done = [
+            (s["id"], s["colony"]["completeness"]) for s in d["stations"] if s["status"] == "ok"
+        ]
+        text = f"lowest of {len(done)} pairs: {_worst(done, '.2f', False)}" if done else "no pair"
+        if d.get("missing_on_ceiling_share") is not None:
+            text += (
+                f"; {100 * d['missing_on_ceiling_share']:.0f} % of the missing pixels are ceiling"
+            )
+        none = [s["id"] for s in d["stations"] if s["status"] != "ok"]
+        if none:
+            text += f"; {len(none)} without depth ({', '.join(none)})"
+        out["dense"] = text
+    several = len(d.get("baselines", [])) > 1
+    bins = [
+        (f"{b['z_m']:g} m" + (f" at B {bl['baseline_m']:g} m" if several else ""), b)
+        for bl in d.get("baselines", [])
+        for b in bl["bins"]
+        if b.get("judged")
+    ]
+    if bins:
+        ranked = sorted(bins, key=lambda kb: kb[1]["rms_over_theory_trimmed"], reverse=True)
+        out["dense_rms"] = "worst judged 1-m bins, RMS / theory: " + ", ".join(
+            f"{k} {b['rms_over_theory_trimmed']:.2f} ({b['count']} px)" for k, b in ranked[:NAMED]
+        )
+    return out
+
+
+def _integrate_why(i: dict, wall_coverage: float | None) -> dict[str, str]:
+    if i.get("status") != "ok":
+        reason = f"integration {i.get('status')}: {i.get('reason')}"
+        return {"ate_ratio": reason, "map_f1": reason}
+    out = {}
+    if "trajectory" in i:
+        views = [(v["view"], v["optimised_error_m"]) for v in i["trajectory"]["per_view"]]
+        out["ate_ratio"] = (
+            f"ATE {i['ate_optimised_m']:.3f} m against the odometry's "
+            f"{i['ate_odometry_m']:.3f} m; largest view errors: {_worst(views, '.3f')} m"
+        )
+        if i.get("stations_failed"):
+            out["ate_ratio"] += f"; {len(i['stations_failed'])} stations left out (not calibrated)"
+    if "map" in i:
+        at = _tolerance(i["map"]["tolerances"])
+        out["map_f1"] = (
+            f"accuracy {at['accuracy']:.3f}, completeness {at['completeness']:.3f} at 10 cm"
+        )
+        if wall_coverage is not None:
+            out["map_f1"] += f"; the planned stations see {wall_coverage:.2f} of the walls"
+    return out
+
+
+def _floorplan_why(f: dict) -> dict[str, str]:
+    if f.get("status", "ok") != "ok":
+        reason = f"floor plan {f.get('status')}: {f.get('reason')}"
+        return {"wall_f1": reason, "rooms_found": reason, "room_iou": reason}
+    out = {}
+    if "walls" in f:
+        at = _tolerance(f["walls"]["tolerances"])
+        out["wall_f1"] = (
+            f"precision {at['precision']:.3f}, recall {at['recall']:.3f} at 10 cm; "
+            f"{f['walls']['estimated_length_m']:.1f} m of walls found of "
+            f"{f['walls']['gt_length_m']:.1f} m"
+        )
+    rooms = (f.get("rooms") or {}).get("rooms", [])
+    if rooms:
+        missed = [(r["gt_room"], r["iou"]) for r in rooms if r["iou"] < ROOM_FOUND_IOU]
+        more = f" and {len(missed) - NAMED} more" if len(missed) > NAMED else ""
+        out["rooms_found"] = (
+            f"not found (IoU): {_worst(missed, '.2f', False)}{more}"
+            if missed
+            else f"all {len(rooms)} found"
+        )
+        ious = [(r["gt_room"], r["iou"]) for r in rooms]
+        out["room_iou"] = f"lowest IoU: {_worst(ious, '.2f', False)}"
+    return out
+
+
+def diagnoses(m: dict, benchmarks: list[dict] = ()) -> dict[str, str]:
+    """Per key score (the scorecard rows' ``key``), why it is where it is.
+
+    Read off the stages' own metrics ``m`` (those present), nothing new measured: the
+    stations that failed and why, the worst stations, pairs, bins, views and rooms,
+    which half of an F1 is short, the rules that took the time (``benchmarks``,
+    `read_benchmarks` rows). A stage that did not do its job gives its reason.
+    """
+    out = {}
+    p = m.get("plan", {})
+    if "num_tasks_appeared" in p:
+        left = p["num_tasks_appeared"] - p["num_tasks_done"]
+        out["tasks"] = f"{left} of {p['num_tasks_appeared']} tasks not done"
+    if "calibrate" in m:
+        out |= _calibrate_why(m["calibrate"])
+    if "dense" in m:
+        out |= _dense_why(m["dense"])
+    if "integrate" in m:
+        out |= _integrate_why(m["integrate"], p.get("wall_coverage"))
+    if "floorplan" in m:
+        out |= _floorplan_why(m["floorplan"])
+    per_rule: dict[str, float] = {}
+    for b in benchmarks:
+        if np.isfinite(b["seconds"]):
+            rule = b["job"].split("/")[0]
+            per_rule[rule] = per_rule.get(rule, 0.0) + b["seconds"]
+    if per_rule:
+        out["runtime_min"] = f"job time by rule: {_worst(per_rule.items(), '.0f')} s"
+    return out
+
+
+def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
+    """One line per key score: its error against GT, its target, whether it is met, why.
+
+    ``why`` (`diagnoses`) is given on every row that has one; the report shows it where
+    the target is missed.
+    """
+    why = diagnoses(m)
+
+    def row(stage, quantity, value, target, ok, fmt=".3f", key=None):
         return {
             "stage": stage,
+            "key": key,
             "quantity": quantity,
             "value": value,
             "fmt": fmt,
             "target": target,
-            "ok": None if value is None else ok,
+            "ok": None if value is None or target == "–" else ok,
+            "why": why.get(key),
         }
 
     r, c, d, i, f = (m[k] for k in ("render", "calibrate", "dense", "integrate", "floorplan"))
@@ -115,6 +281,7 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
         "all" if t.plan_all_tasks_done else "–",
         p["num_tasks_done"] == p["num_tasks_appeared"] if t.plan_all_tasks_done else None,
         ".2f",
+        "tasks",
     )
     if i["status"] == "skipped":  # a planning-only mission: no stereo rows
         return [plan_row]
@@ -130,10 +297,21 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
         plan_row,
         row(
             "calibrate",
+            "stations calibrated (share)",
+            c["num_ok"] / c["num_stations"] if c.get("num_stations") else None,
+            f"≥ {t.calibrate_calibrated_share:g}",
+            c.get("num_stations")
+            and c["num_ok"] / c["num_stations"] >= t.calibrate_calibrated_share,
+            ".2f",
+            "calibrated",
+        ),
+        row(
+            "calibrate",
             "median rotation error (deg)",
             c["rotation_error_deg_median"],
             f"≤ {t.calibrate_rotation_deg:g}",
             (c["rotation_error_deg_median"] or 1e9) <= t.calibrate_rotation_deg,
+            key="rotation_deg",
         ),
         row(
             "calibrate",
@@ -141,6 +319,7 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
             c["direction_error_deg_median"],
             f"≤ {t.calibrate_direction_deg:g}",
             (c["direction_error_deg_median"] or 1e9) <= t.calibrate_direction_deg,
+            key="direction_deg",
         ),
         row(
             "calibrate",
@@ -149,6 +328,7 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
             f"≤ {t.calibrate_scale_pct:g}",
             (c["scale_error_pct_median"] or 1e9) <= t.calibrate_scale_pct,
             ".2f",
+            "scale_pct",
         ),
         row(
             "sparse",
@@ -163,6 +343,7 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
             d["completeness"],
             f"≥ {t.dense_completeness:g}",
             (d["completeness"] or 0) >= t.dense_completeness,
+            key="dense",
         ),
         row(
             "dense",
@@ -172,6 +353,7 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
             f"≤ {t.dense_rms_over_theory_max:g}",
             (d["rms_over_theory_trimmed_max"] or 1e9) <= t.dense_rms_over_theory_max,
             ".2f",
+            "dense_rms",
         ),
         row(
             "dense",
@@ -180,6 +362,7 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
             f"≤ {t.dense_rms_over_theory_median:g}",
             (d["rms_over_theory_trimmed_median"] or 1e9) <= t.dense_rms_over_theory_median,
             ".2f",
+            "dense_rms",
         ),
         row(
             "dense",
@@ -203,35 +386,57 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
             f"≤ {t.integrate_ate_ratio:g}",
             (i["ate_ratio"] or 1e9) <= t.integrate_ate_ratio,
             ".2f",
+            "ate_ratio",
         ),
         row(
             "integrate",
             "global map F1 at 10 cm",
             i["map_f1_10cm"],
             f"≥ {t.integrate_map_f1:g}",
-            i["map_f1_10cm"] >= t.integrate_map_f1,
+            (i["map_f1_10cm"] or 0) >= t.integrate_map_f1,
+            key="map_f1",
         ),
         row(
             "floorplan",
             "wall-face F1 at 10 cm",
-            f["wall_f1_10cm"],
+            f.get("wall_f1_10cm"),
             f"≥ {t.floorplan_wall_f1:g}",
-            f["wall_f1_10cm"] >= t.floorplan_wall_f1,
+            (f.get("wall_f1_10cm") or 0) >= t.floorplan_wall_f1,
+            key="wall_f1",
+        ),
+        row(
+            "floorplan",
+            f"GT rooms found (an estimated room overlaps by IoU ≥ {ROOM_FOUND_IOU:g}; share)",
+            rooms_found(f),
+            "–" if t.floorplan_rooms_found is None else f"≥ {t.floorplan_rooms_found:g}",
+            (rooms_found(f) or 0) >= (t.floorplan_rooms_found or 0),
+            ".2f",
+            "rooms_found",
+        ),
+        row(
+            "floorplan",
+            "mean room IoU (a room not found counts 0)",
+            f.get("room_mean_iou"),
+            "–" if t.floorplan_room_iou is None else f"≥ {t.floorplan_room_iou:g}",
+            (f.get("room_mean_iou") or 0) >= (t.floorplan_room_iou or 0),
+            key="room_iou",
         ),
     ]
     return rows
 
 
-def runtime_row(wall_clock_s: float | None, t: TargetsConfig) -> dict:
+def runtime_row(wall_clock_s: float | None, t: TargetsConfig, benchmarks=()) -> dict:
     """The scorecard's runtime line."""
     return {
         "stage": "all",
+        "key": "runtime_min",
         "quantity": "mission runtime, first job's start to last job's end, min (Snakemake "
         "benchmark files; stages re-run later by hand stretch it)",
         "value": None if wall_clock_s is None else wall_clock_s / 60.0,
         "fmt": ".1f",
         "target": f"≤ {t.runtime_min:g} min",
         "ok": None if wall_clock_s is None else wall_clock_s <= 60.0 * t.runtime_min,
+        "why": diagnoses({}, benchmarks).get("runtime_min"),
     }
 
 
@@ -245,7 +450,7 @@ def summary_metrics(cfg: Config) -> dict:
         metrics[stage] = read_json(path)
     benchmarks = [b for b in read_benchmarks(cfg.benchmarks_dir) if b["job"] != "evaluate_summary"]
     wall_clock = mission_wall_clock(benchmarks)
-    rows = scorecard(metrics, cfg.targets) + [runtime_row(wall_clock, cfg.targets)]
+    rows = scorecard(metrics, cfg.targets) + [runtime_row(wall_clock, cfg.targets, benchmarks)]
     return {
         "scorecard": rows,
         "targets_met": sum(r["ok"] is True for r in rows),

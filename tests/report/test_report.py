@@ -31,9 +31,21 @@ def test_the_scorecard_marks_each_target_met_or_missed():
         "render": {"backprojection_within_tolerance_min": 0.999},
         "plan": {"num_tasks_done": 20, "num_tasks_appeared": 21},
         "calibrate": {
+            "num_ok": 2,
+            "num_stations": 3,
             "rotation_error_deg_median": 0.02,
             "direction_error_deg_median": 0.7,
             "scale_error_pct_median": None,  # nothing calibrated: no verdict
+            "stations": [
+                {"id": "s00", "methods": {"colony": {"status": "ok", "rotation_error_deg": 0.01}}},
+                {"id": "s01", "methods": {"colony": {"status": "ok", "rotation_error_deg": 0.03}}},
+                {
+                    "id": "s02",
+                    "methods": {
+                        "colony": {"status": "failed", "reason": "too few inliers (7 < 30)"}
+                    },
+                },
+            ],
         },
         "sparse": {"within_5pct": 0.9},
         "dense": {
@@ -47,12 +59,21 @@ def test_the_scorecard_marks_each_target_met_or_missed():
             "trim_share": 0.02,
         },
         "integrate": {"status": "ok", "ate_ratio": 0.15, "map_f1_10cm": 0.7},
-        "floorplan": {"wall_f1_10cm": 0.9},
+        "floorplan": {
+            "wall_f1_10cm": 0.9,
+            "room_mean_iou": 0.5,
+            "rooms": {
+                "num_gt": 2,
+                "rooms": [{"gt_room": "room0", "iou": 0.95}, {"gt_room": "corridor", "iou": 0.05}],
+            },
+        },
     }
-    verdicts = [(r["stage"], r["ok"]) for r in scorecard(metrics, targets)]
+    rows = scorecard(metrics, targets)
+    verdicts = [(r["stage"], r["ok"]) for r in rows]
     assert verdicts == [
         ("render", True),
         ("plan", False),
+        ("calibrate", False),  # stations calibrated: 2 of 3
         ("calibrate", True),  # rotation
         ("calibrate", False),  # direction
         ("calibrate", None),  # scale
@@ -65,10 +86,21 @@ def test_the_scorecard_marks_each_target_met_or_missed():
         ("integrate", True),  # ATE ratio
         ("integrate", False),  # map F1
         ("floorplan", True),
+        ("floorplan", False),  # rooms found: 1 of 2
+        ("floorplan", False),  # mean room IoU
     ]
+    # a missed target says why, from the same metrics
+    why = {r["key"]: r["why"] for r in rows}
+    assert why["calibrated"] == "1 of 3 failed: too few inliers (s02)"
+    assert why["rotation_deg"] == "worst of 2 calibrated: s01 0.030, s00 0.010"
+    assert why["rooms_found"] == "not found (IoU): corridor 0.05"
+    assert why["tasks"] == "1 of 21 tasks not done"
     jobs = [{"seconds": 30.0, "end": 100.0}, {"seconds": 50.0, "end": 200.0}]
     assert mission_wall_clock(jobs) == 130.0 and mission_wall_clock([]) is None  # 70 -> 200
     assert runtime_row(130.0, targets)["ok"] and not runtime_row(601.0, targets)["ok"]
+    jobs = [{"job": "render/s00", "seconds": 30.0}, {"job": "render/s01", "seconds": 50.0}]
+    jobs.append({"job": "plan", "seconds": 5.0})
+    assert runtime_row(601.0, targets, jobs)["why"] == "job time by rule: render 80, plan 5 s"
     # a mission's own targets: the same numbers judged by looser ones
     loose = config_mod.from_dict(
         {"run": "t", "targets": {"calibrate_direction_deg": 1.0, "integrate_map_f1": 0.6}}
@@ -76,3 +108,12 @@ def test_the_scorecard_marks_each_target_met_or_missed():
     verdicts = dict(((r["stage"], r["quantity"]), r["ok"]) for r in scorecard(metrics, loose))
     assert verdicts[("calibrate", "median translation direction error (deg)")] is True
     assert verdicts[("integrate", "global map F1 at 10 cm")] is True
+    # null: not judged (the tiny missions' rooms)
+    unjudged = config_mod.from_dict(
+        {"run": "t", "targets": {"floorplan_rooms_found": None, "floorplan_room_iou": None}}
+    ).targets
+    rooms = [r for r in scorecard(metrics, unjudged) if r["key"] in ("rooms_found", "room_iou")]
+    assert [(r["value"], r["target"], r["ok"]) for r in rooms] == [
+        (0.5, "–", None),
+        (0.5, "–", None),
+    ]
