@@ -26,9 +26,14 @@ and (auction missions) each robot's start. Factors:
   instead, which is how their priors were drawn;
 - a pair factor from each calibrated station's ``T_left_right``; where the mounts'
   heights may be off, scaled to the robots' heights the pairs' floors and the odometry
-  give (`pipeline.integrate.heights`);
+  give (`pipeline.integrate.heights`); where its scale is the prior's (the floor did
+  not line up), loosened along the baseline by the prior's bound; such a pair's cloud
+  and SIFT map locate no other station, and its cloud joins the map at the baseline the
+  optimised graph gives it (``pair_scales_from_graph``);
 - where the cameras may tilt off their mounts, an attitude factor on each camera: the
-  world's up as its pair's fitted floor shows it;
+  world's up as its pair's fitted floor shows it; and on a robot's drive a height factor
+  on each camera, its robot's estimated height with the height std (odometry loosened
+  for tilt would otherwise let the heights random-walk: up to 6.6 cm on hall_107);
 - map-to-map factors from ICP between stations whose clouds overlap under the
   poses optimised without them.
 

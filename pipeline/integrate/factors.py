@@ -5,6 +5,10 @@ Where the stations' prior bounds say the cameras tilt off their mounts (mount er
 an uneven floor: ``tilt_max``, ``dz_max``), the priors' and odometry's roll, pitch and
 height loosen to those stds, and each calibrated camera gets an attitude factor: the
 world's up as the floor its pair fitted shows it (``calib.json`` ``floor_plane``).
+On a robot's drive each camera also gets a height factor, its robot's estimated camera
+height with the height std: the floor does not rise with the distance driven, so the
+loosened odometry must not let the heights random-walk (stations planned by hand
+have a prior on every view, which holds the height already).
 """
 
 from __future__ import annotations
@@ -111,6 +115,19 @@ def pair_covariance(num_inliers: int, params: IntegrateConfig) -> np.ndarray:
     return np.diag([rot**2] * 3 + [trans**2] * 3)
 
 
+def along_baseline(cov: np.ndarray, T_left_right: np.ndarray, std: float) -> np.ndarray:
+    """A pair covariance loosened by ``std`` (m) along its baseline.
+
+    A between factor's translation error is ``R^T (t - t_measured)``, in the right
+    camera's frame, so a wrong length moves it along ``R^T t``.
+    """
+    R, t = T_left_right[:3, :3], T_left_right[:3, 3]
+    d = R.T @ t / max(np.linalg.norm(t), 1e-12)
+    out = cov.copy()
+    out[3:, 3:] += std**2 * np.outer(d, d)
+    return out
+
+
 def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict, dict]:
     """The pose graph of the mission without map-to-map factors.
 
@@ -163,14 +180,18 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict, dict]:
                 graph.add(Factor("prior", keys[name], None, T, cov, {"view": name}))
     for sid in ok:
         c = calibs[sid]
+        T = np.array(c["T_left_right"], float)  # a copy: the common scale may change it
+        cov = pair_covariance(c["num_inliers"], cfg.integrate)
+        if c.get("scale_source") == "prior":  # its length is the belief's: loosen it
+            cov = along_baseline(cov, T, stations[sid]["prior_bounds"]["dT_max"])
         graph.add(
             Factor(
                 "pair",
                 keys[f"{sid}/left"],
                 keys[f"{sid}/right"],
-                np.array(c["T_left_right"], float),  # a copy: the common scale may change it
-                pair_covariance(c["num_inliers"], cfg.integrate),
-                {"station": sid, "inliers": c["num_inliers"]},
+                T,
+                cov,
+                {"station": sid, "inliers": c["num_inliers"], "scale": c.get("scale_source")},
             )
         )
         _attitude_factors(graph, keys, sid, c)
@@ -191,6 +212,13 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict, dict]:
                     "scale_from_heights": c["scale_from_heights"] * g,
                 }
         heights = {r: h * g for r, h in heights.items()}
+    if dz and plan.get("mode") == "auction":
+        for sid in ok:
+            for side in ("left", "right"):
+                view = f"{sid}/{side}"
+                z = heights[stations[sid][side]["robot"]]
+                cov = np.array([[dz**2]])
+                graph.add(Factor("height", keys[view], None, None, cov, {"view": view}, z=z))
     return graph, keys, calibs, heights
 
 

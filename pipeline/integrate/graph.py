@@ -8,9 +8,13 @@ perturbing on the right (in frame ``j``), the convention of
 
 An attitude factor holds a camera's tilt to the floor its pair saw: ``up`` is the
 world's up measured in the camera frame, its covariance (2, 2) that of the
-direction's error (``gtsam.AttitudeFactorPose3``).
+direction's error (``gtsam.AttitudeFactorPose3``). A height factor holds a camera's
+height over the floor, ``z`` (world z, the floor at 0), its covariance (1, 1): a robot
+drives on the floor, so its camera's height does not drift as its dead reckoning does
+(``gtsam.PoseTranslationPrior3D``, the position's error in the world frame, with x and
+y free).
 
-Start priors and odometry are *known inliers*; pair, attitude and map-to-map
+Start priors, odometry and heights are *known inliers*; pair, attitude and map-to-map
 factors can be wrong (a bad calibration, ICP sliding along a corridor, a box's top
 taken for the floor), so they go through GTSAM's graduated non-convexity
 (truncated least squares) or a Huber kernel.
@@ -29,26 +33,30 @@ from scipy.stats import chi2
 from pipeline.io import InputError
 
 #: kinds of factor that are trusted (not robustified)
-KNOWN_INLIER_KINDS = ("prior", "odometry")
+KNOWN_INLIER_KINDS = ("prior", "odometry", "height")
 WORLD_UP = gtsam.Unit3(np.array([0.0, 0.0, 1.0]))
+#: std of a height factor's x and y, m: free (a building is not a million metres across)
+FREE_SIGMA = 1e6
 
 
 @dataclass
 class Factor:
     """One factor: a prior on ``i`` (``j`` None) or a between factor ``i -> j``."""
 
-    kind: str  #: prior | odometry | pair | icp | attitude
+    kind: str  #: prior | odometry | pair | icp | attitude | height
     i: int
     j: int | None
-    T: np.ndarray | None  #: 4x4 measurement (None for an attitude factor)
-    cov: np.ndarray  #: 6x6 covariance, (rotation, translation), right perturbation; 2x2 of ``up``
+    T: np.ndarray | None  #: 4x4 measurement (None for an attitude or height factor)
+    #: 6x6 covariance, (rotation, translation), right perturbation; 2x2 of ``up``; 1x1 of ``z``
+    cov: np.ndarray
     info: dict = field(default_factory=dict)  #: what the report shows about it
     up: np.ndarray | None = None  #: an attitude factor's world up in the camera frame
+    z: float | None = None  #: a height factor's camera height over the floor, m
 
     @property
     def dim(self) -> int:
         """Dimension of the factor's error."""
-        return 2 if self.kind == "attitude" else 6
+        return {"attitude": 2, "height": 1}.get(self.kind, 6)
 
 
 @dataclass
@@ -77,6 +85,10 @@ class PoseGraph:
                 )
             if f.kind == "attitude":
                 graph.add(gtsam.AttitudeFactorPose3(f.i, WORLD_UP, noise, gtsam.Unit3(f.up)))
+            elif f.kind == "height":
+                sigmas = np.array([FREE_SIGMA, FREE_SIGMA, math.sqrt(f.cov[0, 0])])
+                noise = gtsam.noiseModel.Diagonal.Sigmas(sigmas)
+                graph.add(gtsam.PoseTranslationPrior3D(f.i, gtsam.Point3(0.0, 0.0, f.z), noise))
             elif f.j is None:
                 graph.add(gtsam.PriorFactorPose3(f.i, gtsam.Pose3(f.T), noise))
             else:
@@ -103,6 +115,8 @@ def whitened_errors(graph: PoseGraph, poses: dict[int, np.ndarray]) -> np.ndarra
         if f.kind == "attitude":
             # the tangent error of the predicted up against the world's (AttitudeFactor's)
             e = WORLD_UP.errorVector(gtsam.Unit3(poses[f.i][:3, :3] @ f.up))
+        elif f.kind == "height":
+            e = np.array([poses[f.i][2, 3] - f.z])
         elif f.j is None:
             e = gtsam.Pose3.Logmap(gtsam.Pose3(f.T).between(Ti))
         else:

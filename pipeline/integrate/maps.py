@@ -94,8 +94,14 @@ def pose_change(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
     return float(np.linalg.norm(d[:3, 3])), cv.rotation_angle_deg(d)
 
 
-def visual_factors(cfg: Config, graph: PoseGraph, keys, poses, calibs, stations_ok) -> list[dict]:
-    """PnP map-to-map factors between stations whose SIFT maps the other's left camera sees."""
+def visual_factors(
+    cfg: Config, graph: PoseGraph, keys, poses, calibs, stations_ok, unscaled=()
+) -> list[dict]:
+    """PnP map-to-map factors between stations whose SIFT maps the other's left camera sees.
+
+    A station in ``unscaled`` (its metric scale not measured) is located in other maps,
+    but its own map, triangulated at a believed baseline, locates nothing.
+    """
     from pipeline.integrate.visual import pnp_factor, sift, station_map, visible_share
 
     p = cfg.integrate
@@ -106,13 +112,15 @@ def visual_factors(cfg: Config, graph: PoseGraph, keys, poses, calibs, stations_
         views = [sift(pair["grey"][s]) for s in ("left", "right")]
         lefts[sid] = views[0]
         size[sid] = (K, cams["left"]["width"], cams["left"]["height"])
-        maps[sid] = station_map(*views, K, np.asarray(calibs[sid]["T_left_right"]), p.visual_ratio)
+        if sid not in unscaled:
+            T_lr = np.asarray(calibs[sid]["T_left_right"])
+            maps[sid] = station_map(*views, K, T_lr, p.visual_ratio)
     edges = []
-    for a, b in itertools.combinations(sorted(maps), 2):
+    for a, b in itertools.combinations(sorted(lefts), 2):
         T_ab = cv.relative_pose(poses[keys[f"{a}/left"]], poses[keys[f"{b}/left"]])
         K, w, h = size[b]
-        share_ab = visible_share(maps[a], K, w, h, T_ab)
-        share_ba = visible_share(maps[b], K, w, h, cv.invert_pose(T_ab))
+        share_ab = visible_share(maps[a], K, w, h, T_ab) if a in maps else 0.0
+        share_ba = visible_share(maps[b], K, w, h, cv.invert_pose(T_ab)) if b in maps else 0.0
         if max(share_ab, share_ba) < p.visual_min_visible:
             continue
         # the map the other camera sees more of, located in that camera

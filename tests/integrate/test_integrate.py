@@ -549,6 +549,78 @@ def test_attitude_factors_level_cameras_whose_mounts_tilt(tmp_path):
     assert check_g2o(tmp_path / "g.g2o")
 
 
+def test_height_factors_keep_a_loosened_chain_on_the_floor(tmp_path):
+    """Odometry whose height is loosened (a tilt over the distance) lets the camera climb
+    along the chain when each step's measurement lifts it; a height factor on every view
+    holds it at its robot's height, leaves x and y to the odometry, and writes to g2o."""
+    tilt, h, dz = math.radians(0.5), CFG.camera.mount_height, 0.003
+    truth = {k: _cam(2.0 * k, 0.0, 0.0) for k in range(8)}
+
+    def chain(with_heights: bool) -> dict:
+        graph = PoseGraph()
+        graph.initial = {k: T.copy() for k, T in truth.items()}
+        graph.add(Factor("prior", 0, None, truth[0], np.eye(6) * 1e-8))
+        for k in range(1, 8):
+            step = cv.relative_pose(truth[k - 1], truth[k])
+            lift = np.eye(4)
+            lift[:3, 3] = truth[k - 1][:3, :3].T @ [0.0, 0.0, 0.01]  # 1 cm up per step
+            cov = odometry_covariance(2.0, 0.0, ODO, M, 0.0, tilt)
+            graph.add(Factor("odometry", k - 1, k, lift @ step, cov))
+            if with_heights:
+                graph.add(Factor("height", k, None, None, np.array([[dz**2]]), z=h))
+        poses, summary = optimise(graph, "gnc", 1.345, 0.99)
+        assert not summary["outliers"]
+        if with_heights:
+            assert summary["factors"]["height"] == 7
+            gtsam.writeG2o(graph.gtsam_graph("none"), graph.values(poses), str(tmp_path / "g.g2o"))
+            assert check_g2o(tmp_path / "g.g2o")
+        return poses
+
+    loose, held = chain(False), chain(True)
+    assert loose[7][2, 3] - h > 0.05  # climbed 7 cm
+    for k, T in held.items():
+        assert abs(T[2, 3] - h) < 0.002
+        assert np.linalg.norm(T[:2, 3] - truth[k][:2, 3]) < 0.005  # x, y: the odometry's
+
+
+def test_a_pair_scaled_by_its_prior_is_loosened_along_its_baseline_alone():
+    """A pair whose length is the robots' belief (the floor did not line up): a 10 % longer
+    length than the graph's costs little, a sideways offset as much as before; the map
+    takes its cloud at the optimised baseline."""
+    from pipeline.integrate import pair_covariance
+    from pipeline.integrate.factors import along_baseline
+    from pipeline.integrate.stage import graph_scales, unscaled
+
+    T = cv.relative_pose(_cam(0.0, 0.0, 0.0), _cam(0.1, -1.0, 0.2))
+    R, t = T[:3, :3], T[:3, 3]
+    cov = pair_covariance(200, CFG.integrate)
+    loose = along_baseline(cov, T, 0.06)
+
+    def whitened(c, dt):
+        e = R.T @ dt  # the between factor's translation error, in the right camera
+        return math.sqrt(e @ np.linalg.solve(c[3:, 3:], e))
+
+    longer = 0.1 * t
+    side = (
+        0.1
+        * np.linalg.norm(t)
+        * np.cross(t, [0.0, 1.0, 0.0])
+        / np.linalg.norm(np.cross(t, [0, 1.0, 0]))
+    )
+    assert whitened(cov, longer) > 5 and whitened(loose, longer) < 2
+    assert whitened(loose, side) == pytest.approx(whitened(cov, side), rel=1e-6)
+    np.testing.assert_allclose(loose[:3, :3], cov[:3, :3])
+    calibs = {
+        "s00": {"status": "ok", "scale_source": "prior", "T_left_right": T},
+        "s01": {"status": "ok", "scale_source": "ground_plane", "T_left_right": T},
+        "s02": {"status": "failed", "scale_source": "prior", "T_left_right": T},
+    }
+    assert unscaled(calibs) == ["s00"]
+    by_name = {"s00/left": _cam(0.0, 0.0, 0.0), "s00/right": _cam(0.1, -1.0, 0.2)}
+    by_name["s00/right"][:3, 3] += 0.05 * (by_name["s00/right"][:3, 3] - by_name["s00/left"][:3, 3])
+    assert graph_scales(calibs, by_name, ["s00"]) == {"s00": pytest.approx(1.05)}
+
+
 def test_robot_heights_come_from_the_pairs_floors_up_to_one_common_offset():
     from pipeline.integrate.heights import pair_scales, robot_heights
 
