@@ -97,9 +97,16 @@ COLUMNS = (
     ),
     Column(
         "dense",
-        "dense completeness, stereo surfaces",
+        "dense completeness, stereo surfaces of the pairs with depth",
         lambda m: m["dense"]["completeness"],
         0.8,
+        True,
+    ),
+    Column(
+        "dense_all",
+        "dense completeness, every pair (those without depth count missing)",
+        lambda m: m["dense"].get("completeness_all_pairs"),
+        None,
         True,
     ),
     Column("ate_ratio", "ATE / odometry's", lambda m: m["integrate"]["ate_ratio"], 0.25, False),

@@ -23,7 +23,7 @@ def _finished(root, run, rotation, wall_f1, ious):
             "scale_error_pct_median": 0.5,
             "floor_up_error_deg_median": 0.04,
         },
-        "dense": {"completeness": 0.85},
+        "dense": {"completeness": 0.85, "completeness_all_pairs": 0.7},
         "integrate": {"ate_ratio": 0.2, "map_f1_10cm": 0.9},
         "floorplan": {
             "wall_f1_10cm": wall_f1,
@@ -62,6 +62,8 @@ def test_the_table_gives_each_mission_then_the_median_and_the_worst(in_tmp):
     assert agg["wall_f1"]["worst"] == 0.80 and agg["wall_f1"]["missed"] == ["b"]
     assert agg["rooms_found"]["worst"] == 0.5 and agg["rooms_found"]["missed"] == ["b"]
     assert agg["calibrated"]["missed"] == []  # 0.9 meets >= 0.9
+    # dense beside its pairs without depth: the share over every pair, no target
+    assert agg["dense_all"]["median"] == 0.7 and agg["dense_all"]["missed"] == []
     assert {c["key"] for c in table["columns"]} == {c.key for c in COLUMNS}
     md = (in_tmp / "results" / "worlds" / "table.md").read_text()
     assert "| **median** |" in md and "| **worst** |" in md and "0.080 ✗" in md
