@@ -210,6 +210,7 @@ class CalibrateConfig:
     """Cooperative calibration of a pair."""
 
     descriptor: str  #: "invariants" | "sift"
+    fallback: str | None  #: descriptor tried where ``descriptor`` fails a pair; None: none
     num_features: int  #: interest points per image
     ratio: float  #: Lowe's ratio
     gated: bool  #: restrict candidates to the pose-prior region

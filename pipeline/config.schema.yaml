@@ -377,6 +377,11 @@ properties:
         enum: [invariants, sift]
         default: invariants
         description: "Features: multi-scale Harris points with Schmid-Mohr grey-value invariants (the paper's), or OpenCV SIFT."
+      fallback:
+        type: [string, "null"]
+        enum: [invariants, sift, null]
+        default: sift
+        description: "Descriptor tried, with the same gating and checks, on a pair that descriptor fails (null: none)."
       num_features:
         type: integer
         minimum: 8

@@ -64,13 +64,14 @@ def stored_result(pair_dir: Path) -> tuple[CalibResult, float]:
 def stored_features(pair_dir: Path) -> tuple[tuple | None, float]:
     """The calibrate stage's (points, descriptors) of both images and their seconds, if stored."""
     z = read_matches(pair_dir / "matches.npz")
-    if "descriptors_left" not in z:
-        return None, 0.0
+    calib = read_json(pair_dir / "calib.json")
+    if "descriptors_left" not in z or calib.get("fallback_from"):
+        return None, 0.0  # a fallback's are another descriptor's
     features = (
         (z["keypoints_left"], z["descriptors_left"]),
         (z["keypoints_right"], z["descriptors_right"]),
     )
-    seconds = read_json(pair_dir / "calib.json")["seconds"].get("features", 0.0)
+    seconds = calib["seconds"].get("features", 0.0)
     return features, float(seconds)
 
 

@@ -19,7 +19,12 @@
    Where the mounts may be off, the scale puts the two cameras' mean height at the
    nominal one.
 8. Sanity: enough inliers, and an estimate inside the prior's bounds (the
-   metric estimate, so a wrong scale also fails the pair).
+   metric estimate, so a wrong scale also fails the pair); where the mounts may
+   be off, also the right camera's height over the left and its tilt from it
+   inside the mounts' bounds.
+9. Fallback: a pair the configured descriptor fails (repetitive brick defeats the
+   invariants' ratio test) runs again with ``fallback``'s (SIFT), through the
+   same gating and checks.
 """
 
 from __future__ import annotations
@@ -53,13 +58,13 @@ class CalibResult:
     descriptors: tuple | None = None  #: (left (N, D), right (M, D)) of ``keypoints``
 
 
-def _features(grey: np.ndarray, params: CalibrateConfig):
-    if params.descriptor == "sift":
-        found = sift(grey, params.num_features)
+def _features(grey: np.ndarray, descriptor: str, num: int):
+    if descriptor == "sift":
+        found = sift(grey, num)
         return found.keypoints, found.descriptors.astype(np.float64)
-    if params.descriptor != "invariants":
-        raise ValueError(f"descriptor: expected 'invariants' or 'sift', got {params.descriptor!r}")
-    pts, _, _ = harris_points(grey, num=params.num_features)
+    if descriptor != "invariants":
+        raise ValueError(f"descriptor: expected 'invariants' or 'sift', got {descriptor!r}")
+    pts, _, _ = harris_points(grey, num=num)
     return pts, invariants.descriptors(grey.astype(np.float64) / 255.0, pts)
 
 
@@ -77,6 +82,13 @@ def calibrate_pair(
 ) -> CalibResult:
     """Calibrate one robot pair.
 
+    With the configured descriptor first; where that fails the pair and
+    ``params.fallback`` names another descriptor, again with it, through the same
+    gating, estimation and checks. The result is the attempt that succeeded (its
+    ``extra["descriptor"]``; ``extra["fallback_from"]``: the first attempt's
+    descriptor and reason), or the configured descriptor's failure with the
+    fallback's reason appended.
+
     Args:
         grey_left: (H, W) uint8 left image.
         grey_right: (H, W) uint8 right image.
@@ -93,12 +105,44 @@ def calibrate_pair(
         stereo: the dense matcher's parameters (`pipeline.config.DenseConfig`) for the
             dense refinement; None (or ``params.dense_refine`` false) skips it.
     """
+    args = (grey_left, grey_right, K, T_left_right_prior, up_left, bounds, mount, params)
+    first = _attempt(*args, params.descriptor, features, stereo)
+    fallback = params.fallback
+    if first.status == "ok" or fallback is None or fallback == params.descriptor:
+        return first
+    second = _attempt(*args, fallback, None, stereo)
+    if second.status == "ok":
+        second.extra["fallback_from"] = {"descriptor": params.descriptor, "reason": first.reason}
+        second.extra["seconds_first_attempt"] = sum(
+            v for k, v in first.extra.items() if k.startswith("seconds_")
+        )
+        return second
+    first.reason = f"{first.reason}; {fallback} fallback: {second.reason}"
+    return first
+
+
+def _attempt(
+    grey_left,
+    grey_right,
+    K,
+    T_left_right_prior,
+    up_left,
+    bounds,
+    mount,
+    params,
+    descriptor: str,
+    features,
+    stereo,
+) -> CalibResult:
+    """`calibrate_pair` with one descriptor (``features``: its points and descriptors, or None)."""
     t0 = time.perf_counter()
     if features is None:
-        (pl, dl), (pr, dr) = _features(grey_left, params), _features(grey_right, params)
+        n = params.num_features
+        pl, dl = _features(grey_left, descriptor, n)
+        pr, dr = _features(grey_right, descriptor, n)
     else:
         (pl, dl), (pr, dr) = features
-    extra: dict = {"seconds_features": time.perf_counter() - t0}
+    extra: dict = {"descriptor": descriptor, "seconds_features": time.perf_counter() - t0}
     matches = np.zeros((0, 2), np.int64)
     inl = np.zeros(0, bool)
     n_cand = 0
@@ -109,7 +153,7 @@ def calibrate_pair(
     if len(pl) < 8 or len(pr) < 8:
         return failed(f"too few features ({len(pl)} left, {len(pr)} right; textureless images?)")
     t0 = time.perf_counter()
-    if params.descriptor == "invariants":
+    if descriptor == "invariants":
         cov = invariants.descriptor_covariance(dl, dr)
         dist = invariants.mahalanobis_sq(dl, dr, cov)
         ratio = params.ratio**2
@@ -215,7 +259,48 @@ def calibrate_pair(
             f"beyond {slack} x the bounds ({math.degrees(bounds['dtheta_max']):.2f} deg, "
             f"{bounds['dT_max']:.3f} m)"
         )
+    if not mount.exact:
+        dz, tilt, reason = mount_check(T, up_floor, up_left, mount, slack)
+        extra.update(dz_from_left=dz, tilt_from_left=tilt)
+        if reason:
+            return failed(reason)
     return CalibResult("ok", None, T, (pl, pr), matches, inl, n_cand, extra, (dl, dr))
+
+
+def mount_check(
+    T: np.ndarray, up_floor: np.ndarray, up_left: np.ndarray, mount: pose.Mount, slack: float
+) -> tuple[float, float, str | None]:
+    """Whether an estimate fits the mounts: the right camera's height over the left and tilt.
+
+    Each camera is within ``mount.dz_max`` of the nominal height and ``mount.tilt_max``
+    of the nominal attitude, so at the same confidence their difference is within
+    ``sqrt(2)`` times that; an estimate beyond ``slack`` times it is wrong (a wrong
+    match set can pass the planar bounds with the right camera metres off the floor).
+
+    Args:
+        T: (4, 4) metric ``T_left_right``.
+        up_floor: (3,) the floor's up in the left camera (the fitted plane's).
+        up_left: (3,) world up in the left camera at the nominal mount, the prior's; at
+            the nominal mounts the right camera's up maps onto it.
+        mount: the mounts' nominal values and bounds.
+        slack: the multiple of the bounds allowed.
+
+    Returns:
+        (height of the right camera over the left along ``up_floor``, m; the angle
+        between their ups, rad; the reason the estimate fails, or None).
+    """
+    dz = float(up_floor @ T[:3, 3])
+    tilt = math.acos(min(1.0, float((T[:3, :3] @ up_left) @ up_left)))
+    dz_bound, tilt_bound = (slack * math.sqrt(2.0) * b for b in (mount.dz_max, mount.tilt_max))
+    if abs(dz) <= dz_bound and tilt <= tilt_bound:
+        return dz, tilt, None
+    return (
+        dz,
+        tilt,
+        f"estimate contradicts the mounts: the right camera {1000 * dz:+.1f} mm above the "
+        f"left and tilted {math.degrees(tilt):.2f} deg from it, beyond {slack} x sqrt(2) x "
+        f"each camera's bounds ({1000 * dz_bound:.1f} mm, {math.degrees(tilt_bound):.2f} deg)",
+    )
 
 
 def _floor_plane(grey_left, grey_right, K, unit, up_nominal, mount, scale_range):

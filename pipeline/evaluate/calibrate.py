@@ -157,6 +157,8 @@ def station_metrics(cfg: Config, station_id: str) -> dict:
     return {
         "id": station_id,
         "baseline_gt_m": float(np.linalg.norm(T_gt[:3, 3])),
+        "descriptor": calib.get("descriptor"),
+        "fallback": bool(calib.get("fallback_from")) and calib["status"] == "ok",
         "floor": floor_metrics(calib, T_l, np.array(cams["left"]["T_world_cam_prior"])),
         "prior": pose_errors(prior, T_gt),
         "prior_bounds": cams["prior_bounds"],
@@ -269,6 +271,7 @@ def calibrate_metrics(cfg: Config) -> dict:
         "common_pairs": common_pairs(stations),
         "num_ok": ours.get("ok", 0),
         "num_failed": ours.get("failed", 0),
+        "fallback_stations": [st["id"] for st in stations if st["fallback"]],
         "rotation_error_deg_median": ours.get("rotation_error_deg_median"),
         "direction_error_deg_median": ours.get("direction_error_deg_median"),
         "scale_error_pct_median": ours.get("scale_error_pct_median"),

@@ -132,6 +132,9 @@ def _calibrate_why(c: dict) -> dict[str, str]:
             else f"all {len(colony)} calibrated"
         )
     }
+    if c.get("fallback_stations"):
+        ids = c["fallback_stations"]
+        out["calibrated"] += f"; {len(ids)} by the fallback descriptor ({', '.join(ids)})"
     for key, field, fmt in (
         ("rotation_deg", "rotation_error_deg", ".3f"),
         ("direction_deg", "direction_error_deg", ".3f"),

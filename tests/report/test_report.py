@@ -36,6 +36,7 @@ def test_the_scorecard_marks_each_target_met_or_missed():
             "rotation_error_deg_median": 0.02,
             "direction_error_deg_median": 0.7,
             "scale_error_pct_median": None,  # nothing calibrated: no verdict
+            "fallback_stations": ["s01"],
             "stations": [
                 {"id": "s00", "methods": {"colony": {"status": "ok", "rotation_error_deg": 0.01}}},
                 {"id": "s01", "methods": {"colony": {"status": "ok", "rotation_error_deg": 0.03}}},
@@ -91,7 +92,9 @@ def test_the_scorecard_marks_each_target_met_or_missed():
     ]
     # a missed target says why, from the same metrics
     why = {r["key"]: r["why"] for r in rows}
-    assert why["calibrated"] == "1 of 3 failed: too few inliers (s02)"
+    assert why["calibrated"] == (
+        "1 of 3 failed: too few inliers (s02); 1 by the fallback descriptor (s01)"
+    )
     assert why["rotation_deg"] == "worst of 2 calibrated: s01 0.030, s00 0.010"
     assert why["rooms_found"] == "not found (IoU): corridor 0.05"
     assert why["tasks"] == "1 of 21 tasks not done"
