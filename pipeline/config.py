@@ -278,6 +278,7 @@ class IntegrateConfig:
     visual_threshold_px: float  #: PnP RANSAC threshold, px
     visual_min_inliers: int  #: least PnP inliers kept
     visual_min_visible: float  #: candidate share of a map in the other camera
+    visual_gate_px: float | None  #: match map points near their predicted position, px
     visual_max_correction_m: float  #: largest PnP disagreement with the poses, m
     visual_max_correction_deg: float  #: largest PnP disagreement with the poses, deg
     icp: bool  #: map-to-map factors from ICP

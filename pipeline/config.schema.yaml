@@ -653,6 +653,10 @@ properties:
         maximum: 1
         default: 0.2
         description: "Two stations are tried when this share of one's SIFT map projects into the other's left image."
+      visual_gate_px:
+        anyOf: [{type: number, exclusiveMinimum: 0}, {type: "null"}]
+        default: 40.0
+        description: "A map point matches only the other image's keypoints within this of where the poses optimised without map-to-map factors project it, px; null: any keypoint (a ratio test over the whole image)."
       visual_max_correction_m:
         type: number
         exclusiveMinimum: 0

@@ -37,10 +37,10 @@ import numpy as np
 
 from pipeline.calibrate import gating, invariants, pose, refine
 from pipeline.calibrate.features import harris_points
-from pipeline.calibrate.matching import match
 from pipeline.config import CalibrateConfig
 from pipeline.vision.epipolar import essential
 from pipeline.vision.features import sift
+from pipeline.vision.matching import match
 
 
 @dataclass

@@ -102,7 +102,7 @@ def visual_factors(
     A station in ``unscaled`` (its metric scale not measured) is located in other maps,
     but its own map, triangulated at a believed baseline, locates nothing.
     """
-    from pipeline.integrate.visual import pnp_factor, sift, station_map, visible_share
+    from pipeline.integrate.visual import sift, station_map, visible_share
 
     p = cfg.integrate
     maps, lefts, size = {}, {}, {}
@@ -118,47 +118,58 @@ def visual_factors(
     edges = []
     for a, b in itertools.combinations(sorted(lefts), 2):
         T_ab = cv.relative_pose(poses[keys[f"{a}/left"]], poses[keys[f"{b}/left"]])
-        K, w, h = size[b]
-        share_ab = visible_share(maps[a], K, w, h, T_ab) if a in maps else 0.0
-        share_ba = visible_share(maps[b], K, w, h, cv.invert_pose(T_ab)) if b in maps else 0.0
-        if max(share_ab, share_ba) < p.visual_min_visible:
-            continue
-        # the map the other camera sees more of, located in that camera
-        i, j = (a, b) if share_ab >= share_ba else (b, a)
-        res = pnp_factor(
-            maps[i],
-            lefts[j],
-            size[j][0],
-            p.visual_ratio,
-            p.visual_threshold_px,
-            p.visual_min_inliers,
-        )
-        edge = {
-            "from": i,
-            "to": j,
-            "visible": max(share_ab, share_ba),
-            "map_points": len(maps[i].points),
-        }
-        edge.update(
-            {k: res[k] for k in ("matches", "inliers", "rmse_px")},
-            accepted=res["ok"],
-            reason=res["reason"],
-        )
-        if res["ok"]:
-            T_ij = cv.relative_pose(poses[keys[f"{i}/left"]], poses[keys[f"{j}/left"]])
-            moved, turned = pose_change(T_ij, res["T"])
-            edge.update(moved_m=moved, turned_deg=turned)
-            if moved > p.visual_max_correction_m or turned > p.visual_max_correction_deg:
-                # the prior gates the correspondences' answer, as it gates the pair's matches:
-                # repeated posters and textures in other rooms give confident, wrong poses
-                edge.update(
-                    accepted=False,
-                    reason=f"contradicts the poses: {moved:.2f} m, {turned:.1f} deg from them",
-                )
-        edges.append(edge)
-        if edge["accepted"]:
-            _add_map_to_map(graph, keys, "visual", i, j, res, inliers=res["inliers"])
+        tries = []  # (share, map's station, camera's station, T map -> camera)
+        for i, j, T_ij in ((a, b, T_ab), (b, a, cv.invert_pose(T_ab))):
+            if i in maps:
+                K, w, h = size[j]
+                tries.append((visible_share(maps[i], K, w, h, T_ij), i, j, T_ij))
+        # the map the other camera sees more of first; the other way round where it fails
+        for share, i, j, T_ij in sorted(tries, key=lambda t: -t[0]):
+            if share < p.visual_min_visible:
+                continue
+            edge, res = _pnp_edge(p, maps[i], lefts[j], size[j][0], T_ij, share)
+            edges.append({"from": i, "to": j, **edge})
+            if edge["accepted"]:
+                _add_map_to_map(graph, keys, "visual", i, j, res, inliers=res["inliers"])
+                break
     return edges
+
+
+def _pnp_edge(p, map_i, view_j, K, T_ij, share: float) -> tuple[dict, dict]:
+    """PnP of a station's map in another's camera, checked against the poses' ``T_ij``.
+
+    Returns:
+        (the edge's record, `pipeline.integrate.visual.pnp_factor`'s result).
+    """
+    from pipeline.integrate.visual import pnp_factor
+
+    res = pnp_factor(
+        map_i,
+        view_j,
+        K,
+        p.visual_ratio,
+        p.visual_threshold_px,
+        p.visual_min_inliers,
+        T_ij,
+        p.visual_gate_px,
+    )
+    edge = {"visible": share, "map_points": len(map_i.points)}
+    edge.update(
+        {k: res[k] for k in ("matches", "inliers", "rmse_px")},
+        accepted=res["ok"],
+        reason=res["reason"],
+    )
+    if res["ok"]:
+        moved, turned = pose_change(T_ij, res["T"])
+        edge.update(moved_m=moved, turned_deg=turned)
+        if moved > p.visual_max_correction_m or turned > p.visual_max_correction_deg:
+            # the prior gates the correspondences' answer, as it gates the pair's matches:
+            # repeated posters and textures in other rooms give confident, wrong poses
+            edge.update(
+                accepted=False,
+                reason=f"contradicts the poses: {moved:.2f} m, {turned:.1f} deg from them",
+            )
+    return edge, res
 
 
 def fuse(

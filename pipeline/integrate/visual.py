@@ -21,11 +21,13 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from scipy.spatial import cKDTree
 
 from pipeline import conventions as cv
 from pipeline.vision import features
 from pipeline.vision.epipolar import sampson
 from pipeline.vision.features import ViewFeatures, ratio_matches
+from pipeline.vision.matching import match
 
 #: SIFT keypoints kept per image, the strongest
 NUM_FEATURES = 4000
@@ -93,14 +95,50 @@ def pnp_information(points_j: np.ndarray, K: np.ndarray, sigma_px: float) -> np.
     return info / sigma_px**2
 
 
-def pnp_factor(map_i: StationMap, view_j: ViewFeatures, K, ratio, threshold_px, min_inliers):
+def gated_matches(
+    map_i: StationMap, view_j: ViewFeatures, K, T_i_j: np.ndarray, gate_px: float, ratio: float
+) -> np.ndarray:
+    """Mutual ratio-test matches of map points to keypoints near their predicted position.
+
+    A map point's candidates are the keypoints within ``gate_px`` of where the pose
+    ``T_i_j`` projects it: the poses gate the matches as the prior gates a pair's.
+    Repeated textures (one brick, one poster in several rooms) defeat a ratio test over
+    the whole image; among the keypoints near the predicted position they do not.
+    """
+    uv, z = cv.project_points(map_i.points, K, T_i_j)
+    near = cKDTree(view_j.keypoints).query_ball_point(uv, gate_px)
+    allowed = np.zeros((len(uv), len(view_j.keypoints)), bool)
+    for row, cols in enumerate(near):
+        if z[row] > 0 and cols:
+            allowed[row, cols] = True
+    a, b = map_i.descriptors.astype(np.float64), view_j.descriptors.astype(np.float64)
+    d2 = (a**2).sum(1)[:, None] + (b**2).sum(1)[None] - 2.0 * a @ b.T
+    return match(np.sqrt(np.maximum(d2, 0.0)), allowed, ratio=ratio)
+
+
+def pnp_factor(
+    map_i: StationMap,
+    view_j: ViewFeatures,
+    K,
+    ratio,
+    threshold_px,
+    min_inliers,
+    T_i_j: np.ndarray | None = None,
+    gate_px: float | None = None,
+):
     """Camera j's pose in station i's left frame (``T_i_j``) from the map's points it sees.
+
+    With ``T_i_j`` and ``gate_px``, a map point matches only keypoints within ``gate_px``
+    of its projection under that pose (`gated_matches`); else any keypoint.
 
     Returns:
         dict with ``ok``, ``reason``, ``matches``, ``inliers``, ``rmse_px`` and, when ok,
         ``T`` and ``cov`` (6x6, GTSAM convention).
     """
-    m = ratio_matches(map_i.descriptors, view_j.descriptors, ratio, one_to_one=True)
+    if T_i_j is not None and gate_px:
+        m = gated_matches(map_i, view_j, K, T_i_j, gate_px, ratio)
+    else:
+        m = ratio_matches(map_i.descriptors, view_j.descriptors, ratio, one_to_one=True)
     out = {"matches": int(len(m)), "inliers": 0, "rmse_px": None}
     if len(m) < min_inliers:
         return {**out, "ok": False, "reason": f"{len(m)} matches < {min_inliers}"}

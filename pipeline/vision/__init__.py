@@ -8,6 +8,8 @@ Every stage may import these modules; they import only ``pipeline.conventions``,
 - `zncc`: windowed zero-mean normalised cross-correlation of two images.
 - `epipolar`: two-view geometry of matches (Sampson distances, the essential matrix).
 - `features`: SIFT keypoints and Lowe's ratio-test matching, the one SIFT code path.
+- `matching`: mutual ratio-test matches from a distance matrix, within a gating region
+  (the calibration's pose-prior region, the map-to-map factors' predicted positions).
 - `rectify`: rectification of a calibrated pair and depth back in the left camera.
 - `stereo`: semi-global matching of a rectified pair with its checks, and its search range.
 - `colour`: the one colouring of depth (turbo).

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from pipeline.calibrate.matching import match
+from pipeline.vision.matching import match
 
 
 def test_ratio_and_mutual_checks():

@@ -405,6 +405,29 @@ def test_pnp_factor_locates_a_camera_and_its_information_is_the_reprojection_one
     assert np.allclose(pnp_information(Y, K_TEST, 1.0), JtJ, rtol=1e-4, atol=1e-7 * abs(JtJ).max())
 
 
+def test_gated_pnp_matches_a_repeated_texture_where_the_poses_predict_it():
+    """Every map point's descriptor shows twice in the image (a poster in two rooms), the
+    copy 200 px off: a ratio test over the whole image keeps no match; gated by a pose a
+    few centimetres off, each point matches its own keypoint and PnP locates the camera."""
+    from pipeline.integrate.visual import StationMap, gated_matches, pnp_factor
+    from pipeline.vision.features import ViewFeatures
+
+    rng = np.random.default_rng(10)
+    X = _scene_points(rng)
+    T_ij = pose.planar_relative_pose(0.4, 0.3, 0.15, 0.4, 0.0)
+    uv, _ = cv.project_points(X, K_TEST, T_ij)
+    desc = rng.uniform(0, 1, (len(X), 128)).astype(np.float32)
+    view = ViewFeatures(np.r_[uv, uv + [200.0, 0.0]], np.r_[desc, desc])
+    guess = T_ij.copy()
+    guess[:3, 3] += [0.03, 0.0, -0.02]
+    gated = gated_matches(StationMap(X, desc), view, K_TEST, guess, 40.0, 0.8)
+    assert len(gated) == len(X) and (gated[:, 0] == gated[:, 1]).all()
+    res = pnp_factor(StationMap(X, desc), view, K_TEST, 0.8, 2.0, 20)
+    assert not res["ok"] and res["matches"] == 0
+    res = pnp_factor(StationMap(X, desc), view, K_TEST, 0.8, 2.0, 20, guess, 40.0)
+    assert res["ok"] and np.linalg.norm((np.linalg.inv(T_ij) @ res["T"])[:3, 3]) < 0.01
+
+
 def test_ratio_matches_are_one_to_one():
     from pipeline.vision.features import ratio_matches
 

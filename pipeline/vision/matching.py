@@ -1,4 +1,4 @@
-"""Descriptor matching restricted to the pose-prior gating region.
+"""Descriptor matching restricted to a gating region (where a prior pose allows a match).
 
 For every left feature the candidates are the right features inside its gating
 region (or all of them without gating); the match is the nearest candidate by
