@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import itertools
 import logging
+import math
 
 import numpy as np
 
 from pipeline import conventions as cv
 from pipeline.config import Config
+from pipeline.integrate.factors import pair_covariance
 from pipeline.integrate.graph import Factor, PoseGraph
 from pipeline.io import read_json, read_station
 
@@ -114,7 +116,11 @@ def visual_factors(
         size[sid] = (K, cams["left"]["width"], cams["left"]["height"])
         if sid not in unscaled:
             T_lr = np.asarray(calibs[sid]["T_left_right"])
-            maps[sid] = station_map(*views, K, T_lr, p.visual_ratio)
+            m = station_map(*views, K, T_lr, p.visual_ratio, cfg.sparse.disparity_sigma_px)
+            # the pair factor's translation std over its baseline: the map's scale's
+            trans_sigma = math.sqrt(pair_covariance(calibs[sid]["num_inliers"], p)[5, 5])
+            m.scale_sigma = trans_sigma / float(np.linalg.norm(T_lr[:3, 3]))
+            maps[sid] = m
     edges = []
     for a, b in itertools.combinations(sorted(lefts), 2):
         T_ab = cv.relative_pose(poses[keys[f"{a}/left"]], poses[keys[f"{b}/left"]])

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from pipeline import conventions as cv
+from pipeline.integrate.factors import along_baseline
 from pipeline.vision import features
 from pipeline.vision.epipolar import sampson
 from pipeline.vision.features import ViewFeatures, ratio_matches
@@ -45,6 +46,11 @@ class StationMap:
 
     points: np.ndarray  #: (N, 3)
     descriptors: np.ndarray  #: (N, 128) float32
+    #: (N,) each point's std along its ray from the left camera (its stereo depth's), m;
+    #: None: exact points
+    ray_sigma: np.ndarray | None = None
+    #: relative std of the map's scale (its pair's baseline's); 0: exact
+    scale_sigma: float = 0.0
 
 
 def sift(grey: np.ndarray) -> ViewFeatures:
@@ -53,9 +59,13 @@ def sift(grey: np.ndarray) -> ViewFeatures:
 
 
 def station_map(
-    left: ViewFeatures, right: ViewFeatures, K, T_left_right, ratio: float
+    left: ViewFeatures, right: ViewFeatures, K, T_left_right, ratio: float, sigma_d: float = 0.5
 ) -> StationMap:
-    """The station's metric SIFT map from its two views and its calibration."""
+    """The station's metric SIFT map from its two views and its calibration.
+
+    Each point's std along its ray is its stereo depth's, ``sigma_Z = Z^2 sigma_d / (B f)``
+    (``sigma_d``: the matching noise, px), times ``|X| / Z``.
+    """
     m = ratio_matches(left.descriptors, right.descriptors, ratio, one_to_one=True)
     if len(m) == 0:
         return StationMap(np.zeros((0, 3)), np.zeros((0, 128), np.float32))
@@ -76,23 +86,35 @@ def station_map(
     ok = (z_l > 0) & (z_r > 0) & (z_l < MAX_DEPTH)
     ok &= np.linalg.norm(uv_l - ul, axis=1) < TRIANGULATION_PX
     ok &= np.linalg.norm(uv_r - ur, axis=1) < TRIANGULATION_PX
-    return StationMap(X[ok], left.descriptors[m[ok, 0]])
+    X = X[ok]
+    baseline = float(np.linalg.norm(T_left_right[:3, 3]))
+    ray_sigma = np.linalg.norm(X, axis=1) * X[:, 2] * sigma_d / (baseline * K[0, 0])
+    return StationMap(X, left.descriptors[m[ok, 0]], ray_sigma)
 
 
-def pnp_information(points_j: np.ndarray, K: np.ndarray, sigma_px: float) -> np.ndarray:
-    """``sum J^T J / sigma^2`` of the reprojection residuals of points in camera j's frame.
+def pnp_information(
+    points_j: np.ndarray, K: np.ndarray, sigma_px: float, spread_j: np.ndarray | None = None
+) -> np.ndarray:
+    """``sum J^T C^-1 J`` of the reprojection residuals of points in camera j's frame.
 
     For ``T_i_j exp(xi)`` the point in camera j moves by ``[Y]x omega - v``, so
-    ``J = J_proj [[Y]x, -I]``.
+    ``J = J_proj [[Y]x, -I]``. Each residual's covariance ``C`` is ``sigma_px^2 I``, plus,
+    with ``spread_j`` (N, 3: each point's std along its map ray, in camera j's frame),
+    that std's image in camera j: a map point triangulated 5 m away by a 1 m baseline is
+    a few centimetres uncertain along its ray, which another view sees across.
     """
     info = np.zeros((6, 6))
     fx, fy = K[0, 0], K[1, 1]
-    for Y in points_j:
+    for k, Y in enumerate(points_j):
         x, y, z = Y
         Jp = np.array([[fx / z, 0, -fx * x / z**2], [0, fy / z, -fy * y / z**2]])
         J = Jp @ np.c_[cv.skew(Y), -np.eye(3)]
-        info += J.T @ J
-    return info / sigma_px**2
+        C = sigma_px**2 * np.eye(2)
+        if spread_j is not None:
+            v = Jp @ spread_j[k]
+            C += np.outer(v, v)
+        info += J.T @ np.linalg.solve(C, J)
+    return info
 
 
 def gated_matches(
@@ -171,8 +193,16 @@ def pnp_factor(
     proj = Y[:, :2] / Y[:, 2:] * [K[0, 0], K[1, 1]] + K[:2, 2]
     rmse = float(np.sqrt(np.mean(np.sum((proj - img[inl]) ** 2, axis=1))))
     out.update(inliers=int(len(inl)), rmse_px=rmse)
-    info = pnp_information(Y, K, max(rmse, 1.0))
-    out.update(ok=True, reason=None, T=cv.invert_pose(T_j_i), cov=np.linalg.inv(info))
+    spread = None
+    if map_i.ray_sigma is not None:
+        X = obj[inl]
+        rays = X / np.linalg.norm(X, axis=1, keepdims=True)
+        spread = (rays * map_i.ray_sigma[m[inl, 0], None]) @ R.T
+    info = pnp_information(Y, K, max(rmse, 1.0), spread)
+    T = cv.invert_pose(T_j_i)
+    # a map scaled by (1 + s) about its camera puts camera j at (1 + s) t, turned the same
+    cov = along_baseline(np.linalg.inv(info), T, map_i.scale_sigma * np.linalg.norm(T[:3, 3]))
+    out.update(ok=True, reason=None, T=T, cov=cov)
     return out
 
 

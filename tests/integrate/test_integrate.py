@@ -405,6 +405,47 @@ def test_pnp_factor_locates_a_camera_and_its_information_is_the_reprojection_one
     assert np.allclose(pnp_information(Y, K_TEST, 1.0), JtJ, rtol=1e-4, atol=1e-7 * abs(JtJ).max())
 
 
+def test_a_pnp_factor_on_a_map_scaled_off_true_covers_the_truth_with_the_map_scale_std():
+    """A map 2 % too large (its pair's scale off) puts the camera 2 % too far: stated with
+    the map's 2 % scale std the truth is inside the factor's uncertainty, without it far
+    outside (the factors were 10-80 sigma off on corridor_102 before)."""
+    from pipeline.integrate.graph import whitened_errors
+    from pipeline.integrate.visual import StationMap, pnp_factor
+    from pipeline.vision.features import ViewFeatures
+
+    rng = np.random.default_rng(11)
+    X = _scene_points(rng)
+    T_ij = pose.planar_relative_pose(1.5, 0.8, 0.3, 0.4, 0.0)
+    uv, _ = cv.project_points(X, K_TEST, T_ij)
+    uv += rng.normal(0, 0.3, uv.shape)
+    desc = rng.uniform(0, 1, (len(X), 128)).astype(np.float32)
+    errors = {}
+    for scale_sigma in (0.0, 0.02):
+        wrong = StationMap(1.02 * X, desc, scale_sigma=scale_sigma)
+        res = pnp_factor(wrong, ViewFeatures(uv, desc), K_TEST, 0.8, 2.0, 20)
+        assert res["ok"]
+        g = PoseGraph(initial={0: np.eye(4), 1: T_ij})
+        g.add(Factor("visual", 0, 1, res["T"], res["cov"]))
+        errors[scale_sigma] = whitened_errors(g, g.initial)[0]
+    assert errors[0.02] < 3.0 < 20.0 < errors[0.0], errors
+
+
+def test_station_map_points_carry_their_stereo_depth_std():
+    from pipeline.integrate.visual import station_map
+    from pipeline.vision.features import ViewFeatures
+
+    rng = np.random.default_rng(12)
+    X = _scene_points(rng)
+    T_lr = pose.planar_relative_pose(0.0, -1.0, 0.0, 0.4, 0.0)
+    ul, _ = cv.project_points(X, K_TEST, np.eye(4))
+    ur, _ = cv.project_points(X, K_TEST, T_lr)
+    desc = rng.uniform(0, 1, (len(X), 128)).astype(np.float32)
+    m = station_map(ViewFeatures(ul, desc), ViewFeatures(ur, desc), K_TEST, T_lr, 0.8, 0.5)
+    Z, r = m.points[:, 2], np.linalg.norm(m.points, axis=1)
+    # sigma_Z = Z^2 sigma_d / (B f) along the depth, times |X| / Z along the ray
+    assert np.allclose(m.ray_sigma, r * Z * 0.5 / (1.0 * K_TEST[0, 0]))
+
+
 def test_gated_pnp_matches_a_repeated_texture_where_the_poses_predict_it():
     """Every map point's descriptor shows twice in the image (a poster in two rooms), the
     copy 200 px off: a ratio test over the whole image keeps no match; gated by a pose a
