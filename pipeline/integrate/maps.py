@@ -116,7 +116,7 @@ def visual_factors(
         size[sid] = (K, cams["left"]["width"], cams["left"]["height"])
         if sid not in unscaled:
             T_lr = np.asarray(calibs[sid]["T_left_right"])
-            m = station_map(*views, K, T_lr, p.visual_ratio, cfg.sparse.disparity_sigma_px)
+            m = station_map(*views, K, T_lr, p.visual_ratio)
             # the pair factor's translation std over its baseline: the map's scale's
             trans_sigma = math.sqrt(pair_covariance(calibs[sid]["num_inliers"], p)[5, 5])
             m.scale_sigma = trans_sigma / float(np.linalg.norm(T_lr[:3, 3]))

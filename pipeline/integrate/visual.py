@@ -38,6 +38,9 @@ EPIPOLAR_PX = 1.5
 MAX_DEPTH = 12.0
 #: a point's reprojection in either view must be within this, px
 TRIANGULATION_PX = 1.5
+#: matching noise of a map point's left-right match, for its depth std, px (the sparse
+#: stage's default ``disparity_sigma_px``)
+MATCH_SIGMA_PX = 0.5
 
 
 @dataclass
@@ -59,7 +62,12 @@ def sift(grey: np.ndarray) -> ViewFeatures:
 
 
 def station_map(
-    left: ViewFeatures, right: ViewFeatures, K, T_left_right, ratio: float, sigma_d: float = 0.5
+    left: ViewFeatures,
+    right: ViewFeatures,
+    K,
+    T_left_right,
+    ratio: float,
+    sigma_d: float = MATCH_SIGMA_PX,
 ) -> StationMap:
     """The station's metric SIFT map from its two views and its calibration.
 
