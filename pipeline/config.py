@@ -303,6 +303,7 @@ class FloorplanConfig:
     max_gap_m: float  #: split faces at longer gaps, m
     min_wall_length_m: float  #: shorter pieces dropped, m
     min_room_area_m2: float  #: smaller regions are not rooms, m^2
+    close_unseen_gaps: bool  #: close wall-line gaps nothing was seen through, for rooms
 
 
 @dataclass(frozen=True)

@@ -757,6 +757,10 @@ properties:
         exclusiveMinimum: 0
         default: 2.0
         description: Smaller enclosed regions are not rooms.
+      close_unseen_gaps:
+        type: boolean
+        default: true
+        description: "For the rooms, close the gaps between collinear wall faces that the map shows nothing behind (a stretch of wall no camera looked at); false: only doors close."
 
   failures:
     type: object

@@ -20,6 +20,7 @@ from pipeline.floorplan.walls import (
     merge_door_faces,
     refine_angle,
     rooms_from_walls,
+    unseen_gaps,
 )
 from pipeline.io import read_json, staged_outputs, write_image, write_json, write_occupancy
 
@@ -154,6 +155,8 @@ def extract(points: np.ndarray, normals: np.ndarray, params) -> dict:
         if f.s1 - s >= params.min_wall_length_m:
             walls.append(f.segment(s, f.s1))
     closed += doors  # a door closes its room for the room raster
+    if params.close_unseen_gaps:
+        closed += unseen_gaps(faces, low_xy, params.door_behind_m)
     doors = merge_door_faces(doors)
     polygons, raster = rooms_from_walls(closed, params.resolution_m, params.min_room_area_m2)
     rooms = [{"id": f"room{i}", "polygon": p.round(4).tolist()} for i, p in enumerate(polygons)]

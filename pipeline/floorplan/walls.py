@@ -15,13 +15,16 @@ the door tops), and the lintels carry each wall across its doors. The steps:
 3. doors: along each face, a run of 0.5–1.6 m where, below the door tops
    (``floorplan.door_band_m``), the map has points *behind* the face (the camera
    saw through it) and none on it. The face is cut there and the run is a door;
-4. rooms: the faces, doors closed, drawn into a raster; the free cells' connected
-   components that do not reach the raster's border and are at least
-   ``floorplan.min_room_area_m2`` are rooms, traced into polygons (shapely).
+4. rooms: the faces, doors closed, drawn into a raster, with the gaps between
+   collinear faces that the map shows nothing behind closed too (an unseen stretch of
+   wall, not an opening); the free cells' connected components that do not reach the
+   raster's border and are at least ``floorplan.min_room_area_m2`` are rooms, traced
+   into polygons (shapely).
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -247,13 +250,45 @@ def doors_between(faces: list[Face], low_xy: np.ndarray, behind_m: float) -> lis
             if not DOOR_WIDTH[0] <= gap <= DOOR_WIDTH[1]:
                 continue
             span = Face(first.normal, 0.5 * (a.offset + b.offset), first.s1, second.s0, 0)
-            n, t = span.normal, span.tangent
-            d = low_xy @ n - span.offset
-            s = low_xy @ t
-            inside = (s > span.s0 + STEP) & (s < span.s1 - STEP)
-            if np.sum(inside & (d < -behind_m)) >= 5:
+            if _seen_through(span, low_xy, behind_m):
                 doors.append(span.segment())
     return doors
+
+
+def _seen_through(span: Face, low_xy: np.ndarray, behind_m: float, least: int = 5) -> bool:
+    """Whether the map has ``least`` points more than ``behind_m`` behind the span of a face."""
+    d = low_xy @ span.normal - span.offset
+    s = low_xy @ span.tangent
+    inside = (s > span.s0 + STEP) & (s < span.s1 - STEP)
+    return bool(np.sum(inside & (d < -behind_m)) >= least)
+
+
+def unseen_gaps(faces: list[Face], low_xy: np.ndarray, behind_m: float) -> list[list[float]]:
+    """Gaps between consecutive collinear faces that no camera saw through: wall or door.
+
+    A gap the map shows nothing behind (below the door tops, as `doors_between` looks)
+    is a stretch of the wall line no camera looked at, not an opening; the room raster
+    closes it, so an unseen corner of a corridor does not join it to the outside. A gap
+    seen through (a door, a side corridor's mouth) stays open.
+    """
+    out = []
+    lines: list[list[Face]] = []
+    for f in faces:
+        for line in lines:
+            if _same_line(line[0], f):
+                line.append(f)
+                break
+        else:
+            lines.append([f])
+    for line in lines:
+        line.sort(key=lambda f: f.s0)
+        for first, second in itertools.pairwise(line):
+            if second.s0 <= first.s1:
+                continue
+            span = Face(first.normal, 0.5 * (first.offset + second.offset), first.s1, second.s0, 0)
+            if not _seen_through(span, low_xy, behind_m):
+                out.append(span.segment())
+    return out
 
 
 def find_doors(face: Face, low_xy: np.ndarray, behind_m: float) -> list[tuple[float, float]]:

@@ -295,3 +295,34 @@ def test_a_corridor_between_rooms_whose_shared_wall_is_open_at_its_ends():
 def _shoelace(p):
     x, y = np.asarray(p).T
     return 0.5 * (x @ np.roll(y, -1) - y @ np.roll(x, -1))
+
+
+def test_a_corridor_whose_end_wall_no_camera_saw_is_still_a_room():
+    """The corridor's end wall and the corner beside it unseen (the robots start there facing
+    away): the gap in its wall line shows nothing behind it, so it is wall, not an opening,
+    and the corridor is a room; a gap the cameras saw through stays open."""
+    rng = np.random.default_rng(5)
+    parts = [
+        _wall(rng, (0, 0), (5, 0), (0, 1)),  # a room's wall, the corridor's south face
+        _wall(rng, (0, 0), (0, -4), (1, 0)),  # the room: x 0..5, y -4..0
+        _wall(rng, (0, -4), (5, -4), (0, 1)),
+        _wall(rng, (5, -4), (5, 0), (-1, 0)),
+        _wall(rng, (0, -0.2), (5, -0.2), (0, -1)),  # the room's inner face of that wall
+        _wall(rng, (8, 0), (8, 2), (-1, 0)),  # the corridor's far end
+        _wall(rng, (0, 2), (8, 2), (0, -1)),  # its north face
+        _wall(rng, (5, 0), (8, 0), (0, 1)),
+        _wall(rng, (0, 1.7), (0, 4), (1, 0)),  # the building's west wall, seen from y = 1.7
+    ]
+    pts = np.concatenate([p for p, _ in parts])
+    nrm = np.concatenate([n for _, n in parts])
+    corridor = {"id": "corridor", "polygon": [[0, 0], [8, 0], [8, 2], [0, 2]]}
+    plan = extract(pts, nrm, PARAMS)
+    found = room_metrics(plan["rooms"], [corridor])
+    assert found["rooms"][0]["iou"] > 0.9
+    without = extract(pts, nrm, dataclasses.replace(PARAMS, close_unseen_gaps=False))
+    assert room_metrics(without["rooms"], [corridor])["rooms"][0]["iou"] == 0.0
+    # the same gap (wider than a door) looked through, a wall beyond it, is an opening
+    beyond = _wall(rng, (-3, 0), (-3, 2), (1, 0), z=(0.0, 2.0))
+    pts2, nrm2 = np.r_[pts, beyond[0]], np.r_[nrm, beyond[1]]
+    opened = extract(pts2, nrm2, PARAMS)
+    assert room_metrics(opened["rooms"], [corridor])["rooms"][0]["iou"] == 0.0
