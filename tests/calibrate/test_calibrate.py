@@ -141,3 +141,21 @@ def test_an_estimate_off_the_mounts_fails_the_check():
         _, tilt, reason = mount_check(tilted, up, up, mount, 1.5)
         assert math.degrees(tilt) == pytest.approx(deg, abs=1e-6)
         assert (reason is not None) == fails, reason
+
+
+def test_a_pose_the_dense_refinement_cannot_confirm_fails_the_pair(tiny_run, tiny_cfg, monkeypatch):
+    """Features alone pin the heading to tenths of a degree (corridor_102 s12: 1.16 deg off,
+    branched_105 s29: 0.6 deg): where the refinement is on and cannot run, the pair fails."""
+    from pipeline.calibrate import core
+
+    args, _ = _tiny_pair(tiny_run, tiny_cfg)
+    record = {"applied": False, "reason": "too few matched, textured pixels (43 < 300)"}
+    monkeypatch.setattr(core.refine, "refine_dense", lambda *a, **k: (a[3], dict(record)))
+    params = dataclasses.replace(tiny_cfg.calibrate, fallback=None)
+    res = calibrate_pair(*args, params, stereo=tiny_cfg.dense)
+    assert res.status == "failed" and res.T_left_right is None
+    assert res.reason == (
+        "the dense refinement could not confirm the pose (too few matched, textured pixels "
+        "(43 < 300))"
+    )
+    assert calibrate_pair(*args, dataclasses.replace(params, dense_refine=False)).status == "ok"
