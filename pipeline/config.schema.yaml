@@ -645,8 +645,8 @@ properties:
       visual_min_inliers:
         type: integer
         minimum: 6
-        default: 20
-        description: A PnP result is kept with at least this many inliers.
+        default: 30
+        description: A PnP result is kept with at least this many inliers (as calibrate.min_inliers for a pair).
       visual_min_visible:
         type: number
         minimum: 0
