@@ -568,7 +568,7 @@ properties:
       require_refined_pose:
         type: boolean
         default: true
-        description: Refuse a pair whose calibration ran the dense refinement but had to keep the feature pose.
+        description: "Refuse a pair whose calibration ran the dense refinement but had to keep the feature pose: calibration fails it (then tries calibrate.fallback), and dense makes no depth of it."
       floor_plane:
         type: boolean
         default: true

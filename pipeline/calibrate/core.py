@@ -18,7 +18,8 @@
    trial baselines until it lines up in both images; else the prior baseline's.
    Where the mounts may be off, the scale puts the two cameras' mean height at the
    nominal one.
-8. Sanity: enough inliers, a pose the dense refinement confirmed (where it is on),
+8. Sanity: enough inliers, a pose the dense refinement confirmed (where it is on and
+   ``dense.require_refined_pose``),
    and an estimate inside the prior's bounds (the
    metric estimate, so a wrong scale also fails the pair); where the mounts may
    be off, also the right camera's height over the left and its tilt from it
@@ -218,7 +219,7 @@ def _attempt(
             params.dense_refine_iterations,
         )
         extra["seconds_dense_refinement"] = time.perf_counter() - t1
-        if not extra["dense_refinement"]["applied"]:
+        if stereo.require_refined_pose and not extra["dense_refinement"]["applied"]:
             # the features alone pin the heading to tenths of a degree at best
             why = extra["dense_refinement"]["reason"]
             return failed(f"the dense refinement could not confirm the pose ({why})")
