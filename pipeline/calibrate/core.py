@@ -19,11 +19,10 @@
    Where the mounts may be off, the scale puts the two cameras' mean height at the
    nominal one.
 8. Sanity: enough inliers, a pose the dense refinement confirmed (where it is on and
-   ``dense.require_refined_pose``),
-   and an estimate inside the prior's bounds (the
-   metric estimate, so a wrong scale also fails the pair); where the mounts may
-   be off, also the right camera's height over the left and its tilt from it
-   inside the mounts' bounds.
+   ``dense.require_refined_pose``), and an estimate inside the prior's bounds (the
+   metric estimate, so a wrong scale also fails the pair); where the mounts may be
+   off, also the right camera's height over the left and its tilt from it inside the
+   mounts' bounds.
 9. Fallback: a pair the configured descriptor fails (repetitive brick defeats the
    invariants' ratio test) runs again with ``fallback``'s (SIFT), through the
    same gating and checks.
