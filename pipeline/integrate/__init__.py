@@ -20,13 +20,16 @@ and (auction missions) each robot's start. Factors:
 - odometry between a robot's consecutive viewpoints (skipping failed stations'),
   the relative motion its dead reckoning believes, with the plan's noise model
   (``plan.odometry``) grown with the distance and the angle its odometer counted
-  over every leg between them (``plan.json``'s ``odometry`` log);
+  over every leg between them (``plan.json``'s ``odometry`` log), seen through the
+  robot's own camera mount where mounts may tilt (its pitch and roll from its views'
+  floors, `pipeline.integrate.mounts.robot_tilts`: a tilted mount biases every one of
+  the robot's odometry factors alike);
   missions with hand-placed stations have no odometry chain, and each viewpoint
   gets an absolute prior with ``plan.prior_xy_std`` and ``plan.prior_yaw_std_deg``
   instead, which is how their priors were drawn;
 - a pair factor from each calibrated station's ``T_left_right``; where the mounts'
   heights may be off, scaled to the robots' heights the pairs' floors and the odometry
-  give (`pipeline.integrate.heights`); where its scale is the prior's (the floor did
+  give (`pipeline.integrate.mounts`); where its scale is the prior's (the floor did
   not line up), loosened along the baseline by the prior's bound; such a pair's cloud
   and SIFT map locate no other station, and its cloud joins the map at the baseline the
   optimised graph gives it (``pair_scales_from_graph``);

@@ -22,7 +22,7 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.config import Config, IntegrateConfig
 from pipeline.integrate.graph import Factor, PoseGraph
-from pipeline.integrate.heights import common_scale, pair_scales, robot_heights
+from pipeline.integrate.mounts import common_scale, pair_scales, robot_heights, robot_tilts
 from pipeline.io import InputError, read_json
 
 log = logging.getLogger(__name__)
@@ -132,12 +132,14 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict, dict]:
     """The pose graph of the mission without map-to-map factors.
 
     Where the mounts' heights may be off, each pair's translation is first scaled to the
-    robots' heights its floors give (`pipeline.integrate.heights`; in the returned
-    records, with the factor as ``scale_from_heights``).
+    robots' heights its floors give (`pipeline.integrate.mounts`; in the returned
+    records, with the factor as ``scale_from_heights``). Where their pitch and roll may
+    be off, each robot's odometry and start prior take the mount its views' floors give.
 
     Returns:
         (graph, key of each named variable, per-station calibration records, the robots'
-        estimated camera heights (m; empty for exact mounts)).
+        estimated mounts: ``{"height_m": {robot: m}, "tilt_deg": {robot: [pitch, roll]}}``,
+        the tilts off the nominal mount; each empty where that part of the mount is exact).
     """
     plan = read_json(cfg.plan_dir / "plan.json")
     stations = {s["id"]: s for s in read_json(cfg.plan_dir / "stations.json")["stations"]}
@@ -158,6 +160,7 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict, dict]:
 
     M = mount(cfg)
     tilt, dz = tilt_stds(cfg, stations)
+    mounts = robot_mounts(cfg, calibs, stations, M, tilt)
     heights = {}
     if dz:
         heights = robot_heights(calibs, stations, cfg.camera.mount_height, dz)
@@ -169,14 +172,15 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict, dict]:
         for side in ("left", "right"):
             key(f"{sid}/{side}", stations[sid][side]["T_world_cam_prior"])
     if plan.get("mode") == "auction":
-        _odometry_chains(cfg, plan, stations, set(ok), graph, key, M, (tilt, dz))
+        _odometry_chains(cfg, plan, stations, set(ok), graph, key, M, (tilt, dz), mounts)
     else:
         yaw = math.radians(cfg.plan.prior_yaw_std_deg)
         cov = planar_covariance(yaw**2, cfg.plan.prior_xy_std**2, M, var_tilt=tilt**2, var_z=dz**2)
         for sid in ok:
             for side in ("left", "right"):
                 name = f"{sid}/{side}"
-                T = np.asarray(stations[sid][side]["T_world_cam_prior"])
+                D = mounts[stations[sid][side]["robot"]][0]
+                T = np.asarray(stations[sid][side]["T_world_cam_prior"]) @ D
                 graph.add(Factor("prior", keys[name], None, T, cov, {"view": name}))
     for sid in ok:
         c = calibs[sid]
@@ -219,7 +223,32 @@ def build_graph(cfg: Config) -> tuple[PoseGraph, dict[str, int], dict, dict]:
                 z = heights[stations[sid][side]["robot"]]
                 cov = np.array([[dz**2]])
                 graph.add(Factor("height", keys[view], None, None, cov, {"view": view}, z=z))
-    return graph, keys, calibs, heights
+    tilts = {r: list(map(math.degrees, a)) for r, (_, a) in mounts.items() if a is not None}
+    return graph, keys, calibs, {"height_m": heights, "tilt_deg": tilts}
+
+
+def robot_mounts(cfg: Config, calibs: dict, stations: dict, M: np.ndarray, tilt: float) -> dict:
+    """Each robot's mount correction ``D`` (its ``T_base_cam`` is ``M @ D``) and tilt.
+
+    Where the cameras may tilt (``tilt``, each camera's std off its mount from the
+    stations' bounds: the mount's and the floor's, which the plan does not split), ``D``
+    turns the nominal camera to the pitch and roll its views' floors give
+    (`pipeline.integrate.mounts.robot_tilts`, with ``tilt`` as both the prior's and each
+    view's std), and the tilt is that pitch and roll off the nominal (rad); elsewhere
+    ``D`` is the identity and the tilt None. The odometry's tilt std stays ``tilt``: the
+    floor under either end of a leg still tilts it.
+    """
+    robots = sorted({st[side]["robot"] for st in stations.values() for side in ("left", "right")})
+    if not tilt:
+        return {r: (np.eye(4), None) for r in robots}
+    view = math.hypot(tilt, FLOOR_UP_SIGMA)
+    out = {}
+    for r, (d_pitch, d_roll) in robot_tilts(calibs, stations, cfg.camera.pitch, tilt, view).items():
+        T = cv.robot_to_camera_pose(
+            0.0, 0.0, 0.0, cfg.camera.mount_height, cfg.camera.pitch + d_pitch, d_roll
+        )
+        out[r] = (cv.invert_pose(M) @ T, (d_pitch, d_roll))
+    return out
 
 
 def _attitude_factors(graph: PoseGraph, keys: dict, sid: str, calib: dict) -> None:
@@ -235,7 +264,7 @@ def _attitude_factors(graph: PoseGraph, keys: dict, sid: str, calib: dict) -> No
         graph.add(Factor("attitude", keys[view], None, None, cov, {"view": view}, up=up))
 
 
-def _odometry_chains(cfg, plan, stations, ok, graph, key, M, tilt) -> None:
+def _odometry_chains(cfg, plan, stations, ok, graph, key, M, tilt, mounts) -> None:
     """Start priors and the odometry factors of every robot's drive.
 
     The chain follows each robot's odometer log leg by leg (``plan.json``'s
@@ -243,7 +272,9 @@ def _odometry_chains(cfg, plan, stations, ok, graph, key, M, tilt) -> None:
     viewpoints of stations that were not captured or not calibrated all add their
     distance and turn to the next factor. The noise grows with what the robot
     *believes* it drove, its odometer's readings; the true path is not read. ``tilt``:
-    each camera's tilt and height stds off its mount (they loosen the start priors).
+    each camera's tilt and height stds off its mount (they loosen the start priors and
+    the odometry's roll, pitch and height). ``mounts``: each robot's mount correction
+    (`robot_mounts`): the believed motion is the base's, seen through the robot's mount.
     """
     starts = {r["id"]: r["start"] for r in plan["robots"]}
     tilt_std, dz_std = tilt
@@ -252,9 +283,10 @@ def _odometry_chains(cfg, plan, stations, ok, graph, key, M, tilt) -> None:
         start_cov = np.diag([START_SIGMA**2] * 6)
     for robot, legs in plan["odometry"].items():
         x, y, yaw = starts[robot]
+        D = mounts[robot][0]
         T_start = cv.robot_to_camera_pose(x, y, yaw, cfg.camera.mount_height, cfg.camera.pitch)
-        prev = key(f"start/{robot}", T_start)
-        graph.add(Factor("prior", prev, None, T_start, start_cov, {"view": f"start/{robot}"}))
+        prev = key(f"start/{robot}", T_start @ D)
+        graph.add(Factor("prior", prev, None, T_start @ D, start_cov, {"view": f"start/{robot}"}))
         prev_T, ds, turned = T_start, 0.0, 0.0
         for leg in legs:
             ds, turned = ds + leg["distance_m"], turned + leg["turned_rad"]
@@ -264,14 +296,14 @@ def _odometry_chains(cfg, plan, stations, ok, graph, key, M, tilt) -> None:
             view = f"{sid}/{side}"
             T_prior = np.asarray(stations[sid][side]["T_world_cam_prior"])
             cur = key(view, T_prior)
-            rel = cv.relative_pose(prev_T, T_prior)
+            rel = cv.relative_pose(prev_T, T_prior)  # through the nominal mount
             step = (M @ rel @ cv.invert_pose(M))[:2, 3]  # in the first pose's base frame
             graph.add(
                 Factor(
                     "odometry",
                     prev,
                     cur,
-                    rel,
+                    cv.invert_pose(D) @ rel @ D,
                     odometry_covariance(
                         ds, turned, cfg.plan.odometry, M, math.atan2(step[1], step[0]), tilt_std
                     ),

@@ -41,7 +41,7 @@ def map_to_map_factors(
 ) -> list[dict]:
     """ICP between every two stations whose clouds overlap under ``poses``; adds the good ones.
 
-    ``scales``: the factor a pair's cloud takes (`pipeline.integrate.heights`; absent: 1).
+    ``scales``: the factor a pair's cloud takes (`pipeline.integrate.mounts`; absent: 1).
     """
     from pipeline.integrate.registration import load_cloud, overlap, register
 
@@ -183,7 +183,7 @@ def fuse(
 ) -> tuple:
     """Every dense-ok station's cloud in the world, merged and voxel-downsampled.
 
-    ``scales``: the factor a pair's cloud takes (`pipeline.integrate.heights`; absent: 1).
+    ``scales``: the factor a pair's cloud takes (`pipeline.integrate.mounts`; absent: 1).
     """
     import open3d as o3d
 

@@ -85,10 +85,11 @@ def solve(cfg: Config, graph: PoseGraph, keys: dict, calibs: dict) -> tuple[dict
 def run(cfg: Config) -> Path:
     """Build, optimise and fuse; returns the map directory."""
     t0 = time.perf_counter()
-    graph, keys, calibs, heights = build_graph(cfg)
+    graph, keys, calibs, mounts = build_graph(cfg)
     ok = [sid for sid, c in calibs.items() if c["status"] == "ok"]
     rec: dict = {"status": "ok", "reason": None, "stations_used": ok}
-    rec["robot_heights_m"] = heights
+    rec["robot_heights_m"] = mounts["height_m"]
+    rec["robot_tilts_deg"] = mounts["tilt_deg"]
     rec["pair_scales_from_heights"] = pair_cloud_scales(calibs)
     rec["stations_failed"] = {sid: c["reason"] for sid, c in calibs.items() if sid not in ok}
     poses = {}

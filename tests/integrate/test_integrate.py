@@ -1,5 +1,6 @@
 """Pose-graph integration: noise models, robust optimisation, ICP factors, g2o files."""
 
+import itertools
 import math
 
 import gtsam
@@ -557,8 +558,8 @@ def test_odometry_factors_carry_the_legs_driven_between_their_viewpoints(in_tmp)
                 "num_inliers": 200,
             },
         )
-    graph, keys, _, heights = build_graph(cfg)
-    assert heights == {}  # exact mounts
+    graph, keys, _, mounts = build_graph(cfg)
+    assert mounts == {"height_m": {}, "tilt_deg": {}}  # exact mounts
     names = {k: name for name, k in keys.items()}
     factors = {names[f.j]: f for f in graph.factors if f.kind == "odometry"}
     # the true drive between consecutive calibrated viewpoints, from the GT paths
@@ -686,7 +687,7 @@ def test_a_pair_scaled_by_its_prior_is_loosened_along_its_baseline_alone():
 
 
 def test_robot_heights_come_from_the_pairs_floors_up_to_one_common_offset():
-    from pipeline.integrate.heights import pair_scales, robot_heights
+    from pipeline.integrate.mounts import pair_scales, robot_heights
 
     nominal, true = 0.4, {"r0": 0.401, "r1": 0.392, "r2": 0.405, "r3": 0.397}
     up = np.array([0.0, -math.cos(0.1), math.sin(0.1)])
@@ -724,7 +725,7 @@ def test_robot_heights_come_from_the_pairs_floors_up_to_one_common_offset():
 
 
 def test_the_common_scale_of_the_pairs_is_the_one_the_odometry_supports():
-    from pipeline.integrate.heights import common_scale
+    from pipeline.integrate.mounts import common_scale
 
     graph, _ = _two_robot_graph(np.random.default_rng(3), noise=(0.1, 0.1))
     for f in graph.factors:
@@ -736,3 +737,75 @@ def test_the_common_scale_of_the_pairs_is_the_one_the_odometry_supports():
     assert g == pytest.approx(1 / 1.02, abs=0.004)
     after = [f.T for f in graph.factors if f.kind == "pair"]
     assert all(np.array_equal(a, b) for a, b in zip(before, after, strict=True))
+
+
+def test_camera_tilt_inverts_the_mount():
+    from pipeline.integrate.mounts import camera_tilt
+
+    for pitch, roll, yaw in [(0.087, 0.0, 0.0), (0.1, 0.012, 2.0), (-0.05, -0.02, -1.0)]:
+        R = cv.robot_to_camera_pose(1.0, 2.0, yaw, 0.4, pitch, roll)[:3, :3]
+        assert camera_tilt(R.T @ np.array([0.0, 0.0, 1.0])) == pytest.approx((pitch, roll))
+
+
+def _tilted_mission(rng, mounts, floor_std, stations=12):
+    """Pairs of two robots mounted off true on a floor tilted per viewpoint: GT cameras,
+    and calib.json records whose fitted floors are the true ones."""
+    cam = CFG.camera
+    truth, records, calibs = {}, {}, {}
+    for n in range(stations):
+        sid, views = f"s{n:02d}", {}
+        for side, robot in (("left", "r0"), ("right", "r1")):
+            dp, dr = mounts[robot]
+            pose = (rng.uniform(0, 10), rng.uniform(0, 5), rng.uniform(-math.pi, math.pi))
+            tilt = tuple(rng.normal(0.0, floor_std, 2))
+            T = cv.robot_to_camera_pose(*pose, cam.mount_height, cam.pitch + dp, dr, tilt=tilt)
+            truth[(sid, side)] = (pose, T)
+            views[side] = {"robot": robot}
+        records[sid] = views
+        T_l, T_r = truth[(sid, "left")][1], truth[(sid, "right")][1]
+        calibs[sid] = {
+            "status": "ok",
+            "T_left_right": cv.relative_pose(T_l, T_r),
+            "floor_plane": {"source": "floor patches", "up_left": T_l[:3, :3].T @ [0, 0, 1]},
+        }
+    return truth, records, calibs
+
+
+def test_each_robots_mount_tilt_comes_from_its_views_floors():
+    from pipeline.integrate.mounts import robot_tilts
+
+    mounts = {"r0": (math.radians(-0.8), math.radians(0.6)), "r1": (math.radians(0.4), 0.0)}
+    floor = math.radians(0.3)
+    _, stations, calibs = _tilted_mission(np.random.default_rng(5), mounts, floor)
+    prior = math.radians(0.42)
+    est = robot_tilts(calibs, stations, CFG.camera.pitch, prior, math.hypot(prior, 1e-3))
+    for r, true in mounts.items():
+        # 12 views of 0.3 deg floor tilts: their mean to 0.09 deg; the prior shrinks it 8 %
+        assert np.degrees(np.abs(np.subtract(est[r], true))).max() < 0.2
+    # a pair that kept the nominal floor does not count; a robot no floor sees is nominal
+    for c in calibs.values():
+        c["floor_plane"]["source"] = "mount"
+    assert robot_tilts(calibs, stations, CFG.camera.pitch, prior, prior) == {
+        "r0": (0.0, 0.0),
+        "r1": (0.0, 0.0),
+    }
+
+
+def test_odometry_through_the_estimated_mount_is_the_true_motion():
+    """A robot mounted 1 deg off true: its believed motion through the nominal mount is off
+    by up to twice that after a half turn; through the mount its floors give, it is not."""
+    from pipeline.integrate.factors import robot_mounts
+
+    mounts = {"r0": (math.radians(-0.8), math.radians(0.6)), "r1": (0.0, 0.0)}
+    truth, stations, calibs = _tilted_mission(np.random.default_rng(6), mounts, 0.0, 20)
+    D = robot_mounts(CFG, calibs, stations, M, math.radians(0.42))["r0"][0]
+    views = [T for (sid, side), (_, T) in sorted(truth.items()) if side == "left"]
+    poses = [p for (sid, side), (p, _) in sorted(truth.items()) if side == "left"]
+    for (p1, T1), (p2, T2) in itertools.pairwise(zip(poses, views, strict=True)):
+        true_rel = cv.relative_pose(T1, T2)
+        believed = cv.relative_pose(_cam(*p1), _cam(*p2))  # the odometer is exact here
+        corrected = cv.invert_pose(D) @ believed @ D
+        off = cv.rotation_angle_deg(believed[:3, :3].T @ true_rel[:3, :3])
+        left = cv.rotation_angle_deg(corrected[:3, :3].T @ true_rel[:3, :3])
+        assert left < 0.1 and left < 0.1 * off + 0.01
+    assert cv.rotation_angle_deg(D[:3, :3]) == pytest.approx(1.0, abs=0.1)

@@ -1,6 +1,6 @@
-"""Each robot's camera height from the pairs' floors, and the scale it gives each pair.
+"""Each robot's camera mount from the pairs' floors: its height, and its pitch and roll.
 
-Where the mounts may be off (the stations' ``dz_max``), a pair's calibration sets its
+Heights. Where the mounts may be off (the stations' ``dz_max``), a pair's calibration sets its
 scale so that its two cameras' mean height over the floor is the nominal one
 (``calib.json`` ``floor_plane``): its metres are the true ones times
 ``2 h / (h_left + h_right)``, and pairs of different robots disagree by their robots'
@@ -16,6 +16,15 @@ That one scale the robots' odometry measures: every pair's translation is scaled
 common ``g``, and ``g`` is the one that minimises the pose graph's error (its pairs,
 odometry and priors; `common_scale`) plus its prior, the std of the robots' mean height
 over the nominal one.
+
+Pitch and roll. A mount built off true tilts its camera the same way at every viewpoint,
+so a robot's odometry between two of them, believed through the nominal mount, is off
+by that tilt turned through the robot's turns (up to twice it after a half turn): a
+bias shared by all of that robot's odometry factors, not noise. Each camera whose pair
+fitted the floor sees the world's up in its own frame, which gives its pitch and roll;
+the floor's own tilt under it turns with the robot's heading and averages out over the
+robot's views, and `robot_tilts` takes the mean, shrunk toward the nominal mount by the
+mount's stds.
 """
 
 from __future__ import annotations
@@ -110,3 +119,42 @@ def common_scale(graph: PoseGraph, prior_std: float, span: float = 4.0, steps: i
     step = grid[1] - grid[0]
     denom = y0 - 2 * y1 + y2
     return float(grid[k] + (0.5 * (y0 - y2) / denom * step if denom > 0 else 0.0))
+
+
+def camera_tilt(up: np.ndarray) -> tuple[float, float]:
+    """A camera's pitch and roll (rad) from the world's up in its own (OpenCV) frame.
+
+    The inverse of `pipeline.conventions.robot_to_camera_pose` on a level floor: its up
+    in the camera is ``(-sin(roll) cos(pitch), -cos(roll) cos(pitch), sin(pitch))``.
+    """
+    u = np.asarray(up, float) / np.linalg.norm(up)
+    return math.asin(float(np.clip(u[2], -1.0, 1.0))), math.atan2(-u[0], -u[1])
+
+
+def robot_tilts(
+    calibs: dict, stations: dict, nominal_pitch: float, prior_std: float, view_std: float
+) -> dict:
+    """Each robot's camera pitch and roll off the nominal (rad): ``{robot: (pitch, roll)}``.
+
+    The mean of the pitch and roll that its calibrated views' floors give (each view's
+    std ``view_std``: the floor's tilt and the fit's), shrunk toward the nominal mount
+    by the prior's std ``prior_std``. A robot no fitted floor sees keeps the nominal.
+    """
+    seen: dict[str, list] = {}
+    for sid, c in calibs.items():
+        plane = c.get("floor_plane") or {}
+        if c["status"] != "ok" or plane.get("source", "mount") == "mount":
+            continue
+        up_left = np.asarray(plane["up_left"], float)
+        R = np.asarray(c["T_left_right"], float)[:3, :3]
+        for side, up in (("left", up_left), ("right", R.T @ up_left)):
+            pitch, roll = camera_tilt(up)
+            seen.setdefault(stations[sid][side]["robot"], []).append((pitch - nominal_pitch, roll))
+    robots = sorted({st[side]["robot"] for st in stations.values() for side in ("left", "right")})
+    out = {}
+    for r in robots:
+        views = np.array(seen.get(r, []), float).reshape(-1, 2)
+        shrink = len(views) / (len(views) + (view_std / prior_std) ** 2)
+        mean = views.mean(axis=0) if len(views) else np.zeros(2)
+        out[r] = (float(shrink * mean[0]), float(shrink * mean[1]))
+    return out
