@@ -760,7 +760,7 @@ properties:
       close_unseen_gaps:
         type: boolean
         default: true
-        description: "For the rooms, close the gaps between collinear wall faces that the map shows nothing behind (a stretch of wall no camera looked at); false: only doors close."
+        description: "For the rooms, close what no camera looked at: the stretches of gaps between collinear wall faces that the map shows nothing behind or the wall's other face behind, the unseen ends of spaces the cameras stood in, and unseen room corners; false: only doors close."
 
   failures:
     type: object

@@ -13,8 +13,10 @@ from pipeline.config import Config
 from pipeline.floorplan.heights import MIN_CEILING_M, bands, map_heights
 from pipeline.floorplan.walls import (
     combine_bands,
+    corners,
     dominant_angle,
     doors_between,
+    end_caps,
     find_doors,
     find_faces,
     merge_door_faces,
@@ -98,8 +100,12 @@ def height_bands(points: np.ndarray, normals: np.ndarray, params) -> dict:
     return {**chosen, "bands_from": source, "heights": measured}
 
 
-def extract(points: np.ndarray, normals: np.ndarray, params) -> dict:
-    """Walls, doors and rooms of a world-frame map (points and normals (N, 3))."""
+def extract(points: np.ndarray, normals: np.ndarray, params, cameras=None) -> dict:
+    """Walls, doors and rooms of a world-frame map (points and normals (N, 3)).
+
+    ``cameras``: the map's camera centres (N, 3) or (N, 2), world; with them, the room
+    raster also closes the unseen ends of the spaces they stood in (`end_caps`).
+    """
     chosen = height_bands(points, normals, params)
     band_m, door_band_m = chosen["band_m"], chosen["door_band_m"]
     info = {
@@ -157,6 +163,10 @@ def extract(points: np.ndarray, normals: np.ndarray, params) -> dict:
     closed += doors  # a door closes its room for the room raster
     if params.close_unseen_gaps:
         closed += unseen_gaps(faces, low_xy, params.door_behind_m)
+        if cameras is not None and len(cameras):
+            cams = np.asarray(cameras, float)[:, :2]
+            closed += end_caps(faces, low_xy, params.door_behind_m, cams)
+            closed += corners(faces, high, cams)
     doors = merge_door_faces(doors)
     polygons, raster = rooms_from_walls(closed, params.resolution_m, params.min_room_area_m2)
     rooms = [{"id": f"room{i}", "polygon": p.round(4).tolist()} for i, p in enumerate(polygons)]
@@ -186,7 +196,8 @@ def run(cfg: Config) -> Path:
         plan = {"walls": [], "doors": [], "rooms": [], "status": "failed"}
         plan["reason"] = f"integration failed: {integrate['reason']}"
     else:
-        plan = extract(points, normals, p)
+        views = read_json(cfg.map_dir / "poses.json")["views"].values()
+        plan = extract(points, normals, p, np.array([np.asarray(T)[:2, 3] for T in views]))
     plan = {"schema": 1, **plan}
     band_m = plan.get("band_m")  # None: no band was cut, the raster stays empty
     band = np.zeros(len(points), bool)

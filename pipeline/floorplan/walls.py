@@ -15,11 +15,11 @@ the door tops), and the lintels carry each wall across its doors. The steps:
 3. doors: along each face, a run of 0.5–1.6 m where, below the door tops
    (``floorplan.door_band_m``), the map has points *behind* the face (the camera
    saw through it) and none on it. The face is cut there and the run is a door;
-4. rooms: the faces, doors closed, drawn into a raster, with the gaps between
-   collinear faces that the map shows nothing behind closed too (an unseen stretch of
-   wall, not an opening); the free cells' connected components that do not reach the
-   raster's border and are at least ``floorplan.min_room_area_m2`` are rooms, traced
-   into polygons (shapely).
+4. rooms: the faces, doors closed, drawn into a raster, with what no camera looked at
+   closed too (`unseen_gaps`, `end_caps`, `corners`: an unseen stretch of wall is not
+   an opening); the free cells' connected components that do not reach the raster's
+   border and are at least ``floorplan.min_room_area_m2`` are rooms, traced into
+   polygons (shapely).
 """
 
 from __future__ import annotations
@@ -49,6 +49,16 @@ MIN_ROOM_HALF_WIDTH = 0.4
 WALL_GAP = 0.3
 #: furniture stands at most this far in front of the wall behind it, m
 FURNITURE_DEPTH = 1.2
+#: a wall's two faces stand at most this far apart, m
+MAX_WALL_THICKNESS = 0.7
+#: an open face end this near a perpendicular wall's line is carried on to it, m
+MAX_EXTEND = 2.5
+#: two facing walls' open ends this far apart along them can share an end cap, m
+CAP_SHIFT = 1.5
+#: facing walls overlap at least this much along their length to share an end cap, m
+CAP_OVERLAP = 1.0
+#: map points that show a stretch was seen through
+SEEN_LEAST = 5
 
 
 @dataclass
@@ -255,7 +265,7 @@ def doors_between(faces: list[Face], low_xy: np.ndarray, behind_m: float) -> lis
     return doors
 
 
-def _seen_through(span: Face, low_xy: np.ndarray, behind_m: float, least: int = 5) -> bool:
+def _seen_through(span: Face, low_xy: np.ndarray, behind_m: float, least: int = SEEN_LEAST) -> bool:
     """Whether the map has ``least`` points more than ``behind_m`` behind the span of a face."""
     d = low_xy @ span.normal - span.offset
     s = low_xy @ span.tangent
@@ -264,12 +274,15 @@ def _seen_through(span: Face, low_xy: np.ndarray, behind_m: float, least: int = 
 
 
 def unseen_gaps(faces: list[Face], low_xy: np.ndarray, behind_m: float) -> list[list[float]]:
-    """Gaps between consecutive collinear faces that no camera saw through: wall or door.
+    """Stretches of the gaps between consecutive collinear faces that are wall or unseen.
 
-    A gap the map shows nothing behind (below the door tops, as `doors_between` looks)
-    is a stretch of the wall line no camera looked at, not an opening; the room raster
-    closes it, so an unseen corner of a corridor does not join it to the outside. A gap
-    seen through (a door, a side corridor's mouth) stays open.
+    Along a gap, a stretch the map shows nothing behind (below the door tops, as
+    `doors_between` looks) is wall no camera looked at, not an opening; so is one with
+    the wall's other face behind it (`_backed`: the room beyond was mapped from its
+    own side, so points behind do not mean this side saw through). The room raster
+    closes both, so an unseen corner of a corridor does not join it to the outside. A
+    stretch seen through with no face behind (a door, a side corridor's mouth) stays
+    open.
     """
     out = []
     lines: list[list[Face]] = []
@@ -286,9 +299,192 @@ def unseen_gaps(faces: list[Face], low_xy: np.ndarray, behind_m: float) -> list[
             if second.s0 <= first.s1:
                 continue
             span = Face(first.normal, 0.5 * (first.offset + second.offset), first.s1, second.s0, 0)
-            if not _seen_through(span, low_xy, behind_m):
-                out.append(span.segment())
+            bins = np.linspace(
+                span.s0, span.s1, max(2, int(np.ceil((span.s1 - span.s0) / STEP)) + 1)
+            )
+            d = low_xy @ span.normal - span.offset
+            seen = np.histogram(low_xy[d < -behind_m] @ span.tangent, bins)[0] > 0
+            seen = np.convolve(seen, np.ones(3), mode="same") >= 2  # one-bin holes
+            centres = 0.5 * (bins[:-1] + bins[1:])
+            closed = _backed(span, faces, centres) | ~seen
+            out += [span.segment(bins[a], bins[b]) for a, b in _runs(closed)]
     return out
+
+
+def _backed(span: Face, faces: list[Face], s: np.ndarray) -> np.ndarray:
+    """Where along ``span`` (at ``s``) a face behind it looks the other way.
+
+    That is the wall's other face, at most `MAX_WALL_THICKNESS` behind.
+    """
+    out = np.zeros(len(s), bool)
+    for g in faces:
+        thickness = span.offset + g.offset  # g's line behind span's, looking away
+        if g.normal @ span.normal < -0.99 and 0.0 < thickness <= MAX_WALL_THICKNESS:
+            out |= (s >= -g.s1) & (s <= -g.s0)
+    return out
+
+
+def end_caps(
+    faces: list[Face], low_xy: np.ndarray, behind_m: float, cameras: np.ndarray
+) -> list[list[float]]:
+    """Closing lines across the open ends of two parallel walls that no camera saw beyond.
+
+    A face and the nearest parallel wall in front of it (the face looking back, or,
+    where the cameras saw only its far side, that one: `_across`), with a camera
+    between them (``cameras``: (N, 2) camera centres, x-y), whose lines end within
+    `CAP_SHIFT` of each other with nothing on either line beyond, are the sides of one
+    space the cameras stood in, whose end wall they did not see. Where the map shows
+    nothing beyond their ends between them (below the door tops; a blob narrower than
+    half the space, such as a stray cluster of stereo points, does not count), the room raster
+    closes that end at the farther of the two, each side carried on to it (where that
+    is a door's width or more, only if nothing was seen through it); an end seen beyond
+    (a corridor opening into a hall, a mouth) stays open.
+    """
+    out = []
+    for a in faces:
+        for sign in (1.0, -1.0):
+            if not _last_on_line(a, faces, sign):
+                continue
+            width, lo_b, hi_b = _opposite(a, faces, sign)
+            if not np.isfinite(width):
+                continue
+            ends = (a.s1 if sign > 0 else a.s0, hi_b if sign > 0 else lo_b)
+            if abs(ends[0] - ends[1]) > CAP_SHIFT:
+                continue
+            cap = sign * max(sign * ends[0], sign * ends[1])
+            c_d, c_s = cameras @ a.normal - a.offset, cameras @ a.tangent
+            along = (c_s > min(a.s0, lo_b)) & (c_s < max(a.s1, hi_b))
+            if not np.any((c_d > 0) & (c_d < width) & along):
+                continue  # no camera stood between them: not a space that was mapped
+            d = low_xy @ a.normal - a.offset
+            s = low_xy @ a.tangent
+            strip = (d > -FACE_HALF_WIDTH) & (d < width + FACE_HALF_WIDTH)
+            beyond = d[strip & (sign * (s - cap) > behind_m)]
+            if len(beyond) >= SEEN_LEAST and np.ptp(beyond) >= 0.5 * width:
+                continue  # the space goes on: seen across half its width or more
+            sides = []
+            for end, far in ((ends[0], False), (ends[1], True)):
+                lo, hi = sorted((end, cap))
+                if hi - lo <= STEP:
+                    continue
+                span = Face(a.normal, a.offset, lo, hi, 0)
+                if far:  # seen through the far line: beyond it, from this side
+                    span = Face(-a.normal, -(a.offset + width), -hi, -lo, 0)
+                if hi - lo >= DOOR_WIDTH[0] and _seen_through(span, low_xy, behind_m):
+                    break
+                sides.append(span.segment())
+            else:
+                p, q = a.point(cap), a.point(cap) + width * a.normal
+                out += [*sides, [float(p[0]), float(p[1]), float(q[0]), float(q[1])]]
+    return out
+
+
+def corners(faces: list[Face], high: list[Face], cameras: np.ndarray) -> list[list[float]]:
+    """Room corners the map left open: each open wall end carried on to the wall it meets.
+
+    Walls are the faces the high band shows (``high``: above the door tops, where no
+    furniture stands; a free-standing desk's face carried on to a wall would cut its
+    room in two). A wall whose line ends (nothing beyond on it) within `MAX_EXTEND` of
+    a perpendicular wall's line, where the two make a room's inside corner (each looks
+    at the other's side of the corner) with a camera in front of both, and no wall
+    crosses the stretch between, is the same wall up to the corner: its cameras did not
+    see that stretch, or it holds a door whose jambs the map left out (a door there is
+    not looked for: both sides of such a stretch are often mapped, so points behind it
+    need not have been seen through it). Returns the stretches, for the room raster.
+    """
+    walls = [f for f in faces if any(_same_line(f, h) and _overlap(f, h) > 0 for h in high)]
+    closed = []
+    for a in walls:
+        for sign in (1.0, -1.0):
+            if not _last_on_line(a, faces, sign):
+                continue
+            end = a.s1 if sign > 0 else a.s0
+            u = sign * a.tangent
+            p = a.point(end)
+            best = None
+            for f in walls:
+                c = float(u @ f.normal)
+                if abs(c) < 0.99:
+                    continue  # not perpendicular
+                delta = (f.offset - p @ f.normal) / c
+                q = p + delta * u
+                s_q = float(q @ f.tangent)
+                if not -WALL_GAP <= delta <= MAX_EXTEND:
+                    continue
+                if not f.s0 - MAX_EXTEND <= s_q <= f.s1 + MAX_EXTEND:
+                    continue
+                body = (np.clip(s_q, f.s0, f.s1) - s_q) * f.tangent  # q to f's nearest point
+                corner = f.normal @ -u > 0 and a.normal @ body >= 0 and delta > STEP
+                crosses = f.s0 - WALL_GAP <= s_q <= f.s1 + WALL_GAP
+                if (corner or crosses) and (best is None or delta < best[0]):
+                    best = (delta, f, corner)
+            if best is None or not best[2]:
+                continue  # no corner, or a wall across the way (or at the end) before it
+            delta, f = best[0], best[1]
+            cams = (cameras @ a.normal - a.offset > 0) & (cameras @ f.normal - f.offset > 0)
+            if not cams.any():
+                continue
+            lo, hi = sorted((end, end + sign * delta))
+            stretch = Face(a.normal, a.offset, lo, hi, 0)
+            closed.append(stretch.segment())
+    return closed
+
+
+def _overlap(a: Face, b: Face) -> float:
+    """How far two faces on one line overlap along it (negative: the gap between)."""
+    return min(a.s1, b.s1) - max(a.s0, b.s0)
+
+
+def _last_on_line(face: Face, faces: list[Face], sign: float) -> bool:
+    """Whether no other face on ``face``'s line lies beyond its end in direction ``sign``."""
+    end = face.s1 if sign > 0 else face.s0
+    return not any(
+        g is not face and _same_line(face, g) and sign * (0.5 * (g.s0 + g.s1) - end) > 0
+        for g in faces
+    )
+
+
+def _across(face: Face, g: Face) -> tuple[float, float, float, float] | None:
+    """``g`` in ``face``'s frame, None unless parallel.
+
+    Returns its line's distance in front of ``face``, its extent along ``face``, and
+    its direction along ``face`` (-1: reversed).
+    """
+    c = float(g.normal @ face.normal)
+    if c < -0.99:  # looking back at face
+        return -g.offset - face.offset, -g.s1, -g.s0, -1.0
+    if c > 0.99:  # looking the same way: the far side of a wall in front
+        return g.offset - face.offset, g.s0, g.s1, 1.0
+    return None
+
+
+def _opposite(face: Face, faces: list[Face], sign: float) -> tuple[float, float, float]:
+    """The nearest wall line in front of ``face``'s end toward ``sign``: (distance, extent).
+
+    Of the faces on the nearest line that reaches over the last `CAP_OVERLAP` of
+    ``face`` toward ``sign``, the one that ends farthest that way; it must be the last
+    on its line that way and overlap ``face`` by `CAP_OVERLAP`. Distance inf where there
+    is none.
+    """
+    end = (face.s1 - CAP_OVERLAP, face.s1) if sign > 0 else (face.s0, face.s0 + CAP_OVERLAP)
+    near = []
+    for g in faces:
+        frame = _across(face, g)
+        if frame is None:
+            continue
+        w, lo, hi, along = frame
+        if w >= 2 * MIN_ROOM_HALF_WIDTH and min(end[1], hi) - max(end[0], lo) > 0:
+            near.append((w, lo, hi, along, g))
+    if not near:
+        return math.inf, 0.0, 0.0
+    nearest = min(r[0] for r in near)
+    line = [r for r in near if r[0] - nearest < 2 * FACE_HALF_WIDTH]
+    w, lo, hi, along, g = max(line, key=lambda r: sign * (r[2] if sign > 0 else r[1]))
+    if min(face.s1, hi) - max(face.s0, lo) < CAP_OVERLAP or not _last_on_line(
+        g, faces, along * sign
+    ):
+        return math.inf, 0.0, 0.0
+    return w, lo, hi
 
 
 def find_doors(face: Face, low_xy: np.ndarray, behind_m: float) -> list[tuple[float, float]]:
@@ -298,7 +494,7 @@ def find_doors(face: Face, low_xy: np.ndarray, behind_m: float) -> list[tuple[fl
     s = low_xy @ t
     near = (s >= face.s0) & (s <= face.s1)
     bins = np.arange(face.s0, face.s1 + STEP, STEP)
-    if len(bins) < 2:
+    if face.s1 - face.s0 < DOOR_WIDTH[0]:
         return []
     on = np.histogram(s[near & (np.abs(d) < FACE_HALF_WIDTH)], bins)[0] > 0
     through = np.histogram(s[near & (d < -behind_m)], bins)[0] > 0

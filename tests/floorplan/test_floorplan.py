@@ -326,3 +326,83 @@ def test_a_corridor_whose_end_wall_no_camera_saw_is_still_a_room():
     pts2, nrm2 = np.r_[pts, beyond[0]], np.r_[nrm, beyond[1]]
     opened = extract(pts2, nrm2, PARAMS)
     assert room_metrics(opened["rooms"], [corridor])["rooms"][0]["iou"] == 0.0
+
+
+def _parts(parts):
+    return np.concatenate([p for p, _ in parts]), np.concatenate([n for _, n in parts])
+
+
+def test_a_corridor_whose_end_no_camera_saw_is_closed_where_its_cameras_stood():
+    """Neither the corridor's east end wall nor the last metres of its sides were seen:
+    the sides' open ends are capped at the farther one, but only with a camera between
+    them, and not where the map shows the space going on beyond."""
+    rng = np.random.default_rng(8)
+    corridor = {"id": "corridor", "polygon": [[0, 0], [8, 0], [8, 2], [0, 2]]}
+    parts = [
+        _wall(rng, (0, 0), (0, 2), (1, 0)),  # the west end
+        _wall(rng, (0, 2), (8, 2), (0, -1)),  # the north side, seen to its end
+        _wall(rng, (0, 0), (7.4, 0), (0, 1)),  # the south side, its last 0.6 m unseen
+    ]
+    pts, nrm = _parts(parts)
+    cameras = np.array([[1.0, 1.0], [3.0, 0.8]])
+    iou = room_metrics(extract(pts, nrm, PARAMS, cameras)["rooms"], [corridor])["rooms"][0]["iou"]
+    assert iou > 0.9
+    # without cameras between them (a sampled surface, the outside of two buildings): open
+    assert room_metrics(extract(pts, nrm, PARAMS)["rooms"], [corridor])["rooms"][0]["iou"] == 0
+    # a hall beyond, seen across the corridor's width: open
+    hall = _wall(rng, (11, -2), (11, 4), (-1, 0), z=(0.0, 2.0))
+    p2, n2 = np.r_[pts, hall[0]], np.r_[nrm, hall[1]]
+    opened = extract(p2, n2, PARAMS, cameras)
+    assert room_metrics(opened["rooms"], [corridor])["rooms"][0]["iou"] == 0
+    # a stray cluster of stereo points beyond it does not open it
+    blob = _wall(rng, (9.0, 1.0), (9.0, 1.2), (-1, 0), z=(0.0, 2.0))
+    p3, n3 = np.r_[pts, blob[0]], np.r_[nrm, blob[1]]
+    capped = extract(p3, n3, PARAMS, cameras)
+    assert room_metrics(capped["rooms"], [corridor])["rooms"][0]["iou"] > 0.9
+
+
+def test_a_gap_in_a_wall_mapped_from_its_other_side_is_wall():
+    """The corridor never saw 4.5 m of its south side. The room behind 3 m of it, mapped
+    from its own stations, shows points behind that gap, but the wall's other face stands
+    there: that stretch is wall, and the rest, with nothing behind, is unseen wall; the
+    corridor and the room are two rooms. Taken whole, the gap was seen through."""
+    rng = np.random.default_rng(9)
+    corridor = {"id": "corridor", "polygon": [[0, 0], [8, 0], [8, 2], [0, 2]]}
+    room = {"id": "room", "polygon": [[0, -0.2], [5, -0.2], [5, -4], [0, -4]]}
+    parts = [
+        _wall(rng, (0, 0), (0, 2), (1, 0)),
+        _wall(rng, (8, 0), (8, 2), (-1, 0)),
+        _wall(rng, (0, 2), (8, 2), (0, -1)),
+        _wall(rng, (0, 0), (2, 0), (0, 1)),  # the corridor's south side, 2..6.5 unseen
+        _wall(rng, (6.5, 0), (8, 0), (0, 1)),
+        _wall(rng, (0, -0.2), (5, -0.2), (0, -1)),  # the room's face of that wall
+        _wall(rng, (0, -0.2), (0, -4), (1, 0)),
+        _wall(rng, (5, -0.2), (5, -4), (-1, 0)),
+        _wall(rng, (0, -4), (5, -4), (0, 1)),
+    ]
+    pts, nrm = _parts(parts)
+    plan = extract(pts, nrm, PARAMS)
+    scores = room_metrics(plan["rooms"], [corridor, room])
+    assert len(plan["rooms"]) == 2
+    assert min(r["iou"] for r in scores["rooms"]) > 0.9
+
+
+def test_a_room_corner_no_camera_saw_is_closed_but_furniture_is_not_carried_to_the_walls():
+    """The room's north-west corner unseen: 1.5 m of its north wall and 1.5 m of its west
+    one. Each is carried on to the other (a camera in the room); a desk's 1.5 m face
+    standing free beside the corner, below the door tops, is not."""
+    rng = np.random.default_rng(10)
+    room = {"id": "room", "polygon": [[0, 0], [5, 0], [5, 4], [0, 4]]}
+    parts = [
+        _wall(rng, (0, 0), (5, 0), (0, 1)),
+        _wall(rng, (5, 0), (5, 4), (-1, 0)),
+        _wall(rng, (5, 4), (1.5, 4), (0, -1)),
+        _wall(rng, (0, 2.5), (0, 0), (1, 0)),
+        _wall(rng, (0.8, 2.0), (0.8, 3.5), (-1, 0), z=(0.0, 0.8)),  # the desk's east face
+    ]
+    pts, nrm = _parts(parts)
+    cameras = np.array([[2.5, 1.5]])
+    plan = extract(pts, nrm, PARAMS, cameras)
+    assert len(plan["rooms"]) == 1
+    assert room_metrics(plan["rooms"], [room])["rooms"][0]["iou"] > 0.9
+    assert room_metrics(extract(pts, nrm, PARAMS)["rooms"], [room])["rooms"][0]["iou"] == 0

@@ -3,6 +3,7 @@ rule floorplan:
         config=stage_config("floorplan"),
         cloud=rules.integrate.output.cloud,
         info=rules.integrate.output.info,
+        poses=rules.integrate.output.poses,
     output:
         plan=f"{RESULTS}/floorplan/floorplan.json",
         svg=f"{RESULTS}/floorplan/floorplan.svg",
