@@ -283,7 +283,7 @@ def _odometry_chains(cfg, plan, stations, ok, graph, key, M, tilt, mounts) -> No
         start_cov = np.diag([START_SIGMA**2] * 6)
     for robot, legs in plan["odometry"].items():
         x, y, yaw = starts[robot]
-        D = mounts[robot][0]
+        D = mounts[robot][0] if robot in mounts else np.eye(4)  # in no station: nominal
         T_start = cv.robot_to_camera_pose(x, y, yaw, cfg.camera.mount_height, cfg.camera.pitch)
         prev = key(f"start/{robot}", T_start @ D)
         graph.add(Factor("prior", prev, None, T_start @ D, start_cov, {"view": f"start/{robot}"}))
