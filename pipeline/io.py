@@ -116,6 +116,7 @@ def write_ply(
     uv: np.ndarray | None = None,
     normals: np.ndarray | None = None,
     colors: np.ndarray | None = None,
+    scalars: dict[str, np.ndarray] | None = None,
 ) -> None:
     """Write a binary little-endian PLY mesh or point cloud.
 
@@ -126,6 +127,9 @@ def write_ply(
         uv: optional (N, 2) texture coordinates (``u``, ``v`` properties).
         normals: optional (N, 3) vertex normals.
         colors: optional (N, 3) uint8 RGB.
+        scalars: optional per-vertex properties, name to (N,) array of uint8, uint16,
+            int32 or float32 (``uchar``, ``ushort``, ``int``, ``float``); viewers that
+            do not know them skip them.
     """
     vertices = np.asarray(vertices, dtype="<f4")
     if vertices.ndim != 2 or vertices.shape[1] != 3:
@@ -149,6 +153,14 @@ def write_ply(
             raise ValueError(f"colors: expected ({n}, 3), got {colors.shape}")
         header += ["property uchar red", "property uchar green", "property uchar blue"]
         dtype += [("red", "u1"), ("green", "u1"), ("blue", "u1")]
+    extra = {}
+    for name, arr in (scalars or {}).items():
+        arr = np.asarray(arr)
+        if arr.shape != (n,) or arr.dtype.str.lstrip("<|") not in PLY_SCALARS:
+            raise ValueError(f"{name}: expected ({n},) of {sorted(PLY_SCALARS)}, got {arr.dtype}")
+        header.append(f"property {PLY_SCALARS[arr.dtype.str.lstrip('<|')]} {name}")
+        dtype.append((name, arr.dtype.newbyteorder("<")))
+        extra[name] = arr
     if faces is not None:
         faces = np.asarray(faces, dtype="<i4")
         if faces.ndim != 2 or faces.shape[1] != 3:
@@ -163,6 +175,8 @@ def write_ply(
         record[name] = floats[:, i]
     if colors is not None:
         record["red"], record["green"], record["blue"] = colors.T
+    for name, arr in extra.items():
+        record[name] = arr
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "wb") as f:
@@ -173,6 +187,16 @@ def write_ply(
             face_rec["n"] = 3
             face_rec["i"] = faces
             f.write(face_rec.tobytes())
+
+
+#: the per-vertex scalar types `write_ply` writes: numpy's to PLY's names
+PLY_SCALARS = {"u1": "uchar", "u2": "ushort", "i4": "int", "f4": "float"}
+
+
+def read_ply_scalar(path: str | Path, name: str) -> np.ndarray | None:
+    """The per-vertex property ``name`` of a PLY written by `write_ply` (None: absent)."""
+    vert, _ = _read_ply(path)
+    return np.asarray(vert[name]) if name in (vert.dtype.names or ()) else None
 
 
 def _read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
@@ -198,7 +222,10 @@ def _read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
             elif element == "face":
                 n_face = int(words[2])
         elif words[:1] == ["property"] and element == "vertex":
-            props.append((words[2], {"float": "<f4", "uchar": "u1"}[words[1]]))
+            kinds = {"float": "<f4", "uchar": "u1", "ushort": "<u2", "int": "<i4"}
+            if words[1] not in kinds:
+                raise InputError(f"{path}: vertex property {words[2]!r} of type {words[1]}")
+            props.append((words[2], kinds[words[1]]))
     vdtype = np.dtype(props)
     offset = end + len(b"end_header\n")
     try:

@@ -6,7 +6,7 @@ import yaml
 
 from pipeline import cli
 from pipeline import config as config_mod
-from pipeline.io import read_image, read_json, write_image
+from pipeline.io import read_image, read_json, read_ply_points, read_ply_scalar, write_image
 
 from .conftest import TINY, copy_run
 
@@ -80,6 +80,15 @@ def test_the_mission_goes_on_past_a_pair_that_cannot_be_calibrated(tiny_run, tmp
     assert len(calibrated) >= 2  # the others go on
     assert info["status"] == "ok"
     assert set(views) == {f"{s}/{side}" for s in calibrated for side in ("left", "right")}
+    # each map point names the station whose cameras saw it: in front of its left camera
+    station = read_ply_scalar(run / "map" / "global.ply", "station")
+    points, _ = read_ply_points(run / "map" / "global.ply")
+    used = info["stations_in_map"]
+    assert len(station) == len(points) and set(np.unique(station)) == set(range(len(used)))
+    for k, sid in enumerate(used):
+        T = np.linalg.inv(np.array(views[f"{sid}/left"]))
+        depth = points[station == k] @ T[2, :3] + T[2, 3]
+        assert (depth > 0).mean() > 0.99
     for stage in ("integrate", "floorplan"):
         assert cli.main(["evaluate", "--config", str(TINY), "--stage", stage]) == 0
 

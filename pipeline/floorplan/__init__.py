@@ -1,7 +1,8 @@
 """Floorplan stage (paper §7): a vector floor plan cut from the integrated map.
 
-``colony floorplan --config F`` reads ``results/<run>/map/global.ply`` (and the cameras
-of ``poses.json``, which tell the spaces they stood in) and writes
+``colony floorplan --config F`` reads ``results/<run>/map/global.ply`` (with each
+point's ``station``, for the sight lines through gaps in the walls), the cameras of
+``poses.json`` (the spaces they stood in) and ``integrate.json``, and writes
 ``results/<run>/floorplan/``:
 
 - ``floorplan.json``: docs/DESIGN.md's form, the same as the world's GT floor plan

@@ -24,7 +24,15 @@ from pipeline.floorplan.walls import (
     rooms_from_walls,
     unseen_gaps,
 )
-from pipeline.io import read_json, staged_outputs, write_image, write_json, write_occupancy
+from pipeline.io import (
+    InputError,
+    read_json,
+    read_ply_scalar,
+    staged_outputs,
+    write_image,
+    write_json,
+    write_occupancy,
+)
 
 log = logging.getLogger(__name__)
 
@@ -100,11 +108,13 @@ def height_bands(points: np.ndarray, normals: np.ndarray, params) -> dict:
     return {**chosen, "bands_from": source, "heights": measured}
 
 
-def extract(points: np.ndarray, normals: np.ndarray, params, cameras=None) -> dict:
+def extract(points: np.ndarray, normals: np.ndarray, params, cameras=None, origins=None) -> dict:
     """Walls, doors and rooms of a world-frame map (points and normals (N, 3)).
 
     ``cameras``: the map's camera centres (N, 3) or (N, 2), world; with them, the room
     raster also closes the unseen ends of the spaces they stood in (`end_caps`).
+    ``origins``: per point (N, 2), the camera that saw it, world x-y; with them, a gap in
+    a wall is seen through only where a sight line crosses it (`unseen_gaps`).
     """
     chosen = height_bands(points, normals, params)
     band_m, door_band_m = chosen["band_m"], chosen["door_band_m"]
@@ -136,6 +146,7 @@ def extract(points: np.ndarray, normals: np.ndarray, params, cameras=None) -> di
             **info,
         }
     low_xy, low_n = points[low, :2], normals[low, :2]
+    low_origins = None if origins is None else np.asarray(origins, float)[low, :2]
 
     def faces_at(theta):
         args = (theta, params.min_points, params.max_gap_m, params.min_wall_length_m)
@@ -162,7 +173,7 @@ def extract(points: np.ndarray, normals: np.ndarray, params, cameras=None) -> di
             walls.append(f.segment(s, f.s1))
     closed += doors  # a door closes its room for the room raster
     if params.close_unseen_gaps:
-        closed += unseen_gaps(faces, low_xy, params.door_behind_m)
+        closed += unseen_gaps(faces, low_xy, params.door_behind_m, low_origins)
         if cameras is not None and len(cameras):
             cams = np.asarray(cameras, float)[:, :2]
             closed += end_caps(faces, low_xy, params.door_behind_m, cams)
@@ -177,6 +188,25 @@ def extract(points: np.ndarray, normals: np.ndarray, params, cameras=None) -> di
         room_raster=raster,
     )
     return {"walls": walls, "doors": doors, "rooms": rooms, "status": "ok", "reason": None, **info}
+
+
+def sight_origins(cfg: Config, integrate: dict, views: dict) -> np.ndarray | None:
+    """Per point of ``global.ply``, the x-y of the left camera of the station that saw it.
+
+    From its ``station`` property (an index into integrate.json's ``stations_in_map``);
+    None for a map written without it.
+    """
+    station = read_ply_scalar(cfg.map_dir / "global.ply", "station")
+    used = integrate.get("stations_in_map") or []
+    if station is None or not used:
+        return None
+    centres = np.array([np.asarray(views[f"{sid}/left"])[:2, 3] for sid in used])
+    if station.max(initial=0) >= len(used):
+        raise InputError(
+            f"{cfg.map_dir / 'global.ply'}: a point's station {int(station.max())} is not one "
+            f"of integrate.json's {len(used)} stations_in_map"
+        )
+    return centres[station]
 
 
 def run(cfg: Config) -> Path:
@@ -196,8 +226,9 @@ def run(cfg: Config) -> Path:
         plan = {"walls": [], "doors": [], "rooms": [], "status": "failed"}
         plan["reason"] = f"integration failed: {integrate['reason']}"
     else:
-        views = read_json(cfg.map_dir / "poses.json")["views"].values()
-        plan = extract(points, normals, p, np.array([np.asarray(T)[:2, 3] for T in views]))
+        views = read_json(cfg.map_dir / "poses.json")["views"]
+        centres = np.array([np.asarray(T)[:2, 3] for T in views.values()]).reshape(-1, 2)
+        plan = extract(points, normals, p, centres, sight_origins(cfg, integrate, views))
     plan = {"schema": 1, **plan}
     band_m = plan.get("band_m")  # None: no band was cut, the raster stays empty
     band = np.zeros(len(points), bool)

@@ -59,6 +59,10 @@ CAP_SHIFT = 1.5
 CAP_OVERLAP = 1.0
 #: map points that show a stretch was seen through
 SEEN_LEAST = 5
+#: a wall runs across a line when it goes on this far past it on both sides, m
+CROSS_MARGIN = 0.25
+#: sight lines through a 5 cm bin of a gap that show it was seen through
+SIGHT_LEAST = 2
 
 
 @dataclass
@@ -273,16 +277,19 @@ def _seen_through(span: Face, low_xy: np.ndarray, behind_m: float, least: int = 
     return bool(np.sum(inside & (d < -behind_m)) >= least)
 
 
-def unseen_gaps(faces: list[Face], low_xy: np.ndarray, behind_m: float) -> list[list[float]]:
+def unseen_gaps(
+    faces: list[Face], low_xy: np.ndarray, behind_m: float, origins: np.ndarray | None = None
+) -> list[list[float]]:
     """Stretches of the gaps between consecutive collinear faces that are wall or unseen.
 
-    Along a gap, a stretch the map shows nothing behind (below the door tops, as
-    `doors_between` looks) is wall no camera looked at, not an opening; so is one with
-    the wall's other face behind it (`_backed`: the room beyond was mapped from its
-    own side, so points behind do not mean this side saw through). The room raster
-    closes both, so an unseen corner of a corridor does not join it to the outside. A
-    stretch seen through with no face behind (a door, a side corridor's mouth) stays
-    open.
+    Along a gap, a stretch no camera saw through (`_seen_through_bins`: below the door
+    tops, as `doors_between` looks) is wall no camera looked at, not an opening; so is
+    one with the wall's other face behind it (`_backed`: the room beyond was mapped from
+    its own side). The room raster closes both, and the openings between them narrower
+    than the widest door (a door closes its room anyway), so an unseen corner of a
+    corridor does not join it to the outside. Only a stretch seen through, with no face
+    behind, wider than a door (a side corridor's mouth) stays open. ``origins``: each
+    low-band point's camera (N, 2), for sight lines.
     """
     out = []
     lines: list[list[Face]] = []
@@ -300,15 +307,68 @@ def unseen_gaps(faces: list[Face], low_xy: np.ndarray, behind_m: float) -> list[
                 continue
             span = Face(first.normal, 0.5 * (first.offset + second.offset), first.s1, second.s0, 0)
             bins = np.linspace(
-                span.s0, span.s1, max(2, int(np.ceil((span.s1 - span.s0) / STEP)) + 1)
+                span.s0, span.s1, max(4, int(np.ceil((span.s1 - span.s0) / STEP)) + 1)
             )
-            d = low_xy @ span.normal - span.offset
-            seen = np.histogram(low_xy[d < -behind_m] @ span.tangent, bins)[0] > 0
-            seen = np.convolve(seen, np.ones(3), mode="same") >= 2  # one-bin holes
+            seen = _seen_through_bins(span, low_xy, behind_m, bins, origins)
             centres = 0.5 * (bins[:-1] + bins[1:])
             closed = _backed(span, faces, centres) | ~seen
+            for a, b in _runs(~closed):
+                if bins[b] - bins[a] <= DOOR_WIDTH[1]:
+                    closed[a:b] = True  # a door or a slit: closed for the rooms
+            for s0, s1 in _passages(span, faces):
+                closed &= (centres < s0) | (centres > s1)
             out += [span.segment(bins[a], bins[b]) for a, b in _runs(closed)]
     return out
+
+
+def _passages(span: Face, faces: list[Face]) -> list[tuple[float, float]]:
+    """Stretches of ``span`` between two walls that run across its line facing each other.
+
+    A corridor crossing the line of two rooms' collinear walls: its walls go on past
+    the line on both sides (by `CROSS_MARGIN`), so the gap between them is the corridor,
+    however little of it the cameras saw through.
+    """
+    crossing = []
+    for f in faces:
+        c = float(f.normal @ span.tangent)
+        if abs(c) < 0.99:
+            continue
+        s_f = f.offset / c  # f's line along span's tangent
+        q = span.point(s_f) @ f.tangent  # span's line along f's
+        within = span.s0 - WALL_GAP <= s_f <= span.s1 + WALL_GAP
+        if within and f.s0 + CROSS_MARGIN < q < f.s1 - CROSS_MARGIN:
+            crossing.append((s_f, c))
+    crossing.sort()
+    return [
+        (a, b)
+        for (a, ca), (b, cb) in itertools.pairwise(crossing)
+        if ca > 0 > cb and b - a > DOOR_WIDTH[1]  # the left one faces right, the right left
+    ]
+
+
+def _seen_through_bins(
+    span: Face, low_xy: np.ndarray, behind_m: float, bins: np.ndarray, origins=None
+) -> np.ndarray:
+    """Per bin along ``span``, whether a camera saw through it (one-bin holes filled).
+
+    With ``origins`` (each point's camera, (N, 2)), where `SIGHT_LEAST` sight lines
+    cross the bin, from a camera on one side of the span to a point more than
+    ``behind_m`` beyond it on the other: points beyond that cameras on their own side saw
+    (the room beyond, mapped from its own stations) do not count. Without, where the
+    map has any point behind the bin.
+    """
+    d = low_xy @ span.normal - span.offset
+    behind = d < -behind_m
+    if origins is None:
+        seen = np.histogram(low_xy[behind] @ span.tangent, bins)[0] > 0
+    else:
+        c = origins @ span.normal - span.offset
+        sel = (behind & (c > 0)) | ((d > behind_m) & (c < 0))
+        t = c[sel] / (c[sel] - d[sel])  # where the sight line crosses the span's line
+        s_c = origins[sel] @ span.tangent
+        cross = s_c + t * (low_xy[sel] @ span.tangent - s_c)
+        seen = np.histogram(cross, bins)[0] >= SIGHT_LEAST
+    return np.convolve(seen, np.ones(3), mode="same") >= 2
 
 
 def _backed(span: Face, faces: list[Face], s: np.ndarray) -> np.ndarray:

@@ -9,9 +9,12 @@ every station's ``calib.json`` and dense cloud, and writes ``results/<run>/map/`
   optimised, views of failed stations absent (docs/DESIGN.md), plus the robots' starts
   and the g2o ids;
 - ``global.ply``: every pair cloud moved into the world by its optimised left pose,
-  merged and voxel-downsampled with normals and colours;
+  merged and voxel-downsampled with normals and colours, and per point ``station``:
+  the index in ``stations_in_map`` of the station whose cloud saw it (the floor plan's
+  sight lines start at its left camera);
 - ``integrate.json``: status, reason, factors, ICP edges, graph error before and
-  after, the factors the robust optimiser rejected, timings.
+  after, the factors the robust optimiser rejected, the robots' estimated mounts,
+  the stations in the map, timings.
 
 Variables are the camera poses of both viewpoints of every calibrated station,
 and (auction missions) each robot's start. Factors:

@@ -184,11 +184,17 @@ def fuse(
     """Every dense-ok station's cloud in the world, merged and voxel-downsampled.
 
     ``scales``: the factor a pair's cloud takes (`pipeline.integrate.mounts`; absent: 1).
+
+    Returns:
+        (points, normals, uint8 colours, the stations used, and per point the index in
+        them of the station whose cloud gave its nearest merged point: whose cameras
+        saw it, which the floor plan's sight lines need).
     """
     import open3d as o3d
+    from scipy.spatial import cKDTree
 
     merged = o3d.geometry.PointCloud()
-    used = []
+    used, owner = [], []
     for sid in stations_ok:
         info_path = cfg.pairs_dir / sid / "dense.json"
         if not info_path.is_file() or read_json(info_path)["status"] != "ok":
@@ -197,13 +203,18 @@ def fuse(
         pcd.scale((scales or {}).get(sid, 1.0), center=np.zeros(3))
         pcd.transform(poses_by_name[f"{sid}/left"])
         merged += pcd
+        owner.append(np.full(len(pcd.points), len(used), np.uint16))
         used.append(sid)
+    source = np.asarray(merged.points).copy()
     merged = merged.voxel_down_sample(cfg.integrate.fuse_voxel_m)
     pts = np.asarray(merged.points)
+    station = np.zeros(len(pts), np.uint16)
+    if len(pts):
+        station = np.concatenate(owner)[cKDTree(source).query(pts)[1]]
     normals = np.asarray(merged.normals) if merged.has_normals() else np.zeros_like(pts)
     colours = (
         np.clip(np.asarray(merged.colors) * 255 + 0.5, 0, 255).astype(np.uint8)
         if merged.has_colors()
         else np.zeros((len(pts), 3), np.uint8)
     )
-    return pts, normals, colours, used
+    return pts, normals, colours, used, station

@@ -108,10 +108,10 @@ def run(cfg: Config) -> Path:
     if poses:
         rec["pair_scales_from_graph"] = graph_scales(calibs, by_name, unscaled(calibs))
         scales = {**pair_cloud_scales(calibs), **rec["pair_scales_from_graph"]}
-        pts, normals, colours, used = fuse(cfg, by_name, ok, scales)
+        pts, normals, colours, used, station = fuse(cfg, by_name, ok, scales)
     else:
         pts = normals = np.zeros((0, 3))
-        colours, used = np.zeros((0, 3), np.uint8), []
+        colours, used, station = np.zeros((0, 3), np.uint8), [], np.zeros(0, np.uint16)
     rec["seconds_fuse"] = time.perf_counter() - t3
     rec["stations_in_map"] = used
     rec["num_points"] = int(len(pts))
@@ -123,7 +123,9 @@ def run(cfg: Config) -> Path:
             tmp / "poses.json",
             {"schema": 1, "views": views, "starts": starts, "g2o_ids": keys},
         )
-        write_ply(tmp / "global.ply", pts, normals=normals, colors=colours)
+        write_ply(
+            tmp / "global.ply", pts, normals=normals, colors=colours, scalars={"station": station}
+        )
         rec["seconds"] = time.perf_counter() - t0
         write_json(tmp / "integrate.json", {"schema": 1, **rec})
     if rec["status"] == "ok":

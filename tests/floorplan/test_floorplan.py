@@ -406,3 +406,70 @@ def test_a_room_corner_no_camera_saw_is_closed_but_furniture_is_not_carried_to_t
     assert len(plan["rooms"]) == 1
     assert room_metrics(plan["rooms"], [room])["rooms"][0]["iou"] > 0.9
     assert room_metrics(extract(pts, nrm, PARAMS)["rooms"], [room])["rooms"][0]["iou"] == 0
+
+
+def test_scalar_properties_of_a_point_cloud_round_trip_and_other_viewers_skip_them(tmp_path):
+    import open3d as o3d
+
+    from pipeline.io import read_ply_scalar, write_ply
+
+    rng = np.random.default_rng(3)
+    pts = rng.uniform(0, 1, (50, 3))
+    station = rng.integers(0, 7, 50).astype(np.uint16)
+    path = tmp_path / "c.ply"
+    write_ply(
+        path, pts, normals=pts, colors=np.zeros((50, 3), np.uint8), scalars={"station": station}
+    )
+    assert np.array_equal(read_ply_scalar(path, "station"), station)
+    assert read_ply_scalar(path, "weight") is None
+    cloud = o3d.io.read_point_cloud(str(path))
+    assert np.allclose(np.asarray(cloud.points), pts, atol=1e-6) and cloud.has_normals()
+    with pytest.raises(ValueError, match="station"):
+        write_ply(path, pts, scalars={"station": station.astype(np.int64)})
+
+
+def test_a_gap_is_seen_through_only_where_a_sight_line_crosses_it():
+    """Two rooms side by side, their shared wall's faces seen only at its ends, each room
+    mapped by its own camera. Points lie behind the wall's middle from either room, but
+    no sight line crosses it: with each point's camera it is wall, and the rooms are two;
+    by points behind alone, it is an opening that joins them."""
+    rng = np.random.default_rng(11)
+    rooms = [
+        {"id": "a", "polygon": [[0, 0], [4, 0], [4, 4], [0, 4]]},
+        {"id": "b", "polygon": [[0, 4], [4, 4], [4, 8], [0, 8]]},
+    ]
+    parts = [  # room a (camera at 2, 1) and room b (camera at 2, 7)
+        (_wall(rng, (0, 0), (4, 0), (0, 1)), (2, 1)),
+        (_wall(rng, (0, 0), (0, 4), (1, 0)), (2, 1)),
+        (_wall(rng, (4, 0), (4, 4), (-1, 0)), (2, 1)),
+        (_wall(rng, (0, 4), (0.8, 4), (0, -1)), (2, 1)),  # the shared wall from a's side
+        (_wall(rng, (3.2, 4), (4, 4), (0, -1)), (2, 1)),
+        (_wall(rng, (0, 8), (4, 8), (0, -1)), (2, 7)),
+        (_wall(rng, (0, 4), (0, 8), (1, 0)), (2, 7)),
+        (_wall(rng, (4, 4), (4, 8), (-1, 0)), (2, 7)),
+    ]
+    pts = np.concatenate([p for (p, _), _ in parts])
+    nrm = np.concatenate([n for (_, n), _ in parts])
+    origins = np.concatenate([np.tile(c, (len(p), 1)) for (p, _), c in parts]).astype(float)
+    cameras = np.array([[2.0, 1.0], [2.0, 7.0]])
+    seen = extract(pts, nrm, PARAMS, cameras, origins)
+    assert len(seen["rooms"]) == 2
+    assert min(r["iou"] for r in room_metrics(seen["rooms"], rooms)["rooms"]) > 0.85
+    behind = extract(pts, nrm, PARAMS, cameras)
+    assert len(behind["rooms"]) < 2
+
+
+def test_a_corridor_crossing_the_line_of_two_rooms_walls_stays_open():
+    """A side corridor (x 4..6) runs north across the line y = 4 of two rooms' collinear
+    walls; the cameras saw along it, so few sight lines cross that line: the walls
+    running across it keep the gap between them open, one corridor."""
+    from pipeline.floorplan.walls import Face, _passages
+
+    wall = Face(np.array([0.0, -1.0]), -4.0, 0.0, 10.0, 0)  # y = 4, facing south
+    span = Face(wall.normal, wall.offset, 4.0, 6.0, 0)  # its gap over x 4..6
+    west = Face(np.array([1.0, 0.0]), 4.0, 1.0, 8.0, 0)  # x = 4 facing east, y 1..8
+    east = Face(np.array([-1.0, 0.0]), -6.0, -8.0, -1.0, 0)  # x = 6 facing west
+    assert [tuple(np.round(p, 6)) for p in _passages(span, [west, east])] == [(4.0, 6.0)]
+    # a partition meeting the line from one side only (a T) is no passage
+    stub = Face(np.array([1.0, 0.0]), 4.0, 4.1, 8.0, 0)
+    assert _passages(span, [stub, east]) == []
