@@ -21,8 +21,6 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3.11 -m venv .venv
 	$(PY) -m pip install -q --upgrade pip
-	# torch first, pinned: pip takes the CPU build on this machine's disk.
-	$(PY) -m pip install -q torch==2.13.0
 	$(PY) -m pip install -q -e '.[dev,bench]'
 	rm -f .venv/.installed-* && touch $(STAMP)
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 import types
 import typing
@@ -23,6 +24,8 @@ import yaml
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SCHEMA_PATH = Path(__file__).resolve().parent / "config.schema.yaml"
+#: libyaml's parser where PyYAML was built with it (the same documents, ten times faster)
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 #: The sections of the run config each stage (and each stage's evaluation) reads.
 STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
@@ -488,10 +491,14 @@ SECTIONS = tuple(
 # ---------------------------------------------------------------- loading
 
 
+@functools.cache
 def load_schema() -> dict:
-    """The run-configuration JSON schema (``pipeline/config.schema.yaml``)."""
+    """The run-configuration JSON schema (``pipeline/config.schema.yaml``), read once.
+
+    Shared between callers, who must not change it (validation copies the defaults it fills in).
+    """
     with open(SCHEMA_PATH) as f:
-        return yaml.safe_load(f)
+        return yaml.load(f, Loader=SAFE_LOADER)
 
 
 def _with_defaults(validator_class):
@@ -703,7 +710,7 @@ def read_yaml(path: str | Path) -> object:
         raise ConfigError(f"{path}: config file not found")
     try:
         with open(path) as f:
-            return yaml.safe_load(f)
+            return yaml.load(f, Loader=SAFE_LOADER)
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
 

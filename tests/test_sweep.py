@@ -33,20 +33,16 @@ def test_a_sweep_without_variants_is_named():
         sweep.variant_configs(cfg)
 
 
-def test_a_small_sweep_runs_every_variant_and_draws_the_curve(in_tmp):
-    data = yaml.safe_load((REPO / "configs" / "tiny_auction.yaml").read_text())
-    data["run"] = "tsweep"
-    data["sweep"] = {"failed_robots": [[], ["r1"]], "failure_time": 10.0}
-    (in_tmp / "s.yaml").write_text(yaml.safe_dump(data))
-    cfg = config_mod.load(in_tmp / "s.yaml")
-    page = sweep.run(cfg, cores=2)
-    rows = read_json(in_tmp / "results" / "tsweep" / "metrics" / "sweep.json")["variants"]
+def test_a_small_sweep_runs_every_variant_and_draws_the_curve(auction_sweep):
+    work, page = auction_sweep
+    rows = read_json(work / "results" / "tsweep" / "metrics" / "sweep.json")["variants"]
     assert [r["num_failed"] for r in rows] == [0, 1]
     for r in rows:
-        assert (in_tmp / "reports" / r["run"] / "index.html").is_file()
+        assert (work / "reports" / r["run"] / "index.html").is_file()
         assert 0 <= r["map_completeness_10cm"] <= 1 and r["tasks_done"] == r["tasks"]
-    plan = read_json(in_tmp / "results" / "tsweep-1failed" / "plan" / "plan.json")
-    assert {r["id"]: r["failed_at"] for r in plan["robots"]}["r1"] == 10.0
+    plan = read_json(work / "results" / "tsweep-1failed" / "plan" / "plan.json")
+    assert {r["id"]: r["failed_at"] for r in plan["robots"]}["r2"] == 20.0
+    assert all(r["failed_at"] is None for r in plan["robots"] if r["id"] != "r2")
     html = page.read_text()
     assert "sweep.png" in html and (page.parent / "sweep.png").is_file()
     assert 'href="../tsweep-1failed/index.html"' in html

@@ -406,14 +406,20 @@ def test_the_browser_check_sees_a_broken_page(tmp_path):
     assert (tmp_path / "shot.png").stat().st_size > 0
 
 
-def test_auctioned_stations_fan_out_to_renders(tmp_path):
-    proc = _snakemake(tmp_path, REPO / "configs" / "tiny_auction.yaml")
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    run = tmp_path / "results" / "tiny_auction"
+def test_auctioned_stations_fan_out_to_renders(auction_sweep):
+    """configs/tiny_auction.yaml run to its report: the failure sweep's variant that loses
+    r2 at 20 s is that config under another run name (shared, so the suite runs it once)."""
+    tmp_path, _ = auction_sweep
+    variant = yaml.safe_load(
+        (tmp_path / "results" / "tsweep" / "sweep" / "tsweep-1failed.yaml").read_text()
+    )
+    shipped = yaml.safe_load((REPO / "configs" / "tiny_auction.yaml").read_text())
+    assert {**variant, "run": "tiny_auction"} == shipped
+    run = tmp_path / "results" / "tsweep-1failed"
     stations = read_json(run / "plan" / "stations.json")["stations"]
     assert len(stations) >= 2
     for st in stations:  # the checkpoint rendered exactly the planned stations
-        assert (tmp_path / "renders" / "tiny_auction" / st["id"] / "cameras.json").is_file()
+        assert (tmp_path / "renders" / "tsweep-1failed" / st["id"] / "cameras.json").is_file()
     plan = read_json(run / "metrics" / "plan.json")
     assert plan["num_failures"] == 1 and plan["num_tasks_done"] == plan["num_tasks"]
     info = read_json(run / "map" / "integrate.json")
@@ -431,10 +437,10 @@ def test_auctioned_stations_fan_out_to_renders(tmp_path):
     assert read_json(metrics / "dense.json")["completeness"] > 0.6
     summary = read_json(metrics / "summary.json")
     assert [r["quantity"] for r in _untimed(summary["scorecard"]) if r["ok"] is False] == []
-    html = (tmp_path / "reports" / "tiny_auction" / "index.html").read_text()
+    html = (tmp_path / "reports" / "tsweep-1failed" / "index.html").read_text()
     assert (
         "assets/tours.png" in html
-        and (tmp_path / "reports" / "tiny_auction" / "assets" / "tours.png").is_file()
+        and (tmp_path / "reports" / "tsweep-1failed" / "assets" / "tours.png").is_file()
     )
 
 

@@ -1,6 +1,6 @@
 """Multi-scale Harris interest points, spread over the image (paper §4.1, Figure 4).
 
-Harris responses (kornia) of the image smoothed at several scales, each
+Harris responses of the image smoothed at several scales, each
 scale-normalised; local maxima in 3x3 neighbourhoods; then adaptive non-maximal
 suppression (Brown, Szeliski & Winder 2005) keeps the points that are strongest
 within the largest radius, which spreads them over the image instead of
@@ -9,6 +9,7 @@ clustering them on the most textured patch.
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 ANMS_ROBUST = 0.9  # a neighbour suppresses a point only if clearly stronger
@@ -36,23 +37,17 @@ def harris_points(
     Returns:
         (points (N, 2) float64 ``(x, y)``, scale (N,), response (N,)), strongest first.
     """
-    import kornia
-    import torch  # here, not at import: every stage that imports this package pays for it
-
     img = np.asarray(grey)
     if img.ndim != 2:
         raise ValueError(f"grey: expected an (H, W) image, got shape {img.shape}")
     img = img.astype(np.float32) / (255.0 if img.dtype == np.uint8 else 1.0)
-    t = torch.from_numpy(np.ascontiguousarray(img))[None, None]
-    h, w = img.shape
     pts, scl, resp = [], [], []
     for s in scales:
         ksize = 2 * int(np.ceil(3 * s)) + 1
-        blurred = kornia.filters.gaussian_blur2d(t, (ksize, ksize), (s, s)) if s > 0 else t
-        r = kornia.feature.harris_response(blurred, k=k) * s**4
-        peak = torch.nn.functional.max_pool2d(r, 3, stride=1, padding=1)
-        r = r[0, 0].numpy()
-        is_max = (r == peak[0, 0].numpy()) & (r > rel_threshold * max(r.max(), 1e-12))
+        blurred = _blur(img, ksize, s) if s > 0 else img
+        r = harris_response(blurred, k) * s**4
+        peak = cv2.dilate(r, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_REPLICATE)
+        is_max = (r == peak) & (r > rel_threshold * max(r.max(), 1e-12))
         is_max[:border] = is_max[-border:] = False
         is_max[:, :border] = is_max[:, -border:] = False
         v, u = np.nonzero(is_max)
@@ -64,6 +59,25 @@ def harris_points(
     response = np.concatenate(resp)
     keep = anms(points, response, num)
     return points[keep], scale[keep], response[keep]
+
+
+def harris_response(img: np.ndarray, k: float = 0.04) -> np.ndarray:
+    """Harris response det(M) - k trace(M)^2 of a float32 image.
+
+    M: the products of Sobel gradients (divided by 8, so a unit ramp gives 1; border
+    replicated) under a 7x7 Gaussian of σ = 1.
+    """
+    dx = cv2.Sobel(img, cv2.CV_32F, 1, 0, ksize=3, scale=0.125, borderType=cv2.BORDER_REPLICATE)
+    dy = cv2.Sobel(img, cv2.CV_32F, 0, 1, ksize=3, scale=0.125, borderType=cv2.BORDER_REPLICATE)
+    dx2, dy2, dxy = (_blur(p, 7, 1.0) for p in (dx * dx, dy * dy, dx * dy))
+    return dx2 * dy2 - dxy * dxy - k * (dx2 + dy2) ** 2
+
+
+def _blur(img: np.ndarray, ksize: int, sigma: float) -> np.ndarray:
+    """Gaussian smoothing, the border mirrored about its edge pixel."""
+    return cv2.GaussianBlur(
+        img, (ksize, ksize), sigma, sigmaY=sigma, borderType=cv2.BORDER_REFLECT_101
+    )
 
 
 def _subpixel(r: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:

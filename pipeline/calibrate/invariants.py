@@ -13,7 +13,7 @@ its tensors gives quantities unchanged by image rotation. The standard set of 9
 They are computed here as literal tensor contractions (``einsum``), so their
 invariance follows from the algebra rather than from hand-expanded formulas
 (where public implementations slip). Derivatives are scale-normalised
-(order-n derivatives times σ^n) and computed with kornia's separable filters at
+(order-n derivatives times σ^n) and computed with separable filters (OpenCV) at
 several σ. For matching, each invariant is mapped through a signed root of its
 degree (so all have the units of an intensity) — a monotone map that keeps the
 invariance — and descriptors are compared with a Mahalanobis distance whose
@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import numpy as np
 
 EPS2 = np.array([[0.0, 1.0], [-1.0, 0.0]])
@@ -61,22 +62,22 @@ def local_jet(image: np.ndarray, sigma: float) -> dict[tuple[int, int], np.ndarr
     Returns:
         {(a, b): (H, W) float64 map of d^(a+b) L / dx^a dy^b, times sigma^(a+b)}.
     """
-    import kornia
-    import torch  # here, not at import: every stage that imports this package pays for it
-
-    img = np.array(image, dtype=np.float64)  # a contiguous copy (torch refuses negative strides)
+    img = np.array(image, dtype=np.float64)
     if img.ndim != 2:
         raise ValueError(f"image: expected (H, W), got {img.shape}")
-    t = torch.from_numpy(img)[None, None]
     kernels = _gaussian_derivative_kernels(sigma)
     out = {}
     for a in range(4):
         for b in range(4 - a):
-            # kornia correlates: flip the kernels to convolve
-            kx = torch.from_numpy(kernels[a][::-1].copy())[None]
-            ky = torch.from_numpy(kernels[b][::-1].copy())[None]
-            d = kornia.filters.filter2d_separable(t, kx, ky, border_type="reflect")
-            out[a, b] = d[0, 0].numpy() * sigma ** (a + b)
+            # OpenCV correlates: flip the kernels to convolve
+            d = cv2.sepFilter2D(
+                img,
+                cv2.CV_64F,
+                kernels[a][::-1],
+                kernels[b][::-1],
+                borderType=cv2.BORDER_REFLECT_101,
+            )
+            out[a, b] = d * sigma ** (a + b)
     return out
 
 

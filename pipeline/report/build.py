@@ -46,8 +46,6 @@ PACKAGES = (
     "open3d",
     "pycolmap",
     "gtsam",
-    "kornia",
-    "torch",
     "snakemake",
     "shapely",
     "scipy",

@@ -7,6 +7,9 @@
 cores: 2
 show-failed-logs: true
 printshellcmds: false
+# A `run:` job (the stage configs) in a thread of this process, not a new Snakemake that
+# parses the workflow again (4 s per job).
+force-use-threads: true
 rerun-triggers: [mtime, params, input, code]
 set-threads:
   # Dr.Jit uses every core it is given; the pixels do not depend on how many.
