@@ -53,7 +53,7 @@ def auction_sweep(tmp_path_factory):
         page = sweep.run(config_mod.load(work / "tsweep.yaml"), cores=2)
     finally:
         os.chdir(old)
-    return work, page
+    return work, work / page
 
 
 @pytest.fixture
