@@ -12,7 +12,10 @@ camera:
   height: 480
   hfov_deg: 60
 render:
-  spp: 64
+  # 16 samples per pixel denoised by OIDN: a quarter of the path tracing of 64 plain
+  # samples, and nearer the converged image (docs/config.md, render.denoiser)
+  spp: 16
+  denoiser: oidn
 plan:
   mode: auction
   seed: 0

@@ -206,6 +206,7 @@ class RenderConfig:
     exposure: float  #: linear radiance scale before sRGB
     seed: int  #: sampler seed
     near_clip: float  #: sensor near clip, m
+    denoiser: str = "none"  #: none | oidn (absent: none)
 
 
 @dataclass(frozen=True)

@@ -340,6 +340,10 @@ properties:
         minimum: 1
         default: 64
         description: Samples per pixel of the RGB path tracer (ldsampler rounds up to a power of 4).
+      denoiser:
+        type: string
+        enum: [none, oidn]
+        description: "none (absent): the path tracer's image as it is; oidn: Intel Open Image Denoise (CPU), guided by albedo and normal images of the same samples per pixel, so fewer samples give a cleaner image."
       sampler:
         type: string
         enum: [ldsampler, independent, multijitter, stratified]

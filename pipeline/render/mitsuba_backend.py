@@ -215,6 +215,22 @@ def linear_to_srgb8(rgb: np.ndarray, exposure: float = 1.0) -> np.ndarray:
     return np.round(srgb * 255.0).astype(np.uint8)
 
 
+def denoise(rgb: np.ndarray, albedo: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """Linear radiance (H, W, 3) denoised by Intel Open Image Denoise (CPU, HDR ``RT`` filter).
+
+    Guided by the albedo, in [0, 1], and the shading normal, in [-1, 1].
+    """
+    import pyoidn
+
+    out = pyoidn.denoise(
+        np.ascontiguousarray(rgb, dtype=np.float32),
+        albedo=np.ascontiguousarray(albedo, dtype=np.float32),
+        normal=np.ascontiguousarray(normal, dtype=np.float32),
+        hdr=True,
+    )
+    return np.maximum(np.asarray(out, dtype=np.float32), 0.0)
+
+
 def _with_transforms(mi, desc):
     """Copy of a scene description with 4x4 arrays under ``to_world`` made Mitsuba transforms."""
     if isinstance(desc, dict):
@@ -256,7 +272,11 @@ class Renderer:
         max_depth: int = 4,
         sampler: str = "ldsampler",
         threads: int | None = None,
+        denoiser: str = "none",
     ):
+        if denoiser not in ("none", "oidn"):
+            raise ValueError(f"denoiser: expected 'none' or 'oidn', got {denoiser!r}")
+        self.denoiser = denoiser
         self.mi = select_variant(variant)
         self.variant = self.mi.variant()
         self.sampler = sampler
@@ -267,14 +287,24 @@ class Renderer:
         self.scene = self.mi.load_dict(_with_transforms(self.mi, scene), optimize=False)
         self.path = self.mi.load_dict({"type": "path", "max_depth": int(max_depth)})
         self.depth = self.mi.load_dict({"type": "aov", "aovs": "dd:depth"})
+        self.guides = self.mi.load_dict({"type": "aov", "aovs": "albedo:albedo,nn:sh_normal"})
 
     def rgb(self, T_world_cam, hfov_deg, width, height, spp, near_clip, seed=0) -> np.ndarray:
-        """(H, W, 3) float32 linear radiance."""
+        """(H, W, 3) float32 linear radiance, denoised if the renderer was made so."""
         sensor = self.mi.load_dict(
             sensor_dict(T_world_cam, hfov_deg, width, height, spp, near_clip, sampler=self.sampler)
         )
         img = self.mi.render(self.scene, sensor=sensor, integrator=self.path, spp=spp, seed=seed)
-        return np.array(img, dtype=np.float32)[..., :3]
+        rgb = np.array(img, dtype=np.float32)[..., :3]
+        if self.denoiser == "none":
+            return rgb
+        # OIDN's guides: albedo and shading normal through the same pixel samples, so they
+        # are anti-aliased like the colour (a pass without lighting, a tenth of its cost)
+        guides = np.array(
+            self.mi.render(self.scene, sensor=sensor, integrator=self.guides, spp=spp, seed=seed),
+            dtype=np.float32,
+        )
+        return denoise(rgb, guides[..., :3], guides[..., 3:6])
 
     def z_depth(self, T_world_cam, K, hfov_deg, width, height, near_clip) -> np.ndarray:
         """(H, W) float32 GT z-depth at pixel centres, metres, 0 where no surface."""

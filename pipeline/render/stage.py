@@ -82,7 +82,7 @@ def run(cfg: Config, station_id: str, threads: int | None = None) -> Path:
     t0 = time.perf_counter()
     rooms = rooms_at(world, [station[s]["pose"][:2] for s in SIDES])
     scene = scene_dict(world, cfg.world_dir, focus_rooms=rooms)
-    renderer = Renderer(scene, rcfg.variant, rcfg.max_depth, rcfg.sampler, threads)
+    renderer = Renderer(scene, rcfg.variant, rcfg.max_depth, rcfg.sampler, threads, rcfg.denoiser)
     load_s = time.perf_counter() - t0
     K = np.array(camera["K"])
     w, h = camera["width"], camera["height"]
@@ -123,6 +123,7 @@ def run(cfg: Config, station_id: str, threads: int | None = None) -> Path:
         info = {
             "variant": renderer.variant,
             "spp": rcfg.spp,
+            "denoiser": rcfg.denoiser,
             "sampler": rcfg.sampler,
             "light_focus_rooms": sorted(rooms),
             "max_depth": rcfg.max_depth,

@@ -173,3 +173,54 @@ def test_every_image_has_its_own_fixed_seed():
     assert len(seeds) == 6  # anagram station ids and the two sides all differ
     assert image_seed(0, "s01", "left") == 2333720756  # a fixed hash, not Python's hash()
     assert image_seed(1, "s01", "left") != image_seed(0, "s01", "left")
+
+
+def test_the_denoiser_brings_few_samples_nearer_the_converged_image(tiny_run, tiny_cfg):
+    """render.denoiser oidn at 4 spp against 256 spp: nearer than the noisy 4 spp image
+    (s02's left view, grey-level RMS from 256 spp, measured: 7.3 noisy, 2.9 denoised;
+    256 spp is 0.8 from 1024 spp),
+    the same for every thread count, and the GT depth untouched."""
+    from pipeline.io import read_json
+    from pipeline.render.mitsuba_backend import Renderer, linear_to_srgb8
+    from pipeline.render.stage import load_station, rooms_at, scene_dict
+
+    cwd = os.getcwd()
+    os.chdir(tiny_run)
+    try:
+        camera, station = load_station(tiny_cfg, "s02")
+        world = read_json(tiny_cfg.world_dir / "world.json")
+        rooms = rooms_at(world, [station[s]["pose"][:2] for s in ("left", "right")])
+        scene = scene_dict(world, tiny_cfg.world_dir, focus_rooms=rooms)
+    finally:
+        os.chdir(cwd)
+    K = np.array(camera["K"])
+    w, h = camera["width"], camera["height"]
+    hfov = float(np.degrees(cv.hfov_from_intrinsics(K, w)))
+    T = np.array(station["left"]["T_world_cam"])
+    rc = tiny_cfg.render
+
+    def grey(img):
+        return linear_to_srgb8(img, rc.exposure).astype(float).mean(axis=2)
+
+    plain = Renderer(scene, rc.variant, rc.max_depth, rc.sampler, 2)
+    reference = grey(plain.rgb(T, hfov, w, h, 256, rc.near_clip, seed=11))
+    noisy = grey(plain.rgb(T, hfov, w, h, 4, rc.near_clip, seed=3))
+    out = {}
+    for threads in (2, 1):
+        oidn = Renderer(scene, rc.variant, rc.max_depth, rc.sampler, threads, denoiser="oidn")
+        out[threads] = oidn.rgb(T, hfov, w, h, 4, rc.near_clip, seed=3)
+        assert np.array_equal(
+            oidn.z_depth(T, K, hfov, w, h, rc.near_clip),
+            plain.z_depth(T, K, hfov, w, h, rc.near_clip),
+        )
+    import drjit as dr
+
+    dr.set_thread_count(os.cpu_count())
+    np.testing.assert_array_equal(out[1], out[2])
+
+    def rms(a):
+        return float(np.sqrt(np.mean((a - reference) ** 2)))
+
+    assert rms(grey(out[2])) < 0.7 * rms(noisy)
+    with pytest.raises(ValueError, match="denoiser"):
+        Renderer(scene, rc.variant, rc.max_depth, rc.sampler, 2, denoiser="optix")
