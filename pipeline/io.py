@@ -193,9 +193,17 @@ def write_ply(
 PLY_SCALARS = {"u1": "uchar", "u2": "ushort", "i4": "int", "f4": "float"}
 
 
+def read_ply_vertices(path: str | Path) -> np.ndarray:
+    """The vertex records of a PLY written by `write_ply`, one field per property.
+
+    Fields: ``x``, ``y``, ``z``, then ``nx`` ..., ``red`` ... and the scalars it has.
+    """
+    return _read_ply(path)[0]
+
+
 def read_ply_scalar(path: str | Path, name: str) -> np.ndarray | None:
     """The per-vertex property ``name`` of a PLY written by `write_ply` (None: absent)."""
-    vert, _ = _read_ply(path)
+    vert = read_ply_vertices(path)
     return np.asarray(vert[name]) if name in (vert.dtype.names or ()) else None
 
 
@@ -222,7 +230,7 @@ def _read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
             elif element == "face":
                 n_face = int(words[2])
         elif words[:1] == ["property"] and element == "vertex":
-            kinds = {"float": "<f4", "uchar": "u1", "ushort": "<u2", "int": "<i4"}
+            kinds = {ply: np.dtype(k).newbyteorder("<").str for k, ply in PLY_SCALARS.items()}
             if words[1] not in kinds:
                 raise InputError(f"{path}: vertex property {words[2]!r} of type {words[1]}")
             props.append((words[2], kinds[words[1]]))

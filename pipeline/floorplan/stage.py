@@ -27,7 +27,7 @@ from pipeline.floorplan.walls import (
 from pipeline.io import (
     InputError,
     read_json,
-    read_ply_scalar,
+    read_ply_vertices,
     staged_outputs,
     write_image,
     write_json,
@@ -190,13 +190,14 @@ def extract(points: np.ndarray, normals: np.ndarray, params, cameras=None, origi
     return {"walls": walls, "doors": doors, "rooms": rooms, "status": "ok", "reason": None, **info}
 
 
-def sight_origins(cfg: Config, integrate: dict, views: dict) -> np.ndarray | None:
+def sight_origins(
+    cfg: Config, integrate: dict, views: dict, station: np.ndarray | None
+) -> np.ndarray | None:
     """Per point of ``global.ply``, the x-y of the left camera of the station that saw it.
 
-    From its ``station`` property (an index into integrate.json's ``stations_in_map``);
-    None for a map written without it.
+    ``station``: the map's ``station`` property (an index into integrate.json's
+    ``stations_in_map``); None for a map written without it, and then the result is None.
     """
-    station = read_ply_scalar(cfg.map_dir / "global.ply", "station")
     used = integrate.get("stations_in_map") or []
     if station is None or not used:
         return None
@@ -211,14 +212,18 @@ def sight_origins(cfg: Config, integrate: dict, views: dict) -> np.ndarray | Non
 
 def run(cfg: Config) -> Path:
     """Cut the floor plan from the global map; returns the floorplan directory."""
-    import open3d as o3d
-
     t0 = time.perf_counter()
     p = cfg.floorplan
     integrate = read_json(cfg.map_dir / "integrate.json")
-    cloud = o3d.io.read_point_cloud(str(cfg.map_dir / "global.ply"))
-    points = np.asarray(cloud.points)
-    normals = np.asarray(cloud.normals) if cloud.has_normals() else np.zeros_like(points)
+    vert = read_ply_vertices(cfg.map_dir / "global.ply")
+    fields = vert.dtype.names or ()
+
+    def columns(*names):
+        return np.stack([vert[n] for n in names], axis=1).astype(np.float64).reshape(-1, 3)
+
+    points = columns("x", "y", "z")
+    normals = columns("nx", "ny", "nz") if "nx" in fields else np.zeros_like(points)
+    station = np.asarray(vert["station"]) if "station" in fields else None
     if integrate["status"] == "skipped":
         plan = {"walls": [], "doors": [], "rooms": [], "status": "skipped"}
         plan["reason"] = integrate["reason"]
@@ -228,7 +233,8 @@ def run(cfg: Config) -> Path:
     else:
         views = read_json(cfg.map_dir / "poses.json")["views"]
         centres = np.array([np.asarray(T)[:2, 3] for T in views.values()]).reshape(-1, 2)
-        plan = extract(points, normals, p, centres, sight_origins(cfg, integrate, views))
+        origins = sight_origins(cfg, integrate, views, station)
+        plan = extract(points, normals, p, centres, origins)
     plan = {"schema": 1, **plan}
     band_m = plan.get("band_m")  # None: no band was cut, the raster stays empty
     band = np.zeros(len(points), bool)

@@ -287,7 +287,11 @@ class Renderer:
         self.scene = self.mi.load_dict(_with_transforms(self.mi, scene), optimize=False)
         self.path = self.mi.load_dict({"type": "path", "max_depth": int(max_depth)})
         self.depth = self.mi.load_dict({"type": "aov", "aovs": "dd:depth"})
-        self.guides = self.mi.load_dict({"type": "aov", "aovs": "albedo:albedo,nn:sh_normal"})
+        self.guides = (  # the denoiser's albedo and normal pass
+            self.mi.load_dict({"type": "aov", "aovs": "albedo:albedo,nn:sh_normal"})
+            if denoiser == "oidn"
+            else None
+        )
 
     def rgb(self, T_world_cam, hfov_deg, width, height, spp, near_clip, seed=0) -> np.ndarray:
         """(H, W, 3) float32 linear radiance, denoised if the renderer was made so."""
