@@ -1,13 +1,13 @@
-# colony — make setup | run | test | bench | bench-worlds | stereo-data | sweep | lint | clean
+# colony — make setup | run | test | bench | bench-worlds | stereo-data | study | sweep | lint | clean
 SHELL := /bin/bash
 PY := .venv/bin/python
 STAMP := .venv/.installed-$(shell sha1sum pyproject.toml | cut -c1-12)
 APT_PACKAGES := libllvm19 libusb-1.0-0 chromium rsync
 CORES ?= 2
 RUN ?= default
-SWEEP ?= failures
+STUDY ?= failures
 
-.PHONY: setup run test bench bench-worlds stereo-data sweep lint clean
+.PHONY: setup run test bench bench-worlds stereo-data study sweep lint clean
 
 setup: $(STAMP)
 	@missing=""; for p in $(APT_PACKAGES); do \
@@ -31,8 +31,14 @@ run: setup
 test: setup
 	source .venv/bin/activate && pytest -q
 
-sweep: setup
-	source .venv/bin/activate && colony sweep --config configs/$(SWEEP).yaml --cores $(CORES)
+# A study (configs/studies/$(STUDY).yaml): its variants in one workflow, jobs that agree
+# shared, then reports/$(STUDY)/index.html. `make sweep`: the failure study.
+study: setup
+	source .venv/bin/activate && snakemake --workflow-profile workflow/profiles/default \
+	  --cores $(CORES) --configfile configs/studies/$(STUDY).yaml $(STUDY_ARGS)
+
+sweep:
+	$(MAKE) study STUDY=failures
 
 # The evaluation missions (configs/worlds/): each run, then one table, results/worlds/table.md.
 bench-worlds: setup

@@ -2,6 +2,8 @@
 # station -> integrate -> floorplan -> evaluate -> report. Every rule calls the `colony` CLI
 # with its own config file (results/<run>/config/<stage>.yaml, only the sections it reads),
 # so each step runs by hand exactly as here. Profile: workflow/profiles/default.
+# --configfile a mission (configs/*.yaml) or a study (configs/studies/*.yaml: every variant
+# a value of the {run} wildcard, jobs that agree shared, then the study's page).
 from snakemake.utils import min_version
 
 min_version("9.0")
@@ -25,8 +27,12 @@ include: "workflow/rules/integrate.smk"
 include: "workflow/rules/floorplan.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/share.smk"
+include: "workflow/rules/study.smk"
 
 
 rule all:
+    default_target: True
     input:
-        f"reports/{RUN}/index.html",
+        expand("reports/{run}/index.html", run=MISSIONS),
+        [] if STUDY is None else f"reports/{STUDY.name}/index.html",

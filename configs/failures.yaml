@@ -1,8 +1,8 @@
 # The colony survives its casualties (paper: task execution does not depend on any single
-# robot). Two rooms off a corridor, four robots; `colony sweep --config configs/failures.yaml`
-# (or `make sweep`) runs the mission three times, losing 0, 1 and 2 robots 20 s in, and
-# compares map completeness and floor-plan F1. The robot r3 also has a failing camera:
-# noise, a little blur, dead pixels and an exposure that drifts up during the mission.
+# robot). Two rooms off a corridor, four robots, none lost; the failure study
+# (configs/studies/failures.yaml, `make sweep`) loses 0 to 3 of them 20 s in, in three
+# buildings. The robot r3 also has a failing camera: noise, a little blur, dead pixels
+# and an exposure that drifts up during the mission.
 run: failures
 world:
   seed: 2026
@@ -29,6 +29,3 @@ plan:
 failures:
   cameras:
     - {robot: r3, noise_std: 4.0, blur_sigma_px: 0.7, dead_pixels: 0.001, exposure_drift: 0.3}
-sweep:
-  failed_robots: [[], [r1], [r1, r2]]
-  failure_time: 20.0

@@ -104,12 +104,23 @@ def _floorplan(args, cfg):
     floorplan.run(cfg)
 
 
-def _sweep(args, cfg):
-    from pipeline import sweep
+def _study(args, cfg):
+    from pipeline import study
 
+    if args.record:
+        study.write_report(Path(args.record))
+        return 0
+    if not args.config:
+        raise InputError("give --config STUDY.yaml (or --record, the workflow's own step)")
     if args.cores < 1:
         raise InputError(f"--cores: expected a positive number, got {args.cores}")
-    sweep.run(cfg, args.cores)
+    study.load_file(args.config)  # a bad study stops here, before Snakemake starts
+    try:
+        study.run_workflow(Path(args.config), args.cores, "colony study", capture=False)
+    except RuntimeError as exc:
+        print(exc, file=sys.stderr)
+        return 1
+    return 0
 
 
 def _worlds(args, cfg):
@@ -163,7 +174,10 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "evaluate": ("score a stage's outputs against ground truth", _evaluate),
     "report": ("write the HTML report from the metrics files", _report),
     "auction": ("run the market alone on an instance file (docs/DESIGN.md)", _auction),
-    "sweep": ("run the mission once per sweep variant (failed robots) and compare", _sweep),
+    "study": (
+        "run a study's variants in one workflow (shared jobs run once) and compare them",
+        _study,
+    ),
     "worlds": ("run every evaluation mission of a folder and tabulate their scores", _worlds),
 }
 
@@ -220,7 +234,11 @@ FILES = {
         "reports/<run>/index.html",
     ),
     "auction": ("an instance JSON", "a result JSON"),
-    "sweep": ("a run config with sweep.failed_robots", "one run per variant, and its report"),
+    "study": (
+        "a study file (configs/studies/)",
+        "one run per variant; results/<study>/: variants.json, metrics/study.json; "
+        "reports/<study>/index.html",
+    ),
     "worlds": (
         "a folder of run configs (default configs/worlds/)",
         "one run per config; results/worlds/: table.json, table.md; reports/worlds/index.html",
@@ -243,7 +261,9 @@ STAGE_FOLDERS = {
     "report": ("world", "renders", "pairs", "map", "floorplan", "metrics", "report"),
 }
 
-NEEDS_CONFIG = {name for name in STAGES if name not in ("auction", "dense", "integrate", "worlds")}
+NEEDS_CONFIG = {
+    name for name in STAGES if name not in ("auction", "dense", "integrate", "worlds", "study")
+}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -301,8 +321,15 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--config", metavar="FILE", help="run config (YAML)")
             p.add_argument("--g2o", metavar="IN.g2o", help="stand-alone: pose graph to optimise")
             p.add_argument("--out", metavar="OUT.g2o", help="stand-alone: optimised graph")
-        if name == "sweep":
-            p.add_argument("--cores", type=int, default=2, help="Snakemake cores per variant")
+        if name == "study":
+            p.add_argument("--config", metavar="FILE", help="the study file (YAML)")
+            p.add_argument("--cores", type=int, default=2, help="Snakemake cores")
+            p.add_argument(
+                "--record",
+                metavar="FILE",
+                help="write the study's page from results/<study>/variants.json and the "
+                "variants' metrics (the workflow's last step), running nothing",
+            )
         if name == "worlds":
             p.add_argument(
                 "--configs",
@@ -357,7 +384,17 @@ def _enter(args) -> None:
     workdir = Path(args.workdir)
     if not workdir.is_dir():
         raise InputError(f"--workdir: {workdir}: no such directory")
-    for name in ("config", "left", "right", "out", "g2o", "instance", "effective", "configs"):
+    for name in (
+        "config",
+        "left",
+        "right",
+        "out",
+        "g2o",
+        "instance",
+        "effective",
+        "configs",
+        "record",
+    ):
         value = getattr(args, name, None)
         if value is not None:
             setattr(args, name, str(Path(value).resolve()))
@@ -386,7 +423,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     try:
         _enter(args)
-        wants_config = args.command in NEEDS_CONFIG or getattr(args, "config", None)
+        wants_config = args.command in NEEDS_CONFIG or (
+            args.command != "study" and getattr(args, "config", None)
+        )
         cfg = config_mod.load(args.config) if wants_config else None
         if cfg is not None:
             folders = {k: getattr(args, f"folder_{k}") for k in STAGE_FOLDERS.get(args.command, ())}

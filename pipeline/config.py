@@ -266,6 +266,10 @@ class DenseConfig:
     plane_sweep: bool  #: sweep wall and ceiling planes over what is still empty
     plane_min_zncc: float  #: plane sweep threshold
     max_rectify_rotation_deg: float  #: largest rectifying rotation, deg
+    #: OpenCV's free scaling, or "auto" (rectify.ALPHAS' best); absent: auto
+    rectify_alpha: float | str = "auto"
+    #: remap of the rectified images: nearest | linear | cubic | lanczos4; absent: linear
+    interpolation: str = "linear"
 
 
 @dataclass(frozen=True)
@@ -330,14 +334,6 @@ class FailuresConfig:
 
 
 @dataclass(frozen=True)
-class SweepConfig:
-    """Variants of the mission that ``colony sweep`` runs."""
-
-    failed_robots: tuple[tuple[str, ...], ...]  #: robots lost in each variant
-    failure_time: float  #: when they fail, mission s
-
-
-@dataclass(frozen=True)
 class EvaluateConfig:
     """Scoring against ground truth."""
 
@@ -382,7 +378,6 @@ class Config:
     integrate: IntegrateConfig
     floorplan: FloorplanConfig
     failures: FailuresConfig
-    sweep: SweepConfig
     evaluate: EvaluateConfig
     targets: TargetsConfig
     path: str = ""  #: file the config was read from

@@ -17,7 +17,7 @@ properties:
     type: array
     items:
       enum: [world, camera, plan, render, calibrate, sparse, dense, integrate, floorplan,
-             failures, sweep, evaluate, targets]
+             failures, evaluate, targets]
     uniqueItems: true
     description: >
       Written by the workflow into each stage's config (results/<run>/config/<stage>.yaml):
@@ -598,6 +598,14 @@ properties:
         exclusiveMinimum: 0
         default: 40.0
         description: Rectification fails when it turns either camera by more than this.
+      rectify_alpha:
+        anyOf:
+          - {const: auto}
+          - {type: number, minimum: 0, maximum: 1}
+        description: "OpenCV's free scaling of the rectified images (0: only valid pixels, 1: every source pixel kept); auto (absent): of 0, 0.25, ..., 1 the one keeping the most of the left image at full resolution. No default in the schema, so runs that leave it out keep their stage configs."
+      interpolation:
+        enum: [nearest, linear, cubic, lanczos4]
+        description: "How the rectified images are resampled from the renders (OpenCV remap: INTER_NEAREST, INTER_LINEAR, INTER_CUBIC, INTER_LANCZOS4); absent: linear. No default in the schema, so runs that leave it out keep their stage configs."
 
   integrate:
     type: object
@@ -797,23 +805,6 @@ properties:
             blur_sigma_px: {type: number, minimum: 0, default: 0.0, description: Defocus blur (Gaussian), pixels.}
             dead_pixels: {type: number, minimum: 0, maximum: 1, default: 0.0, description: Share of pixels stuck at black or white (the same pixels in every image of that camera).}
             exposure_drift: {type: number, default: 0.0, description: "Exposure change in stops per minute of mission time: the image at time t (s) is scaled by 2^(drift t / 60)."}
-
-  sweep:
-    type: object
-    additionalProperties: false
-    default: {}
-    description: "Variants of this mission for `colony sweep` (the workflow itself ignores it)."
-    properties:
-      failed_robots:
-        type: array
-        default: []
-        description: "One entry per variant: the robots that fail in it (e.g. [[], [r1], [r1, r2]])."
-        items: {type: array, items: {type: string}, uniqueItems: true}
-      failure_time:
-        type: number
-        minimum: 0
-        default: 60.0
-        description: Mission time at which the variant's robots fail, seconds.
 
   evaluate:
     type: object

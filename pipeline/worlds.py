@@ -59,6 +59,14 @@ def _share(num, den):
 
 COLUMNS = (
     Column(
+        "tasks_done",
+        "tasks done (share)",
+        lambda m: _share(m["plan"]["num_tasks_done"], m["plan"]["num_tasks_appeared"]),
+        None,
+        True,
+        ".2f",
+    ),
+    Column(
         "calibrated",
         "stations calibrated (share)",
         lambda m: _share(m["calibrate"]["num_ok"], m["calibrate"]["num_stations"]),
@@ -110,6 +118,20 @@ COLUMNS = (
         True,
     ),
     Column("ate_ratio", "ATE / odometry's", lambda m: m["integrate"]["ate_ratio"], 0.25, False),
+    Column(
+        "map_completeness",
+        "map completeness at 10 cm",
+        lambda m: next(
+            (
+                r["completeness"]
+                for r in m["integrate"].get("map", {}).get("tolerances", [])
+                if r["tolerance_m"] == 0.1
+            ),
+            None,
+        ),
+        None,
+        True,
+    ),
     Column("map_f1", "map F1 at 10 cm", lambda m: m["integrate"]["map_f1_10cm"], 0.85, True),
     Column("wall_f1", "wall F1 at 10 cm", lambda m: m["floorplan"].get("wall_f1_10cm"), 0.85, True),
     Column(
@@ -343,7 +365,7 @@ def run(folder: Path, cores: int, table_only: bool = False) -> list[str]:
 
     Returns the missions whose workflow failed (they are in the table, counted).
     """
-    from pipeline.sweep import find_snakefile, run_workflow
+    from pipeline.study import find_snakefile, run_workflow
 
     if not table_only:
         find_snakefile("colony worlds")

@@ -34,26 +34,32 @@ def tiny_run(tmp_path_factory, tiny_cfg):
 
 
 @pytest.fixture(scope="session")
-def auction_sweep(tmp_path_factory):
-    """configs/tiny_auction.yaml as a failure sweep of two variants, run once: no robot lost,
-    and r2 lost at 20 s, which is the shipped mission itself (its own ``failures``) under the
-    run name ``tsweep-1failed``. Returns (working directory, the sweep's page)."""
+def auction_study(tmp_path_factory):
+    """configs/tiny_auction.yaml as a failure study of two variants in one workflow, run
+    once: no robot lost (``tstudy-0lost``), and r2 lost at 20 s (``tstudy-1lost``), which is
+    the shipped mission itself (its own ``failures``). Returns (working directory, the
+    study file, the study's page)."""
     import yaml
 
-    from pipeline import sweep
+    from pipeline import study
 
-    work = tmp_path_factory.mktemp("auction_sweep")
-    data = yaml.safe_load((REPO / "configs" / "tiny_auction.yaml").read_text())
-    data["run"] = "tsweep"
-    data["sweep"] = {"failed_robots": [[], ["r2"]], "failure_time": 20.0}
-    (work / "tsweep.yaml").write_text(yaml.safe_dump(data))
+    work = tmp_path_factory.mktemp("auction_study")
+    spec = {
+        "study": "tstudy",
+        "missions": [str(REPO / "configs" / "tiny_auction.yaml")],
+        "variants": [
+            {"name": "0lost", "failures.robots": []},
+            {"name": "1lost", "failures.robots": [{"robot": "r2", "time": 20.0}]},
+        ],
+    }
+    (work / "tstudy.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
     old = os.getcwd()
     os.chdir(work)
     try:
-        page = sweep.run(config_mod.load(work / "tsweep.yaml"), cores=2)
+        study.run_workflow(work / "tstudy.yaml", 2, "the auction study")
     finally:
         os.chdir(old)
-    return work, work / page
+    return work, work / "tstudy.yaml", work / "reports" / "tstudy" / "index.html"
 
 
 @pytest.fixture

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
+from pipeline import config as config_mod
 from pipeline.io import read_json
 
 from .conftest import REPO, TINY
@@ -142,7 +143,7 @@ def test_the_workflow_runs_the_merged_config(tiny_workflow, tmp_path):
     assert "world.room_width: minimum 4.0 exceeds maximum 3.5" in proc.stderr
     assert f"{TINY} + {bad}" in proc.stderr  # the files it came from
     effective = read_json_yaml(tiny_workflow / "results" / "tiny" / "config" / "effective.yaml")
-    assert effective["world"]["seed"] == 7 and effective["sweep"]["failure_time"] == 60.0
+    assert effective["world"]["seed"] == 7 and effective["failures"]["robots"] == []
     part = read_json_yaml(tiny_workflow / "results" / "tiny" / "config" / "floorplan.yaml")
     assert set(part) == {"run", "sections", "floorplan"}
 
@@ -406,20 +407,20 @@ def test_the_browser_check_sees_a_broken_page(tmp_path):
     assert (tmp_path / "shot.png").stat().st_size > 0
 
 
-def test_auctioned_stations_fan_out_to_renders(auction_sweep):
-    """configs/tiny_auction.yaml run to its report: the failure sweep's variant that loses
+def test_auctioned_stations_fan_out_to_renders(auction_study):
+    """configs/tiny_auction.yaml run to its report: the failure study's variant that loses
     r2 at 20 s is that config under another run name (shared, so the suite runs it once)."""
-    tmp_path, _ = auction_sweep
-    variant = yaml.safe_load(
-        (tmp_path / "results" / "tsweep" / "sweep" / "tsweep-1failed.yaml").read_text()
+    tmp_path, _, _ = auction_study
+    variant = read_json_yaml(tmp_path / "results" / "tstudy-1lost" / "config" / "effective.yaml")
+    shipped = config_mod.validate(
+        yaml.safe_load((REPO / "configs" / "tiny_auction.yaml").read_text())
     )
-    shipped = yaml.safe_load((REPO / "configs" / "tiny_auction.yaml").read_text())
     assert {**variant, "run": "tiny_auction"} == shipped
-    run = tmp_path / "results" / "tsweep-1failed"
+    run = tmp_path / "results" / "tstudy-1lost"
     stations = read_json(run / "plan" / "stations.json")["stations"]
     assert len(stations) >= 2
     for st in stations:  # the checkpoint rendered exactly the planned stations
-        assert (tmp_path / "renders" / "tsweep-1failed" / st["id"] / "cameras.json").is_file()
+        assert (tmp_path / "renders" / "tstudy-1lost" / st["id"] / "cameras.json").is_file()
     plan = read_json(run / "metrics" / "plan.json")
     assert plan["num_failures"] == 1 and plan["num_tasks_done"] == plan["num_tasks"]
     info = read_json(run / "map" / "integrate.json")
@@ -437,10 +438,10 @@ def test_auctioned_stations_fan_out_to_renders(auction_sweep):
     assert read_json(metrics / "dense.json")["completeness"] > 0.6
     summary = read_json(metrics / "summary.json")
     assert [r["quantity"] for r in _untimed(summary["scorecard"]) if r["ok"] is False] == []
-    html = (tmp_path / "reports" / "tsweep-1failed" / "index.html").read_text()
+    html = (tmp_path / "reports" / "tstudy-1lost" / "index.html").read_text()
     assert (
         "assets/tours.png" in html
-        and (tmp_path / "reports" / "tsweep-1failed" / "assets" / "tours.png").is_file()
+        and (tmp_path / "reports" / "tstudy-1lost" / "assets" / "tours.png").is_file()
     )
 
 

@@ -24,7 +24,11 @@ def _finished(root, run, rotation, wall_f1, ious):
             "floor_up_error_deg_median": 0.04,
         },
         "dense": {"completeness": 0.85, "completeness_all_pairs": 0.7},
-        "integrate": {"ate_ratio": 0.2, "map_f1_10cm": 0.9},
+        "integrate": {
+            "ate_ratio": 0.2,
+            "map_f1_10cm": 0.9,
+            "map": {"tolerances": [{"tolerance_m": 0.1, "completeness": 0.92}]},
+        },
         "floorplan": {
             "wall_f1_10cm": wall_f1,
             "room_mean_iou": sum(ious) / len(ious),
@@ -87,7 +91,7 @@ def test_an_unfinished_mission_or_an_empty_folder_is_bad_input(in_tmp, capsys):
 
 
 def test_a_failed_mission_is_counted_and_the_others_still_run(in_tmp, monkeypatch, capsys):
-    from pipeline import sweep
+    from pipeline import study
 
     folder = _configs(in_tmp, ["a", "b", "c"])
     ran = []
@@ -99,8 +103,8 @@ def test_a_failed_mission_is_counted_and_the_others_still_run(in_tmp, monkeypatc
             raise RuntimeError(f"{what}: the workflow failed:\nError in rule dense:\n  jobid: 3\n")
         _finished(in_tmp, run, 0.01, 0.9, [0.9])
 
-    monkeypatch.setattr(sweep, "find_snakefile", lambda what: in_tmp / "Snakefile")
-    monkeypatch.setattr(sweep, "run_workflow", workflow)
+    monkeypatch.setattr(study, "find_snakefile", lambda what: in_tmp / "Snakefile")
+    monkeypatch.setattr(study, "run_workflow", workflow)
     assert cli.main(["worlds", "--configs", str(folder)]) == 1
     assert ran == ["a", "b", "c"]
     assert "1 missions failed (b)" in capsys.readouterr().err

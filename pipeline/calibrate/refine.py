@@ -167,7 +167,15 @@ def refine_dense(
     start = current = np.asarray(params, float)
     for it in range(iterations):
         T = pose.rig_pose(current, baseline, mount)
-        rect, why = rectify(K, w, h, T, stereo.max_epipole_margin, stereo.max_rectify_rotation_deg)
+        rect, why = rectify(
+            K,
+            w,
+            h,
+            T,
+            stereo.max_epipole_margin,
+            stereo.max_rectify_rotation_deg,
+            stereo.rectify_alpha,
+        )
         if rect is None:
             record["reason"] = f"not rectifiable: {why}"
             break
@@ -175,7 +183,7 @@ def refine_dense(
         if num > stereo.max_num_disparities:
             record["reason"] = f"disparity range {num} px exceeds dense.max_num_disparities"
             break
-        rl, rr = rectify_images(rect, grey_left, grey_right)
+        rl, rr = rectify_images(rect, grey_left, grey_right, stereo.interpolation)
         disp = disparity(rl, rr, lo, num, stereo)
         v, usable = vertical_offsets(rl, rr, disp)
         ys, xs = np.nonzero(usable[::STEP, ::STEP])

@@ -47,8 +47,10 @@ def opencv_default(cfg: Config, station_id: str, info: dict) -> tuple[np.ndarray
         np.array(calib["T_left_right"]),
         cfg.dense.max_epipole_margin,
         cfg.dense.max_rectify_rotation_deg,
+        cfg.dense.rectify_alpha,
     )
-    rl, rr = rectify_images(rect, pair["grey"]["left"], pair["grey"]["right"])
+    grey = pair["grey"]
+    rl, rr = rectify_images(rect, grey["left"], grey["right"], cfg.dense.interpolation)
     lo, num = info["disparity_range_px"]["min"], info["disparity_range_px"]["num"]
     t0 = time.perf_counter()
     raw = cv2.StereoSGBM_create(minDisparity=lo, numDisparities=num).compute(rl, rr)

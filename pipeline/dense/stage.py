@@ -173,7 +173,15 @@ def run(cfg: Config, station_id: str) -> Path:
         )
     else:
         T = np.array(calib["T_left_right"])
-        rect, why = rectify(K, w, h, T, params.max_epipole_margin, params.max_rectify_rotation_deg)
+        rect, why = rectify(
+            K,
+            w,
+            h,
+            T,
+            params.max_epipole_margin,
+            params.max_rectify_rotation_deg,
+            params.rectify_alpha,
+        )
         if rect is None:
             rec.update(status="failed", reason=f"rectification refused: {why}")
         else:
@@ -206,7 +214,7 @@ def run(cfg: Config, station_id: str) -> Path:
                 )
             else:
                 gl, gr = (cv2.cvtColor(rgb[s], cv2.COLOR_RGB2GRAY) for s in ("left", "right"))
-                rl, rr = rectify_images(rect, gl, gr)
+                rl, rr = rectify_images(rect, gl, gr, params.interpolation)
                 t1 = time.perf_counter()
                 disp = dense_disparity(rl, rr, lo, n, params, (x_sparse, d_sparse))
                 rec["seconds_matching"] = time.perf_counter() - t1

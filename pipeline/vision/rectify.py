@@ -72,12 +72,20 @@ def _coverage(K, R1, P1, width, height) -> float:
     return float(inside.mean())
 
 
-def rectify(K, width, height, T_left_right, max_epipole_margin, max_rotation_deg):
+INTERPOLATION = {
+    "nearest": cv2.INTER_NEAREST,
+    "linear": cv2.INTER_LINEAR,
+    "cubic": cv2.INTER_CUBIC,
+    "lanczos4": cv2.INTER_LANCZOS4,
+}
+
+
+def rectify(K, width, height, T_left_right, max_epipole_margin, max_rotation_deg, alpha="auto"):
     """Rectification of the pair, or the reason it is refused.
 
-    Among ``ALPHAS`` it keeps the one with the largest share of the left image
-    that stays in view, weighted by the rectified resolution (a zoomed-out
-    rectification keeps more pixels at a coarser sampling).
+    ``alpha``: OpenCV's free scaling; ``"auto"``: among ``ALPHAS`` the one with the
+    largest share of the left image that stays in view, weighted by the rectified
+    resolution (a zoomed-out rectification keeps more pixels at a coarser sampling).
 
     Returns:
         (Rectification, None) or (None, reason).
@@ -86,12 +94,12 @@ def rectify(K, width, height, T_left_right, max_epipole_margin, max_rotation_deg
     if reason:
         return None, reason
     best = None
-    for alpha in ALPHAS:
-        R1, R2, P1, P2 = cv.stereo_rectification(K, width, height, T_left_right, alpha)
+    for a in ALPHAS if alpha == "auto" else (float(alpha),):
+        R1, R2, P1, P2 = cv.stereo_rectification(K, width, height, T_left_right, a)
         cov = _coverage(K, R1, P1, width, height)
         score = cov * min(1.0, P1[0, 0] / K[0, 0]) ** 2
         if best is None or score > best[0] + 1e-9:
-            best = (score, alpha, cov, R1, R2, P1, P2)
+            best = (score, a, cov, R1, R2, P1, P2)
     _, alpha, cov, R1, R2, P1, P2 = best
     for name, R in (("left", R1), ("right", R2)):
         angle = cv.rotation_angle_deg(R)
@@ -106,13 +114,13 @@ def rectify(K, width, height, T_left_right, max_epipole_margin, max_rotation_deg
     return Rectification(R1, R2, P1, P2, alpha, cov, (*m1, *m2)), None
 
 
-def rectify_images(rect: Rectification, left: np.ndarray, right: np.ndarray):
-    """The rectified left and right images (bilinear)."""
+def rectify_images(
+    rect: Rectification, left: np.ndarray, right: np.ndarray, interpolation: str = "linear"
+):
+    """The rectified left and right images (``interpolation``: a key of `INTERPOLATION`)."""
     lx, ly, rx, ry = rect.maps
-    return (
-        cv2.remap(left, lx, ly, cv2.INTER_LINEAR),
-        cv2.remap(right, rx, ry, cv2.INTER_LINEAR),
-    )
+    flag = INTERPOLATION[interpolation]
+    return cv2.remap(left, lx, ly, flag), cv2.remap(right, rx, ry, flag)
 
 
 def depth_in_left(rect: Rectification, disp: np.ndarray, K, width, height) -> np.ndarray:

@@ -113,27 +113,58 @@ def test_the_zncc_check_rejects_matches_that_do_not_look_alike():
     assert np.nanmedian(np.abs(checked[clean] - 24)) < 0.1
 
 
-def test_verged_pair_gives_the_plane_depth_in_the_left_camera():
-    rng = np.random.default_rng(2)
-    tex = _texture(rng)
-    T = pose.planar_relative_pose(0.0, -0.6, math.radians(6), 0.4, 0.0)  # 0.6 m, toed in
+def _verged_plane_pair():
+    """A textured plane 3 m off, seen by a 0.6 m pair toed in by 6 deg: (left, right, the
+    left's GT z-depth, the right camera's pose)."""
+    tex = _texture(np.random.default_rng(2))
+    T = pose.planar_relative_pose(0.0, -0.6, math.radians(6), 0.4, 0.0)
     normal, dist = np.array([0.15, 0.0, 1.0]), 3.0
     normal /= np.linalg.norm(normal)
     left, z_true = _view_of_plane(tex, np.eye(4), normal, dist)
     right, _ = _view_of_plane(tex, T, normal, dist)
-    rect, why = rectify(K, W, H, T, 0.5, 40.0)
-    assert why is None
-    rl, rr = rectify_images(rect, left, right)
-    # disparity range from the plane's depth range, as the sparse stage would give it
+    return left, right, z_true, T
+
+
+def _plane_depth(rect, rl, rr, z_true):
+    """The left's depth from the rectified pair, searched over the plane's disparities (as
+    the sparse stage would give their range)."""
     pts = cv.backproject_depth(z_true.astype(np.float32), K)[0]
     dd = cv.rectified_disparity(pts, rect.R1, rect.P1, rect.P2)
     lo = int(np.floor(dd.min())) - 16
     disp = disparity(rl, rr, lo, 16 * int(np.ceil((dd.max() + 16 - lo) / 16)), PARAMS)
-    depth = depth_in_left(rect, disp, K, W, H)
+    return depth_in_left(rect, disp, K, W, H)
+
+
+def test_verged_pair_gives_the_plane_depth_in_the_left_camera():
+    left, right, z_true, T = _verged_plane_pair()
+    rect, why = rectify(K, W, H, T, 0.5, 40.0)
+    assert why is None
+    rl, rr = rectify_images(rect, left, right)
+    depth = _plane_depth(rect, rl, rr, z_true)
     valid = depth > 0
     assert valid.mean() > 0.6
     rel = np.abs(depth[valid] / z_true[valid] - 1)
     assert np.median(rel) < 0.005 and np.percentile(rel, 95) < 0.02
+
+
+@pytest.mark.parametrize("interpolation", ["nearest", "cubic", "lanczos4"])
+def test_a_set_alpha_and_interpolation_still_give_the_plane_depth(interpolation):
+    """dense.rectify_alpha and dense.interpolation (the paper's §7 study): a fixed alpha is
+    the rectification's, and every resampling keeps the verged plane's depth."""
+    left, right, z_true, T = _verged_plane_pair()
+    auto, _ = rectify(K, W, H, T, 0.5, 40.0)
+    rect, why = rectify(K, W, H, T, 0.5, 40.0, alpha=1.0)
+    assert why is None and rect.alpha == 1.0 and auto.alpha != 1.0
+    assert rect.coverage >= auto.coverage and rect.focal < auto.focal  # all kept, zoomed out
+    rl, rr = rectify_images(rect, left, right, interpolation)
+    linear = rectify_images(rect, left, right)[0]
+    assert 0 < np.abs(rl.astype(float) - linear).mean() < 12  # grey levels, a noisy texture
+    if interpolation == "nearest":  # a source pixel's value, never a blend
+        assert set(np.unique(rl)) <= set(np.unique(left)) | {0}
+    depth = _plane_depth(rect, rl, rr, z_true)
+    valid = depth > 0
+    assert valid.mean() > 0.5
+    assert np.median(np.abs(depth[valid] / z_true[valid] - 1)) < 0.01
 
 
 def test_forward_motion_is_refused_with_a_reason():

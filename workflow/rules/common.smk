@@ -3,12 +3,16 @@
 import hashlib
 import json
 import os
+import re
+import shutil
 import sys
 
 from pipeline import config as colony_config
+from pipeline import study as colony_study
 
 import yaml
-from snakemake.io import get_flag_value, is_flagged
+from snakemake.io import AnnotatedString, _IOFile, get_flag_value, is_flagged
+from snakemake.io import strip_wildcard_constraints
 from snakemake.utils import update_config
 
 
@@ -28,29 +32,33 @@ def _typed(value):
 
 # Every --configfile and --config merged by Snakemake, defaults filled, every check of
 # pipeline.config passed: a bad config stops the workflow here, in one line, before any job.
+# A study file (pipeline.study) gives one mission per variant; a mission file gives one.
 _SOURCES = [str(f) for f in workflow.overwrite_configfiles] or ["configs/default.yaml"]
+# overwrite_config: the config files' keys, then --config's (workflow.config_settings.config)
 _OVERRIDES = workflow.config_settings.overwrite_config
-if _OVERRIDES:
+if workflow.config_settings.config:
     _SOURCES.append("--config")
+if _OVERRIDES:
     for _key, _value in _OVERRIDES.items():
         if isinstance(_value, dict | list):
             update_config(config, {_key: _typed(_value)})
 try:
-    EFFECTIVE = colony_config.validate(dict(config), " + ".join(_SOURCES))
+    if colony_study.is_study(config):  # --config may set the study's own keys
+        STUDY = colony_study.load(dict(config), " + ".join(_SOURCES))
+        MISSIONS = STUDY.runs
+    else:
+        STUDY = None
+        _effective = colony_config.validate(dict(config), " + ".join(_SOURCES))
+        MISSIONS = {_effective["run"]: _effective}
 except colony_config.ConfigError as exc:
     sys.exit(f"colony: config error: {exc}")
 
-RUN = EFFECTIVE["run"]
-RESULTS = f"results/{RUN}"
-RENDERS = f"renders/{RUN}"
+# Every path holds the run: each mission of a study is a value of the {run} wildcard.
+RESULTS = "results/{run}"
+RENDERS = "renders/{run}"
 LOGS = f"{RESULTS}/logs"
 BENCH = f"{RESULTS}/benchmarks"
 STAGE_CONFIGS = f"{RESULTS}/config"
-
-
-#: The run's artifact folders (pipeline.config.Config.folder), where a rule has no file to
-#: name one by (a station list that is empty in a planning-only mission).
-LAYOUT = {kind: str(path) for kind, path in colony_config.layout(RUN).items()}
 
 
 def folders(**spec):
@@ -67,7 +75,7 @@ def folders(**spec):
             which, name = source.split(".")
             files = getattr({"input": input, "output": output}[which], name)
             path = files if isinstance(files, str) else (files[0] if len(files) else None)
-            folder = LAYOUT[kind] if path is None else str(path)
+            folder = str(colony_config.layout(wildcards.run)[kind]) if path is None else str(path)
             for _ in range(int(levels) if path is not None else 0):
                 folder = os.path.dirname(folder)
             parts.append(f"--{kind} {folder}")
@@ -81,15 +89,20 @@ def stage_config(stage):
     return f"{STAGE_CONFIGS}/{stage}.yaml"
 
 
-def stage_config_text(stage):
-    """The text of a stage's config file (``effective``: the whole config)."""
-    part = EFFECTIVE if stage == "effective" else colony_config.stage_config(EFFECTIVE, stage)
+def stage_config_text(run, stage):
+    """The text of a run's stage config file (``effective``: the whole config)."""
+    effective = MISSIONS[run]
+    part = effective if stage == "effective" else colony_config.stage_config(effective, stage)
     return colony_config.dump(part)
 
 
 def write_stage_config(stage, path, log):
-    """Write a stage's config file, and its digest to the job's log."""
-    text = stage_config_text(stage)
+    """Write a stage's config file (``<run>/config/<stage>.yaml``), its digest to the log.
+
+    The run is read off the path, so that the rule's code, and so its existing jobs, stay
+    as they were before runs were a wildcard.
+    """
+    text = stage_config_text(os.path.basename(os.path.dirname(os.path.dirname(path))), stage)
     with open(path, "w") as f:
         f.write(text)
     with open(log, "w") as f:
@@ -97,9 +110,10 @@ def write_stage_config(stage, path, log):
 
 
 def planned_stations(wildcards):
-    """Station ids, known once the plan checkpoint has run."""
+    """Station ids, known once the plan checkpoint has run (the run's plan's source's)."""
     # the file's own open() retrieves it first under a storage plugin
-    with checkpoints.plan.get().output.stations.open() as f:
+    plan_run = SOURCES[wildcards.run]["plan"]
+    with checkpoints.plan.get(run=plan_run).output.stations.open() as f:
         return [s["id"] for s in json.load(f)["stations"]]
 
 
@@ -121,8 +135,10 @@ def station_files(pattern):
     """Input function: ``pattern`` (with ``{station}``) for every planned station."""
 
     def files(wildcards):
-        return expand(declared(pattern), station=planned_stations(wildcards))
+        stations = planned_stations(wildcards)
+        return expand(declared(pattern), run=wildcards.run, station=stations)
 
+    files.pattern = pattern  # what the rule reads (share.smk's graph of the jobs)
     return files
 
 
@@ -133,6 +149,76 @@ PER_STATION = ["render", "calibrate", "compare_calibrate", "sparse", "dense", "c
 def benchmark_files(wildcards):
     """Every job's benchmark file (the report's runtime table)."""
     stations = planned_stations(wildcards)
-    files = [f"{BENCH}/{s}.tsv" for s in STAGES if s not in PER_STATION]
-    files += [f"{BENCH}/{s}/{station}.tsv" for s in PER_STATION for station in stations]
-    return files + [f"{BENCH}/evaluate_{s}.tsv" for s in STAGES]
+    bench = BENCH.format(run=wildcards.run)
+    files = [f"{bench}/{s}.tsv" for s in STAGES if s not in PER_STATION]
+    files += [f"{bench}/{s}/{station}.tsv" for s in PER_STATION for station in stations]
+    return files + [f"{bench}/evaluate_{s}.tsv" for s in STAGES]
+
+
+# ---- a study's shared jobs (share.smk): the graph of the rules, the copies
+
+#: Each run's own rules: never shared (they name the run, or read every job's benchmark).
+OWN_RULES = {"stage_config", "evaluate_summary", "report"}
+
+
+def plain_path(path):
+    """A rule's file pattern as written (Snakemake adds the wildcards' constraints)."""
+    return strip_wildcard_constraints(str(declared(path)))
+
+
+def rule_outputs(rule):
+    """A rule's outputs by name, as written, folders flagged as such."""
+    return {
+        name: directory(plain_path(o)) if is_flagged(o, "directory") else plain_path(o)
+        for name, o in rule.output.items()
+    }
+
+
+def read_pattern(item):
+    """The file pattern an input names: a string, or a station_files function's pattern."""
+    func = item._file if isinstance(item, _IOFile) else item
+    func = func.callable if isinstance(func, AnnotatedString) and func.callable else func
+    return getattr(func, "pattern", None) if callable(func) else plain_path(item)
+
+
+def rule_reads():
+    """Per rule: the rules whose outputs its inputs are (the stage configs aside)."""
+    made_by = {plain_path(o): r.name for r in workflow.rules for o in r.output}
+    reads = {}
+    for r in workflow.rules:
+        if r.name in OWN_RULES or r.name == "all" or not r.output:
+            continue
+        ups = set()
+        for item in r.input:
+            pattern = read_pattern(item)
+            if str(pattern).startswith(f"{STAGE_CONFIGS}/"):
+                continue  # its stage config: in the job's key by its sections
+            if pattern is None or str(pattern) not in made_by:
+                raise WorkflowError(f"share.smk: {r.name} reads {item}, which no rule makes")
+            ups.add(made_by[str(pattern)])
+        reads[r.name] = sorted(ups)
+    return reads
+
+
+def copy_from(rule_name):
+    """Input function: the source run's outputs of ``rule_name``."""
+    patterns = rule_outputs(workflow.get_rule(rule_name))
+
+    def inputs(wildcards):
+        values = {**dict(wildcards.items()), "run": SOURCES[wildcards.run][rule_name]}
+        return {name: str(p).format(**values) for name, p in patterns.items()}
+
+    return inputs
+
+
+def copy_outputs(input, output, log, source):
+    """Copy a shared job's outputs (files or folders) from the run that made them."""
+    for name, dst in output.items():
+        src = input[name]
+        if os.path.isdir(src):
+            shutil.rmtree(dst, ignore_errors=True)
+            shutil.copytree(src, dst)
+        else:
+            shutil.copyfile(src, dst)
+    with open(log, "w") as f:
+        f.write(f"shared: copied from run {source}\n")

@@ -1,5 +1,6 @@
 # The run's config, once whole and once per stage (pipeline.config.STAGE_SECTIONS).
 wildcard_constraints:
+    run="|".join(re.escape(run) for run in MISSIONS),
     station=r"[A-Za-z0-9_.-]+",
     stage="|".join(["effective", *colony_config.STAGE_SECTIONS]),
 
@@ -10,7 +11,9 @@ rule stage_config:
     output:
         f"{STAGE_CONFIGS}/{{stage}}.yaml",
     params:
-        sha1=lambda wildcards: hashlib.sha1(stage_config_text(wildcards.stage).encode()).hexdigest(),
+        sha1=lambda wildcards: hashlib.sha1(
+            stage_config_text(wildcards.run, wildcards.stage).encode()
+        ).hexdigest(),
     log:
         f"{LOGS}/config/{{stage}}.log",
     localrule: True

@@ -212,7 +212,7 @@ rule evaluate_floorplan:
 rule evaluate_summary:
     input:
         config=stage_config("evaluate_summary"),
-        metrics=expand(f"{RESULTS}/metrics/{{stage}}.json", stage=STAGES),
+        metrics=expand(f"{RESULTS}/metrics/{{stage}}.json", stage=STAGES, allow_missing=True),
         benchmarks=benchmark_files,
     output:
         metrics=f"{RESULTS}/metrics/summary.json",

@@ -21,8 +21,9 @@ rule render:
     benchmark:
         f"{BENCH}/render/{{station}}.tsv"
     # Dr.Jit's LLVM backend uses every core it is given (--threads); the pixels do not
-    # depend on how many.
-    threads: workflow.cores
+    # depend on how many. A profile's set-threads gives more (Snakemake caps a job at
+    # --cores on one machine; on a cluster it is the job's cpus-per-task).
+    threads: 2
     resources:
         mem_mb=4000,
         runtime=60,

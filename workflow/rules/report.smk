@@ -2,7 +2,7 @@ rule report:
     input:
         config=stage_config("report"),
         effective=stage_config("effective"),
-        metrics=expand(f"{RESULTS}/metrics/{{stage}}.json", stage=[*STAGES, "summary"]),
+        metrics=expand(f"{RESULTS}/metrics/{{stage}}.json", stage=[*STAGES, "summary"], allow_missing=True),
         # the figures and files the report shows
         mesh=rules.world.output.mesh,
         world_preview=rules.world.output.preview,
@@ -20,7 +20,7 @@ rule report:
         dense_preview=station_files(rules.dense.output.preview),
         clouds=station_files(rules.dense.output.cloud),
     output:
-        html=f"reports/{RUN}/index.html",
+        html="reports/{run}/index.html",
     params:
         folders=folders(world="input.mesh:1", renders="input.left:2", pairs="input.features:2", map="input.map:1", floorplan="input.floorplan:1", metrics="input.metrics:1", report="output.html:1"),
     log:

@@ -15,7 +15,7 @@ rule world:
         f"{LOGS}/world.log",
     benchmark:
         f"{BENCH}/world.tsv"
-    threads: min(2, workflow.cores)  # textures two at a time (pipeline.world.TEXTURE_THREADS)
+    threads: 2  # textures two at a time (pipeline.world.TEXTURE_THREADS)
     resources:
         mem_mb=2000,
         runtime=10,
