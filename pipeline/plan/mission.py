@@ -138,11 +138,21 @@ class Mission:
         return [i for i, s in enumerate(self.market.slots) if s.task == task]
 
     def _award(self, task: str) -> None:
-        pending = [
-            s for s in self._slots_of(task) if not any(s in t for t in self.market.tours.values())
-        ]
-        if pending:
-            self.market.award(pending)
+        """Award the task's slots that no robot holds.
+
+        A station that no second robot can take gives up its other, held viewpoint: one
+        robot cannot capture a stereo pair.
+        """
+        m = self.market
+        slots = self._slots_of(task)
+        pending = [s for s in slots if not any(s in t for t in m.tours.values())]
+        if not pending or m.award(pending):
+            return
+        held = [s for s in slots if s not in pending]
+        if held:
+            for r, tour in m.tours.items():
+                m.tours[r] = [s for s in tour if s not in held]
+            m._record("released", task=task, reason="no second robot can take its other viewpoint")
 
     def _snapshot(self, label: str) -> None:
         self.result.snapshots.append(

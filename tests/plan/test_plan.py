@@ -64,6 +64,21 @@ def test_a_failed_robots_stations_are_captured_by_the_others(tiny_world, tiny_cf
             assert "r1" not in st["robots"]
 
 
+def test_a_lone_survivor_gives_up_the_stations_it_cannot_pair(tiny_world, tiny_cfg):
+    """Two of three robots lost early: a station needs two robots, so the survivor drops
+    the viewpoints it held instead of capturing half a pair."""
+    fails = (FailureConfig("r1", 1.0), FailureConfig("r2", 1.0))
+    cfg = _auction_cfg(tiny_cfg, failures=fails)
+    plan.run(cfg)
+    rec = read_json(cfg.plan_dir / "plan.json")
+    stations = read_json(cfg.plan_dir / "stations.json")["stations"]
+    assert all(st["capture_time"] <= 1.0 for st in stations)  # only before the losses
+    done = [t for t in rec["tasks"] if t["kind"] == "station" and t["done"]]
+    assert len(done) == len(stations) and all(len(t["holders"]) == 2 for t in done)
+    assert any(t["kind"] == "station" and not t["done"] for t in rec["tasks"])
+    assert any(e["kind"] == "released" for e in rec["log"])
+
+
 def test_hidden_room_points_appear_when_its_door_is_reached(tiny_world, tiny_cfg):
     cfg = _auction_cfg(
         tiny_cfg, generate_stations=False, cities=4, hidden_rooms=("room1",), hidden_cities=3
