@@ -65,8 +65,15 @@ def run(cfg: Config, station_id: str) -> Path:
     info = read_json(out_dir / "dense.json")
     arrays = {}
     if info["status"] == "ok":
-        depth, seconds = opencv_default(cfg, station_id, info)
-        rec = {"status": "ok", "reason": None, "seconds": seconds}
+        try:
+            depth, seconds = opencv_default(cfg, station_id, info)
+            rec = {"status": "ok", "reason": None, "seconds": seconds}
+        except cv2.error as exc:  # e.g. a search range wider than the image allows
+            why = next((ln.lstrip("> ") for ln in str(exc).splitlines() if ln.startswith(">")), "")
+            rec = {"status": "failed", "reason": f"OpenCV's SGBM refused the pair: {why}"}
+            rec["seconds"] = None
+            cams = read_station(cfg.renders_dir / station_id)["cameras"]["left"]
+            depth = np.zeros((cams["height"], cams["width"]))  # no depth: counted as missing
         arrays["depth"] = depth.astype(np.float32)
     else:
         rec = {"status": "skipped", "reason": f"the dense stage refused the pair: {info['reason']}"}

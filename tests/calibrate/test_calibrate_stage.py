@@ -1,5 +1,6 @@
 """The calibrate and sparse stages by hand, their failure modes, and the comparison methods."""
 
+import json
 import math
 import shutil
 
@@ -203,3 +204,24 @@ def test_cameras_tilted_off_their_mounts_are_calibrated_in_full(tiny_run, tmp_pa
     floor = floor_metrics(calib, T_l, np.array(cams["left"]["T_world_cam_prior"]))
     assert floor["source"] == "mount" and floor["nominal_up_error_deg"] > 0.1
     assert "patches" in calib["floor_plane"]["reason"]
+
+
+def test_a_pair_opencvs_defaults_cannot_match_is_a_counted_failure(tiny_run, tmp_path, monkeypatch):
+    """The OpenCV SGBM comparison on a search range wider than the image allows (a wide
+    baseline at 160 px): OpenCV refuses it, so the comparison says so and gives no depth
+    (counted missing), where it used to stop the workflow."""
+    copy_run(tiny_run, tmp_path)
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["calibrate", "--config", str(TINY), "--station", "s00"]) == 0
+    assert cli.main(["sparse", "--config", str(TINY), "--station", "s00"]) == 0
+    assert cli.main(["dense", "--config", str(TINY), "--station", "s00"]) == 0
+    pdir = tmp_path / "results" / "tiny" / "pairs" / "s00"
+    info = read_json(pdir / "dense.json")
+    assert info["status"] == "ok"
+    info["disparity_range_px"] = {"min": -32, "num": 192}  # past the 160 px image
+    (pdir / "dense.json").write_text(json.dumps(info))
+    assert cli.main(["compare", "--stage", "dense", "--config", str(TINY), "--station", "s00"]) == 0
+    rec = read_json(pdir / "compare_dense.json")
+    assert rec["status"] == "failed" and "OpenCV's SGBM refused the pair" in rec["reason"]
+    with np.load(pdir / "compare_dense.npz") as z:
+        assert z["depth"].shape == (120, 160) and not z["depth"].any()
