@@ -526,6 +526,11 @@ def validate(data: object, source: str = "config") -> dict:
         raise ConfigError(
             f"{source}: expected a mapping at the top level, got {type(data).__name__}"
         )
+    if "sweep" in data:
+        raise ConfigError(
+            f"{source}: sweep: the failure sweep is a study now (configs/studies/failures.yaml, "
+            "README 'Studies'); take the section out"
+        )
     data = copy.deepcopy(data)
     schema = load_schema()
     validator = _with_defaults(jsonschema.Draft202012Validator)(schema)

@@ -20,11 +20,13 @@ the keys of the jobs it reads from. A variant whose job has the key of an earlie
 variant's copies that job's outputs instead of running it (workflow/rules/share.smk), so
 the settings of a later stage share the earlier stages' jobs.
 
-`write_report` then reads each variant's metrics: every key score
-(`pipeline.worlds.COLUMNS`) against every varied key, with its spread over the buildings
-and the other settings, the best setting per score, a link to each variant's report, and
-what the sharing saved (the jobs' seconds against those of every variant run on its own,
-from the jobs' benchmarks).
+`write_report` then reads each variant's metrics: every key score (`study_columns`)
+against every varied key, with its spread over the buildings and the other settings, the
+best setting per score, a link to each variant's report, and what the sharing saved (the
+jobs' seconds against those of every variant run on its own, from the jobs' benchmarks).
+
+The evaluations are each variant's own: their metrics name the run and the paths of its
+figures, which its report reads.
 """
 
 from __future__ import annotations
@@ -81,7 +83,6 @@ SCHEMA = {
             },
         },
     },
-    "not": {"required": ["grid", "variants"]},
 }
 
 
@@ -117,8 +118,15 @@ def is_study(data: object) -> bool:
     return isinstance(data, dict) and "study" in data
 
 
+#: keys a study may not set: the variants' run names are its own, and each stage config's
+#: sections are the workflow's
+UNSETTABLE = ("run", "sections")
+
+
 def _check_key(key: str, source: str) -> None:
-    """A dotted key must name a config key of the schema."""
+    """A dotted key must name a config key of the schema that a study may set."""
+    if key in UNSETTABLE:
+        raise ConfigError(f"{source}: {key}: a study does not set it (it names the variants)")
     node = config_mod.load_schema()
     for part in key.split("."):
         props = node.get("properties", {})
@@ -131,6 +139,23 @@ def _get(data: dict, key: str):
     for part in key.split("."):
         data = data.get(part) if isinstance(data, dict) else None
     return data
+
+
+def _param_values(effective: dict, params) -> dict:
+    """Each key's value in a config: its own, else the typed config's.
+
+    A key the schema leaves without a default has one there (dense.interpolation: linear).
+    """
+    typed = config_mod.from_dict(effective)
+    out = {}
+    for key in params:
+        value = _get(effective, key)
+        if value is None:
+            value = typed
+            for part in key.split("."):
+                value = getattr(value, part, None)
+        out[key] = list(value) if isinstance(value, tuple) else value
+    return out
 
 
 def _set(data: dict, key: str, value) -> None:
@@ -185,6 +210,8 @@ def load(data: object, source: str) -> Study:
         ConfigError: naming what is wrong (the study's own keys, a mission, a key set, a
             variant's config that the schema refuses, two variants of one run name).
     """
+    if isinstance(data, dict) and "grid" in data and "variants" in data:
+        raise ConfigError(f"{source}: give grid or variants, not both")
     try:
         jsonschema.validate(data, SCHEMA)
     except jsonschema.ValidationError as exc:
@@ -193,10 +220,15 @@ def load(data: object, source: str) -> Study:
     name = data["study"]
     settings = _settings(data, source)
     seeds = data.get("world_seeds", [None])
+    if "world_seeds" in data and any("world.seed" in values for _, values in settings):
+        raise ConfigError(f"{source}: world.seed: set by world_seeds; vary it there")
     variants, seen = [], {}
     paths = _missions(data["missions"], source)
     for path in paths:
-        base = yaml.load(path.read_text(), Loader=SAFE_LOADER)
+        try:
+            base = yaml.load(path.read_text(), Loader=SAFE_LOADER)
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{source}: missions: {path}: not YAML: {exc}") from None
         mission = config_mod.validate(base, str(path))["run"]
         for seed, (setting, values) in itertools.product(seeds, settings):
             building = mission if seed is None else f"{mission}-w{seed}"
@@ -345,7 +377,7 @@ def variants_record(study: Study, by_run: dict[str, dict[str, str]]) -> dict:
                 "setting": v.setting,
                 "settings": v.settings,
                 # each varied key's value in this variant, set or the mission's own
-                "param_values": {p: _get(v.effective, p) for p in study.params},
+                "param_values": _param_values(v.effective, study.params),
                 "shared_from": {r: s for r, s in by_run[v.run].items() if s != v.run},
             }
             for v in study.variants
@@ -400,6 +432,16 @@ def _value_label(value) -> str:
     return json.dumps(value)
 
 
+def study_columns():
+    """The key scores a study compares: the evaluation table's, less the mission runtime.
+
+    A variant's jobs run among every other variant's, and its shared ones are copies.
+    """
+    from pipeline.worlds import COLUMNS
+
+    return tuple(c for c in COLUMNS if c.key != "runtime_min")
+
+
 def by_parameter(rows: list[dict], params: list[str]) -> dict:
     """Per varied key and value: each score's median, least and most over the variants.
 
@@ -408,8 +450,6 @@ def by_parameter(rows: list[dict], params: list[str]) -> dict:
     that each change one key). ``{key: {value: {"settings": [names], "scores": {score:
     {median, min, max, n, no_value} or None}}}}``, the value written as JSON.
     """
-    from pipeline.worlds import COLUMNS
-
     out = {}
     for param in params:
         groups: dict[str, list[dict]] = {}
@@ -421,7 +461,7 @@ def by_parameter(rows: list[dict], params: list[str]) -> dict:
         table = {}
         for label, members in groups.items():
             cells = {}
-            for c in COLUMNS:
+            for c in study_columns():
                 vals = [m["values"][c.key] for m in members if m["values"][c.key] is not None]
                 cells[c.key] = (
                     None
@@ -445,13 +485,11 @@ def best_settings(rows: list[dict]) -> dict:
 
     ``tied``: the other settings with that same median, in study order.
     """
-    from pipeline.worlds import COLUMNS
-
     settings = {}
     for r in rows:
         settings.setdefault(r["setting"], []).append(r)
     out = {}
-    for c in COLUMNS:
+    for c in study_columns():
         medians = []
         for name, members in settings.items():
             vals = [m["values"][c.key] for m in members]
@@ -478,9 +516,7 @@ def draw_parameters(table: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from pipeline.worlds import COLUMNS
-
-    cols = [c for c in COLUMNS if c.key != "runtime_min"]
+    cols = study_columns()
     labels = list(table)
     # a long value (a list of failed robots) is shown by the settings that have it
     ticks = [lb if len(lb) <= 14 else "+".join(table[lb]["settings"]) for lb in labels]
@@ -544,16 +580,14 @@ def _td(c, v) -> str:
 
 def html(record: dict, rows: list[dict], params: dict, best: dict, cost: dict) -> str:
     """The study's page."""
-    from pipeline.worlds import COLUMNS
-
-    heads = "".join(f"<th>{escape(c.label)}</th>" for c in COLUMNS)
+    heads = "".join(f"<th>{escape(c.label)}</th>" for c in study_columns())
     sections = []
     for param, table in params.items():
         body = []
         for label, group in table.items():
             cells = group["scores"]
             tds = []
-            for c in COLUMNS:
+            for c in study_columns():
                 cell = cells[c.key]
                 if cell is None:
                     tds.append("<td>–</td>")
@@ -587,16 +621,16 @@ def html(record: dict, rows: list[dict], params: dict, best: dict, cost: dict) -
             f"{_fmt(c, best[c.key]['median'])}</td>"
         )
         + "</tr>"
-        for c in COLUMNS
+        for c in study_columns()
     )
     variant_rows = "".join(
         f'<tr><th><a href="../{r["run"]}/index.html">{escape(r["run"])}</a></th>'
         f"<td>{escape(r['building'])}</td><td style='text-align:left'>"
         f"<code>{escape(_value_label(r['settings']))}</code></td>"
         + (
-            "".join(_td(c, r["values"][c.key]) for c in COLUMNS)
+            "".join(_td(c, r["values"][c.key]) for c in study_columns())
             if r["status"] == "ok"
-            else f"<td colspan='{len(COLUMNS)}'>{escape(r['reason'])}</td>"
+            else f"<td colspan='{len(study_columns())}'>{escape(r['reason'])}</td>"
         )
         + "</tr>"
         for r in rows

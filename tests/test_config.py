@@ -91,3 +91,12 @@ def test_cli_reports_a_bad_config_and_exits_non_zero(tmp_path):
 def test_missing_config_file_is_named(tmp_path):
     with pytest.raises(ConfigError, match="nope.yaml: config file not found"):
         config_mod.load(tmp_path / "nope.yaml")
+
+
+def test_the_old_sweep_section_is_refused_with_where_it_went(tmp_path):
+    data = yaml.safe_load(TINY.read_text())
+    data["sweep"] = {"failed_robots": [[]]}
+    path = tmp_path / "old.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(config_mod.ConfigError, match="sweep: the failure sweep is a study now"):
+        config_mod.load(path)

@@ -1,6 +1,7 @@
 """Studies: variants of missions in one workflow, jobs that agree shared, then compared."""
 
 import json
+import re
 from html import escape
 from pathlib import Path
 
@@ -75,8 +76,10 @@ def test_named_variants_over_several_missions(tmp_path, monkeypatch):
         ({"missions": ["nowhere.yaml"]}, "missions: nowhere.yaml: no such file"),
         (
             {"grid": {"dense.mode": ["hh"]}, "variants": [{"dense.mode": "hh"}]},
-            "should not be valid",
+            "give grid or variants, not both",
         ),
+        ({"grid": {"run": ["a", "b"]}}, "run: a study does not set it"),
+        ({"world_seeds": [1, 2], "grid": {"world.seed": [3]}}, "world.seed: set by world_seeds"),
         ({"variants": [{"name": "a"}, {"name": "a"}]}, "two settings named alike"),
         ({"colour": 1}, "Additional properties"),
     ],
@@ -86,9 +89,25 @@ def test_a_bad_study_is_refused_naming_what_is_wrong(tmp_path, spec, message):
         study.load_file(_study(tmp_path, **spec))
 
 
-def test_a_mission_file_is_not_a_study(tmp_path):
+def test_a_mission_file_is_not_a_study_and_a_broken_mission_is_named(tmp_path):
     with pytest.raises(config_mod.ConfigError, match="not a study file"):
         study.load_file(TINY)
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("run: [unclosed\n")
+    with pytest.raises(config_mod.ConfigError, match="missions: .*broken.yaml: not YAML"):
+        study.load_file(_study(tmp_path, missions=[str(broken)]))
+
+
+def test_each_variant_records_its_value_of_every_varied_key(tmp_path):
+    """Set, or the mission's own; a key without a schema default reads its typed default."""
+    s = study.load_file(
+        _study(
+            tmp_path, variants=[{"name": "base"}, {"name": "cubic", "dense.interpolation": "cubic"}]
+        )
+    )
+    record = study.variants_record(s, study.sources(s.runs, {}, set()))
+    values = [v["param_values"] for v in record["variants"]]
+    assert values == [{"dense.interpolation": "linear"}, {"dense.interpolation": "cubic"}]
 
 
 READS = {
@@ -124,7 +143,7 @@ def test_a_study_runs_its_variants_in_one_workflow_sharing_what_agrees(auction_s
     record = read_json(results / "tstudy" / "variants.json")
     lost = next(v for v in record["variants"] if v["setting"] == "1lost")
     # the failures are planned: the world is the only stage the two variants share
-    assert set(lost["shared_from"]) == {"world", "evaluate_world"}
+    assert set(lost["shared_from"]) == {"world"}  # its evaluation is its own
     assert set(lost["shared_from"].values()) == {"tstudy-0lost"}
     log = (results / "tstudy-1lost" / "logs" / "world.log").read_text()
     assert log == "shared: copied from run tstudy-0lost\n"
@@ -178,3 +197,22 @@ def test_the_cli_refuses_a_bad_study_before_running(in_tmp, capsys):
     assert cli.main(["study", "--config", str(bad)]) == 2
     assert "dense.nope: no such config key" in capsys.readouterr().err
     assert not (in_tmp / "results").exists()
+
+
+def test_a_study_of_a_later_stage_shares_the_earlier_stages_jobs(tmp_path):
+    """The workflow's own graph of the rules (not a hand-written one): a floor-plan
+    setting's second variant copies the world and the plan (the checkpoint's stations
+    are its source's), and the evaluations stay each variant's own."""
+    import subprocess
+    import sys
+
+    spec = _study(tmp_path, grid={"floorplan.max_gap_m": [0.3, 0.5]})
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(REPO / "Snakefile")]
+    cmd += ["--workflow-profile", str(REPO / "workflow" / "profiles" / "default")]
+    cmd += ["--cores", "2", "--configfile", str(spec), "--dry-run"]
+    proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    stats = dict(re.findall(r"^(\w+)\s+(\d+)$", proc.stdout, re.M))
+    assert stats["world"] == stats["share_world"] == stats["plan"] == stats["share_plan"] == "1"
+    assert stats["evaluate_world"] == stats["evaluate_plan"] == "2"
+    assert "share_evaluate_world" not in stats

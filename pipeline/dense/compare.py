@@ -30,11 +30,18 @@ from pipeline.vision.rectify import depth_in_left, rectify, rectify_images
 log = logging.getLogger(__name__)
 
 
+class Refused(Exception):
+    """OpenCV's matcher would not match the pair (its reason in the message)."""
+
+
 def opencv_default(cfg: Config, station_id: str, info: dict) -> tuple[np.ndarray, float]:
     """OpenCV StereoSGBM with its default parameters on the dense stage's rectified pair and range.
 
     Returns:
         (left z-depth (H, W), seconds of matching).
+
+    Raises:
+        Refused: OpenCV's SGBM refuses the pair.
     """
     pair = read_station(cfg.renders_dir / station_id)
     cams, K = pair["cameras"], pair["K"]
@@ -53,7 +60,11 @@ def opencv_default(cfg: Config, station_id: str, info: dict) -> tuple[np.ndarray
     rl, rr = rectify_images(rect, grey["left"], grey["right"], cfg.dense.interpolation)
     lo, num = info["disparity_range_px"]["min"], info["disparity_range_px"]["num"]
     t0 = time.perf_counter()
-    raw = cv2.StereoSGBM_create(minDisparity=lo, numDisparities=num).compute(rl, rr)
+    try:
+        raw = cv2.StereoSGBM_create(minDisparity=lo, numDisparities=num).compute(rl, rr)
+    except cv2.error as exc:  # e.g. a search range wider than the image allows
+        why = next((ln.lstrip("> ") for ln in str(exc).splitlines() if ln.startswith(">")), "")
+        raise Refused(f"OpenCV's SGBM refused the pair: {why or str(exc).strip()}") from None
     seconds = time.perf_counter() - t0
     disp = np.where(raw > (lo - 1) * 16, raw.astype(np.float32) / 16.0, np.nan)
     return depth_in_left(rect, disp, K, w, h), seconds
@@ -68,10 +79,8 @@ def run(cfg: Config, station_id: str) -> Path:
         try:
             depth, seconds = opencv_default(cfg, station_id, info)
             rec = {"status": "ok", "reason": None, "seconds": seconds}
-        except cv2.error as exc:  # e.g. a search range wider than the image allows
-            why = next((ln.lstrip("> ") for ln in str(exc).splitlines() if ln.startswith(">")), "")
-            rec = {"status": "failed", "reason": f"OpenCV's SGBM refused the pair: {why}"}
-            rec["seconds"] = None
+        except Refused as exc:
+            rec = {"status": "failed", "reason": str(exc), "seconds": None}
             cams = read_station(cfg.renders_dir / station_id)["cameras"]["left"]
             depth = np.zeros((cams["height"], cams["width"]))  # no depth: counted as missing
         arrays["depth"] = depth.astype(np.float32)

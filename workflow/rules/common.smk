@@ -6,6 +6,7 @@ import os
 import re
 import shutil
 import sys
+import types
 
 from pipeline import config as colony_config
 from pipeline import study as colony_study
@@ -34,11 +35,10 @@ def _typed(value):
 # pipeline.config passed: a bad config stops the workflow here, in one line, before any job.
 # A study file (pipeline.study) gives one mission per variant; a mission file gives one.
 _SOURCES = [str(f) for f in workflow.overwrite_configfiles] or ["configs/default.yaml"]
-# overwrite_config: the config files' keys, then --config's (workflow.config_settings.config)
-_OVERRIDES = workflow.config_settings.overwrite_config
-if workflow.config_settings.config:
-    _SOURCES.append("--config")
+# --config's values (Snakemake merged them after the files' into config)
+_OVERRIDES = workflow.config_settings.config
 if _OVERRIDES:
+    _SOURCES.append("--config")
     for _key, _value in _OVERRIDES.items():
         if isinstance(_value, dict | list):
             update_config(config, {_key: _typed(_value)})
@@ -157,8 +157,10 @@ def benchmark_files(wildcards):
 
 # ---- a study's shared jobs (share.smk): the graph of the rules, the copies
 
-#: Each run's own rules: never shared (they name the run, or read every job's benchmark).
-OWN_RULES = {"stage_config", "evaluate_summary", "report"}
+#: Each run's own rules, never shared: they name the run (its stage configs, its metrics
+#: with the run and the paths of its figures, its report) or read every job's benchmark.
+def own_rule(name):
+    return name in ("stage_config", "report") or name.startswith("evaluate_")
 
 
 def plain_path(path):
@@ -186,7 +188,7 @@ def rule_reads():
     made_by = {plain_path(o): r.name for r in workflow.rules for o in r.output}
     reads = {}
     for r in workflow.rules:
-        if r.name in OWN_RULES or r.name == "all" or not r.output:
+        if own_rule(r.name) or r.name == "all" or not r.output:
             continue
         ups = set()
         for item in r.input:

@@ -17,7 +17,13 @@ if STUDY is not None:
     rule study:
         input:
             record=rules.study_record.output[0],
-            summaries=expand("results/{run}/metrics/summary.json", run=MISSIONS),
+            metrics=expand(
+                f"{RESULTS}/metrics/{{stage}}.json", run=MISSIONS, stage=[*STAGES, "summary"]
+            ),
+            # what the jobs took, for the cost of the study against its variants run alone
+            benchmarks=lambda wildcards: [
+                f for run in MISSIONS for f in benchmark_files(types.SimpleNamespace(run=run))
+            ],
             reports=expand("reports/{run}/index.html", run=MISSIONS),
         output:
             metrics=f"results/{STUDY.name}/metrics/study.json",
