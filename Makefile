@@ -1,4 +1,4 @@
-# colony — make setup | run | test | bench | bench-worlds | stereo-data | study | sweep | lint | clean
+# colony — make setup | run | test | test-slurm | bench | bench-worlds | stereo-data | study | sweep | lint | clean
 SHELL := /bin/bash
 PY := .venv/bin/python
 STAMP := .venv/.installed-$(shell sha1sum pyproject.toml | cut -c1-12)
@@ -7,7 +7,7 @@ CORES ?= 2
 RUN ?= default
 STUDY ?= failures
 
-.PHONY: setup run test bench bench-worlds stereo-data study sweep lint clean
+.PHONY: setup run test test-slurm bench bench-worlds stereo-data study sweep lint clean
 
 setup: $(STAMP)
 	@missing=""; for p in $(APT_PACKAGES); do \
@@ -30,6 +30,13 @@ run: setup
 
 test: setup
 	source .venv/bin/activate && pytest -q
+
+# The workflow through a real single-node SLURM (scripts/slurm-single-node, root): the tiny
+# mission and a two-variant study, every job by sbatch; the daemons are stopped after.
+test-slurm: setup
+	scripts/slurm-single-node start || { scripts/slurm-single-node stop; exit 1; }
+	source .venv/bin/activate && pytest -q -m slurm tests/test_slurm.py; rc=$$?; \
+	  scripts/slurm-single-node stop; exit $$rc
 
 # A study (configs/studies/$(STUDY).yaml): its variants in one workflow, jobs that agree
 # shared, then reports/$(STUDY)/index.html. `make sweep`: the failure study.
