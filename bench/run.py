@@ -98,6 +98,15 @@ def main() -> None:
     real_md = real_stereo.table(real) if "error" not in real else f"failed: {real['error']}\n"
     (OUT / "real_stereo.md").write_text(real_md)
     print(real_md)
+    from bench import stage_times
+
+    stages = run_json("bench.stage_times")  # reads the previous stages.json before this one
+    (OUT / "stages.json").write_text(json.dumps({"schema": 1, "stages": stages}, indent=1) + "\n")
+    stages_md = (
+        stage_times.table(stages) if "error" not in stages else f"failed: {stages['error']}\n"
+    )
+    (OUT / "stages.md").write_text(stages_md)
+    print(stages_md)
     mapping = run_json("bench.map_bench")
     (OUT / "map.json").write_text(json.dumps({"schema": 1, "map": mapping}, indent=1) + "\n")
     (OUT / "map.md").write_text(map_table(mapping))
