@@ -18,6 +18,6 @@ rule calibrate:
     threads: 1
     resources:
         mem_mb=3000,
-        runtime=10,
+        runtime=5,
     shell:
         "colony calibrate --config {input.config} {params.folders} --station {wildcards.station} > {log} 2>&1"

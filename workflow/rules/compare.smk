@@ -20,8 +20,8 @@ rule compare_calibrate:
         f"{BENCH}/compare_calibrate/{{station}}.tsv"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=10,
+        mem_mb=1000,
+        runtime=5,
     shell:
         "colony compare --stage calibrate --config {input.config} {params.folders} --station {wildcards.station} > {log} 2>&1"
 
@@ -45,8 +45,8 @@ rule compare_dense:
         f"{BENCH}/compare_dense/{{station}}.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1000,
+        runtime=5,
     shell:
         "colony compare --stage dense --config {input.config} {params.folders} --station "
         "{wildcards.station} > {log} 2>&1"

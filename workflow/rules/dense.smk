@@ -21,7 +21,7 @@ rule dense:
         f"{BENCH}/dense/{{station}}.tsv"
     threads: 1
     resources:
-        mem_mb=3000,
+        mem_mb=3500,
         runtime=10,
     shell:
         "colony dense --config {input.config} {params.folders} --station {wildcards.station} > {log} 2>&1"

@@ -17,8 +17,8 @@ rule evaluate_world:
         f"{BENCH}/evaluate_world.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1000,
+        runtime=5,
     shell:
         "colony evaluate --config {input.config} {params.folders} --stage world > {log} 2>&1"
 
@@ -40,7 +40,7 @@ rule evaluate_plan:
     threads: 1
     resources:
         mem_mb=1000,
-        runtime=10,
+        runtime=5,
     shell:
         "colony evaluate --config {input.config} {params.folders} --stage plan > {log} 2>&1"
 
@@ -67,8 +67,8 @@ rule evaluate_render:
         f"{BENCH}/evaluate_render.tsv"
     threads: 1
     resources:
-        mem_mb=4000,
-        runtime=20,
+        mem_mb=1000,
+        runtime=5,
     shell:
         "colony evaluate --config {input.config} {params.folders} --stage render > {log} 2>&1"
 
@@ -94,8 +94,8 @@ rule evaluate_calibrate:
         f"{BENCH}/evaluate_calibrate.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1000,
+        runtime=5,
     shell:
         "colony evaluate --config {input.config} {params.folders} --stage calibrate > {log} 2>&1"
 
@@ -121,7 +121,7 @@ rule evaluate_sparse:
     threads: 1
     resources:
         mem_mb=1000,
-        runtime=10,
+        runtime=5,
     shell:
         "colony evaluate --config {input.config} {params.folders} --stage sparse > {log} 2>&1"
 
@@ -152,8 +152,8 @@ rule evaluate_dense:
         f"{BENCH}/evaluate_dense.tsv"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=20,
+        mem_mb=1000,
+        runtime=5,
     shell:
         "colony evaluate --config {input.config} {params.folders} --stage dense > {log} 2>&1"
 
@@ -179,8 +179,8 @@ rule evaluate_integrate:
         f"{BENCH}/evaluate_integrate.tsv"
     threads: 1
     resources:
-        mem_mb=4000,
-        runtime=20,
+        mem_mb=1500,
+        runtime=5,
     shell:
         "colony evaluate --config {input.config} {params.folders} --stage integrate > {log} 2>&1"
 
@@ -203,7 +203,7 @@ rule evaluate_floorplan:
     threads: 1
     resources:
         mem_mb=1000,
-        runtime=10,
+        runtime=5,
     shell:
         "colony evaluate --config {input.config} {params.folders} --stage floorplan > {log} 2>&1"
 
@@ -224,7 +224,7 @@ rule evaluate_summary:
         f"{BENCH}/evaluate_summary.tsv"
     threads: 1
     resources:
-        mem_mb=500,
+        mem_mb=1000,
         runtime=5,
     shell:
         "colony evaluate --config {input.config} {params.folders} --stage summary > {log} 2>&1"

@@ -17,7 +17,7 @@ rule floorplan:
         f"{BENCH}/floorplan.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1000,
+        runtime=5,
     shell:
         "colony floorplan --config {input.config} {params.folders} > {log} 2>&1"

@@ -23,7 +23,7 @@ rule integrate:
         f"{BENCH}/integrate.tsv"
     threads: 1
     resources:
-        mem_mb=4000,
-        runtime=20,
+        mem_mb=1000,
+        runtime=5,
     shell:
         "colony integrate --config {input.config} {params.folders} > {log} 2>&1"

@@ -17,6 +17,6 @@ checkpoint plan:
     threads: 1
     resources:
         mem_mb=1000,
-        runtime=10,
+        runtime=5,
     shell:
         "colony plan --config {input.config} {params.folders} > {log} 2>&1"

@@ -25,8 +25,8 @@ rule render:
     # --cores on one machine; on a cluster it is the job's cpus-per-task).
     threads: 2
     resources:
-        mem_mb=4000,
-        runtime=60,
+        mem_mb=1500,
+        runtime=5,
     shell:
         "colony render --config {input.config} {params.folders} --station {wildcards.station} --threads {threads} "
         "> {log} 2>&1"

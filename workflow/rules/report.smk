@@ -29,7 +29,7 @@ rule report:
         f"{BENCH}/report.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1000,
+        runtime=5,
     shell:
         "colony report --config {input.config} {params.folders} --effective {input.effective} > {log} 2>&1"

@@ -17,7 +17,7 @@ rule world:
         f"{BENCH}/world.tsv"
     threads: 2  # textures two at a time (pipeline.world.TEXTURE_THREADS)
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1500,
+        runtime=5,
     shell:
         "colony world --config {input.config} {params.folders} > {log} 2>&1"

@@ -1,9 +1,11 @@
 # The cluster profile: every job but the stage configs and a study's copies goes through
 # sbatch (snakemake-executor-plugin-slurm), with the threads, memory and runtime of its
-# rule (`threads:`, `resources:` in workflow/rules/). `make test-slurm` runs it on the
-# single-node SLURM of scripts/slurm-single-node (partition and account colony). For a real
-# cluster give yours on the command line (--default-resources slurm_partition=P
-# slurm_account=A) or in a profile of your own: README, "A cluster (SLURM)".
+# rule (`threads:`, `resources:` in workflow/rules/: twice the largest resident memory and
+# ten times the longest job of the default mission as measured, at least 1000 MB and
+# 5 min). `make test-slurm` runs it on the single-node SLURM of scripts/slurm-single-node
+# (partition and account colony). For a real cluster give yours on the command line
+# (--default-resources slurm_partition=P slurm_account=A) or in a profile of your own:
+# README, "A cluster (SLURM)".
 executor: slurm
 jobs: 64
 local-cores: 1
