@@ -13,27 +13,26 @@ ran: rerun the mission (``make run``) to measure a change.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
+import math
 import subprocess
 from pathlib import Path
 
+from pipeline.evaluate.summary import read_benchmarks
 from pipeline.io import read_json
 
 
 def stage_rows(bench: Path) -> dict[str, dict]:
-    """Per rule: jobs, summed wall and CPU seconds, largest max_rss (MB)."""
+    """Per rule: jobs, summed wall and CPU seconds, largest max_rss (MB; 0 where none)."""
     rows: dict[str, dict] = {}
-    for path in sorted(bench.rglob("*.tsv")):
-        rule = path.relative_to(bench).parts[0].removesuffix(".tsv")
-        with open(path) as f:
-            rec = next(csv.DictReader(f, delimiter="\t"))
+    for b in read_benchmarks(bench):
+        rule = b["job"].split("/")[0]
         row = rows.setdefault(rule, {"jobs": 0, "wall_s": 0.0, "cpu_s": 0.0, "max_rss_mb": 0.0})
         row["jobs"] += 1
-        row["wall_s"] += float(rec["s"])
-        row["cpu_s"] += float(rec.get("cpu_time") or 0.0)
-        rss = rec.get("max_rss", "-")
-        row["max_rss_mb"] = max(row["max_rss_mb"], float(rss) if rss not in ("-", "") else 0.0)
+        row["wall_s"] += b["seconds"]
+        row["cpu_s"] += b["cpu_s"] if math.isfinite(b["cpu_s"]) else 0.0
+        if math.isfinite(b["max_rss_mb"]):
+            row["max_rss_mb"] = max(row["max_rss_mb"], b["max_rss_mb"])
     return rows
 
 

@@ -32,7 +32,6 @@ figures, which its report reads.
 from __future__ import annotations
 
 import copy
-import csv
 import hashlib
 import itertools
 import json
@@ -51,6 +50,7 @@ import yaml
 
 from pipeline import config as config_mod
 from pipeline.config import REPO_ROOT, SAFE_LOADER, ConfigError
+from pipeline.evaluate.summary import read_benchmarks
 from pipeline.io import InputError, read_json, staged_outputs, write_json
 
 log = logging.getLogger(__name__)
@@ -333,14 +333,12 @@ def stage_key(effective: dict, stage: str) -> str:
     return config_mod.dump(part)
 
 
-def sources(
-    runs: dict[str, dict], reads: dict[str, list[str]], shared: set[str]
-) -> dict[str, dict[str, str]]:
-    """Per run and rule, the run whose job of that rule this run's stands for.
+def sources(runs: dict[str, dict], reads: dict[str, list[str]]) -> dict[str, dict[str, str]]:
+    """Per run and rule of ``reads``, the run whose job of that rule this run's stands for.
 
     A job's key is its stage's config sections (`stage_key`) and the keys of the jobs of
-    ``reads[rule]``, the rules whose outputs it reads. A rule of ``shared`` takes the first
-    run (in study order) with its key; any other rule is each run's own.
+    ``reads[rule]``, the rules whose outputs it reads; a job stands for the first run's
+    (in study order) with its key.
     """
     keys: dict[tuple[str, str], str] = {}
 
@@ -354,8 +352,7 @@ def sources(
     for rule in reads:
         first: dict[str, str] = {}
         for run in runs:
-            own = rule not in shared
-            out[run][rule] = run if own else first.setdefault(key(run, rule), run)
+            out[run][rule] = first.setdefault(key(run, rule), run)
     return out
 
 
@@ -385,16 +382,6 @@ def variants_record(study: Study, by_run: dict[str, dict[str, str]]) -> dict:
     }
 
 
-def _seconds(path: Path) -> float:
-    """A Snakemake benchmark file's wall-clock seconds."""
-    with open(path) as f:
-        return float(next(csv.DictReader(f, delimiter="\t"))["s"])
-
-
-#: results/<run>/benchmarks/<rule>[/<station>].tsv
-_BENCH = re.compile(r"^(?P<rule>[A-Za-z_]+)(?:/(?P<station>[^/]+))?\.tsv$")
-
-
 def job_seconds(results: Path, record: dict) -> dict:
     """What the study's jobs took, and what they would have taken unshared.
 
@@ -402,23 +389,25 @@ def job_seconds(results: Path, record: dict) -> dict:
     the same jobs, a shared one counted at the seconds of the job it copied, which is what
     running every variant on its own would have cost. Per rule: jobs run and copied.
     """
+    seconds = {  # run -> job (rule[/station]) -> seconds
+        v["run"]: {
+            b["job"]: b["seconds"] for b in read_benchmarks(results / v["run"] / "benchmarks")
+        }
+        for v in record["variants"]
+    }
     run_s = unshared_s = 0.0
     per_rule: dict[str, dict[str, int]] = {}
     for v in record["variants"]:
-        bench = results / v["run"] / "benchmarks"
-        for path in sorted(bench.rglob("*.tsv")):
-            m = _BENCH.match(path.relative_to(bench).as_posix())
-            if m is None:
-                continue
-            rule, seconds = m["rule"], _seconds(path)
+        for job, s in seconds[v["run"]].items():
+            rule = job.split("/")[0]
             source = v["shared_from"].get(rule)
             count = per_rule.setdefault(rule, {"run": 0, "copied": 0})
-            run_s += seconds
+            run_s += s
             if source is None:
-                unshared_s += seconds
+                unshared_s += s
                 count["run"] += 1
             else:
-                unshared_s += _seconds(results / source / path.relative_to(results / v["run"]))
+                unshared_s += seconds[source][job]
                 count["copied"] += 1
     return {
         "job_seconds_run": run_s,
@@ -507,6 +496,11 @@ def best_settings(rows: list[dict]) -> dict:
             "tied": names[1:],
         }
     return out
+
+
+def _figure_name(param: str) -> str:
+    """The file of the figure of a varied key."""
+    return f"param_{re.sub(r'[^A-Za-z0-9_.-]', '_', param)}.png"
 
 
 def draw_parameters(table: dict, path: Path) -> None:
@@ -602,7 +596,7 @@ def html(record: dict, rows: list[dict], params: dict, best: dict, cost: dict) -
             body.append(
                 f"<tr><th>{escape(label)}<br><small>{names}</small></th>{''.join(tds)}</tr>"
             )
-        figure = f"param_{re.sub(r'[^A-Za-z0-9_.-]', '_', param)}.png"
+        figure = _figure_name(param)
         sections.append(
             f"<h2><code>{escape(param)}</code></h2><p>Median over the variants with each "
             "value (every building, every other setting), [least–most].</p>"
@@ -697,8 +691,7 @@ def write_report(record_path: Path) -> Path:
     report_dir = results.parent / "reports" / name
     with staged_outputs(report_dir, replace_dir=True) as tmp:
         for param, table in params.items():
-            figure = f"param_{re.sub(r'[^A-Za-z0-9_.-]', '_', param)}.png"
-            draw_parameters(table, tmp / figure)
+            draw_parameters(table, tmp / _figure_name(param))
         (tmp / "index.html").write_text(html(record, rows, params, best, cost))
     log.info("study %s: %s", name, report_dir / "index.html")
     return report_dir / "index.html"

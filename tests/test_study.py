@@ -105,7 +105,7 @@ def test_each_variant_records_its_value_of_every_varied_key(tmp_path):
             tmp_path, variants=[{"name": "base"}, {"name": "cubic", "dense.interpolation": "cubic"}]
         )
     )
-    record = study.variants_record(s, study.sources(s.runs, {}, set()))
+    record = study.variants_record(s, study.sources(s.runs, {}))
     values = [v["param_values"] for v in record["variants"]]
     assert values == [{"dense.interpolation": "linear"}, {"dense.interpolation": "cubic"}]
 
@@ -124,15 +124,15 @@ def test_jobs_are_shared_where_their_sections_and_inputs_agree(tmp_path):
     runs = study.load_file(
         _study(tmp_path, world_seeds=[7, 8], grid={"integrate.visual": [True, False]})
     ).runs
-    by_run = study.sources(runs, READS, set(READS) - {"integrate"})
+    by_run = study.sources(runs, READS)
     a, b, c, d = runs  # seed 7: a, b; seed 8: c, d
-    assert by_run[b] == {**{r: a for r in READS}, "integrate": b}  # integrate: never shared
+    assert by_run[b] == {**{r: a for r in READS}, "integrate": b}  # its setting: its own
     assert by_run[c] == {r: c for r in READS}  # another building: nothing in common
     assert by_run[d]["dense"] == c
     # the calibration reads the dense section (its refinement matches with the dense
     # matcher): a dense setting shares the world, the plan and the renders, no more
     runs = study.load_file(_study(tmp_path, grid={"dense.block_size": [5, 7]})).runs
-    by_run = study.sources(runs, READS, set(READS))
+    by_run = study.sources(runs, READS)
     a, b = runs
     assert [by_run[b][r] for r in READS] == [a, a, a, b, b, b]
 

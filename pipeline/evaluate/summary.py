@@ -28,7 +28,7 @@ NAMED = 3
 
 
 def read_benchmarks(bench_dir: Path) -> list[dict]:
-    """Rows of Snakemake ``benchmark:`` TSV files: job, seconds, max RSS (MB)."""
+    """Rows of Snakemake ``benchmark:`` TSV files: job, seconds, CPU seconds, max RSS (MB)."""
     rows = []
     for path in sorted(bench_dir.rglob("*.tsv")):
         with open(path) as f:
@@ -48,6 +48,7 @@ def read_benchmarks(bench_dir: Path) -> list[dict]:
             {
                 "job": job,
                 "seconds": _num("s"),
+                "cpu_s": _num("cpu_time"),
                 "max_rss_mb": _num("max_rss"),
                 "end": path.stat().st_mtime,
             }
@@ -460,5 +461,7 @@ def summary_metrics(cfg: Config) -> dict:
         "targets_missed": sum(r["ok"] is False for r in rows),
         "casualties": casualties(metrics),
         "wall_clock_s": wall_clock,
-        "benchmarks": [{k: v for k, v in b.items() if k != "end"} for b in benchmarks],
+        "benchmarks": [
+            {k: v for k, v in b.items() if k not in ("end", "cpu_s")} for b in benchmarks
+        ],
     }

@@ -152,7 +152,14 @@ class Mission:
         if held:
             for r, tour in m.tours.items():
                 m.tours[r] = [s for s in tour if s not in held]
-            m._record("released", task=task, reason="no second robot can take its other viewpoint")
+            m.log.append(
+                {
+                    "t": m.time,
+                    "kind": "released",
+                    "task": task,
+                    "reason": "no second robot can take its other viewpoint",
+                }
+            )
 
     def _snapshot(self, label: str) -> None:
         self.result.snapshots.append(

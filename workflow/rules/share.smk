@@ -4,7 +4,7 @@
 
 if len(MISSIONS) > 1:
     READS = rule_reads()
-    SOURCES = colony_study.sources(MISSIONS, READS, set(READS))
+    SOURCES = colony_study.sources(MISSIONS, READS)
 else:  # a mission: every job its own
     READS = {}
     SOURCES = {run: {r.name: run for r in workflow.rules} for run in MISSIONS}
