@@ -33,10 +33,10 @@ plan:
     - id: s03
       left: {robot: r0, x: 1.4, y: -0.75, yaw_deg: -42}
       right: {robot: r1, x: 0.731, y: -1.493, yaw_deg: -42}
-dense:
-  # At 160x120 and 4 spp the calibration's dense refinement seldom finds its 300 matched,
-  # textured windows, and refusing those pairs would leave the tiny missions without dense
-  # maps to test: their poses are the features' alone.
+calibrate:
+  # At 160x120 and 4 spp the dense refinement seldom finds its 300 matched, textured
+  # windows, and failing those pairs would leave the tiny missions without dense maps to
+  # test: their poses are the features' alone.
   require_refined_pose: false
 # What this small mission (160x120 images, 4 spp) is judged by in its report's scorecard,
 # in place of the default mission's targets; the end-to-end tests hold it to them.

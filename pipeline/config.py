@@ -32,8 +32,8 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "world": ("world",),
     "plan": ("camera", "plan", "failures"),
     "render": ("render", "failures"),
-    "calibrate": ("camera", "calibrate", "dense"),
-    "compare_calibrate": ("camera", "calibrate", "dense", "evaluate"),
+    "calibrate": ("camera", "calibrate"),
+    "compare_calibrate": ("camera", "calibrate", "evaluate"),
     "compare_dense": ("dense",),
     "sparse": ("sparse",),
     "dense": ("dense",),
@@ -49,6 +49,15 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "evaluate_floorplan": (),
     "evaluate_summary": ("targets",),
     "report": (),
+}
+
+
+#: Keys that are gone, and where they went: a config that still has one is refused with this.
+MOVED = {
+    "sweep": "the failure sweep is a study now (configs/studies/failures.yaml, README "
+    "'Studies'); take the section out",
+    "dense.require_refined_pose": "it is calibrate.require_refined_pose now (calibration "
+    "fails the pair, and dense makes no depth of a failed pair)",
 }
 
 
@@ -224,6 +233,8 @@ class CalibrateConfig:
     min_floor_score: float  #: floor-sweep ZNCC needed to take the scale from the floor
     dense_refine: bool  #: refine the pose by the dense matches' vertical offsets
     dense_refine_iterations: int  #: most rounds of the dense refinement
+    require_refined_pose: bool  #: fail pairs whose pose the dense refinement could not confirm
+    refine_stereo: MatcherConfig  #: the dense refinement's matcher
 
 
 @dataclass(frozen=True)
@@ -235,9 +246,13 @@ class SparseConfig:
     disparity_sigma_px: float  #: matching noise for the depth uncertainty, px
 
 
-@dataclass(frozen=True)
-class DenseConfig:
-    """Dense stereo of a calibrated pair."""
+@dataclass(frozen=True, kw_only=True)
+class MatcherConfig:
+    """A rectified pair's matcher: SGBM with its checks, and the rectification.
+
+    The dense stage's (`DenseConfig` adds its passes) and the calibration's dense
+    refinement's (``calibrate.refine_stereo``), each set on its own.
+    """
 
     block_size: int  #: SGBM block side, px
     p1: int  #: SGBM small-change penalty (0 = auto)
@@ -251,25 +266,28 @@ class DenseConfig:
     min_zncc: float  #: least ZNCC of a match's windows (-1 = off)
     hole_rim_px: tuple[int, int]  #: rim dropped around holes, (along, across) the rows, px
     hole_min_area: int  #: smaller holes keep their rim, px
-    fill: str  #: none | background: what becomes of rejected pixels
-    stretch: tuple[float, ...]  #: factors of the extra passes with the right image stretched
-    wide_block_size: int  #: block side of an extra pass for weak texture (0 = off)
     wls: bool  #: WLS filtering
     wls_lambda: float  #: WLS smoothness
     wls_sigma: float  #: WLS colour sensitivity
     disparity_margin: float  #: range widening share
     max_num_disparities: int  #: wider ranges fail the pair
     max_epipole_margin: float  #: epipole exclusion zone, share of image size
+    max_rectify_rotation_deg: float  #: largest rectifying rotation, deg
+    rectify_alpha: float | str  #: OpenCV's free scaling, or "auto" (rectify.ALPHAS' best)
+    interpolation: str  #: remap of the rectified images: nearest | linear | cubic | lanczos4
+
+
+@dataclass(frozen=True, kw_only=True)
+class DenseConfig(MatcherConfig):
+    """Dense stereo of a calibrated pair: the matcher, its extra passes, the floor and planes."""
+
+    fill: str  #: none | background: what becomes of rejected pixels
+    stretch: tuple[float, ...]  #: factors of the extra passes with the right image stretched
+    wide_block_size: int  #: block side of an extra pass for weak texture (0 = off)
     floor_plane: bool  #: fill the floor by testing its known plane
-    require_refined_pose: bool  #: refuse pairs whose pose the dense refinement kept
     floor_min_zncc: float  #: floor test threshold
     plane_sweep: bool  #: sweep wall and ceiling planes over what is still empty
     plane_min_zncc: float  #: plane sweep threshold
-    max_rectify_rotation_deg: float  #: largest rectifying rotation, deg
-    #: OpenCV's free scaling, or "auto" (rectify.ALPHAS' best); absent: auto
-    rectify_alpha: float | str = "auto"
-    #: remap of the rectified images: nearest | linear | cubic | lanczos4; absent: linear
-    interpolation: str = "linear"
 
 
 @dataclass(frozen=True)
@@ -504,11 +522,21 @@ def _with_defaults(validator_class):
     def set_defaults(validator, properties, instance, schema):
         if isinstance(instance, dict):
             for name, sub in properties.items():
+                if "$ref" in sub and "default" not in sub:  # a key that is another's
+                    sub = _referenced(sub["$ref"])
                 if "default" in sub and name not in instance:
                     instance[name] = copy.deepcopy(sub["default"])
         yield from validate_properties(validator, properties, instance, schema)
 
     return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
+
+
+def _referenced(ref: str) -> dict:
+    """The schema node a local ``$ref`` (``#/properties/dense/properties/mode``) points at."""
+    node = load_schema()
+    for part in ref.removeprefix("#/").split("/"):
+        node = node[part]
+    return node
 
 
 def _key_path(error: jsonschema.ValidationError) -> str:
@@ -526,11 +554,11 @@ def validate(data: object, source: str = "config") -> dict:
         raise ConfigError(
             f"{source}: expected a mapping at the top level, got {type(data).__name__}"
         )
-    if "sweep" in data:
-        raise ConfigError(
-            f"{source}: sweep: the failure sweep is a study now (configs/studies/failures.yaml, "
-            "README 'Studies'); take the section out"
-        )
+    for key, where in MOVED.items():
+        section, _, name = key.partition(".")
+        held = data.get(section)
+        if section in data and (not name or isinstance(held, dict) and name in held):
+            raise ConfigError(f"{source}: {key}: {where}")
     data = copy.deepcopy(data)
     schema = load_schema()
     validator = _with_defaults(jsonschema.Draft202012Validator)(schema)
@@ -742,9 +770,7 @@ def _in_schema_order(value, schema: dict):
         return [_in_schema_order(v, items if isinstance(items, dict) else {}) for v in value]
     if not isinstance(value, dict):
         return value
-    props = schema.get("properties", {})
-    if "$ref" in schema:  # the schema's one definition (a viewpoint)
-        props = load_schema()["$defs"][schema["$ref"].rsplit("/", 1)[-1]].get("properties", {})
+    props = (_referenced(schema["$ref"]) if "$ref" in schema else schema).get("properties", {})
     order = {k: i for i, k in enumerate(props)}
     keys = sorted(value, key=lambda k: (order.get(k, len(order)), k))
     return {k: _in_schema_order(value[k], props.get(k, {})) for k in keys}

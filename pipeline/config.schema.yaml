@@ -425,12 +425,43 @@ properties:
       dense_refine:
         type: boolean
         default: true
-        description: "Refine heading and baseline direction by the vertical offsets of the dense section's matches."
+        description: "Refine heading and baseline direction by the vertical offsets of dense matches (refine_stereo's matcher)."
       dense_refine_iterations:
         type: integer
         minimum: 1
         default: 2
         description: Most rounds of rectify, match and refit in the dense refinement; it stops once the pose settles.
+      require_refined_pose:
+        type: boolean
+        default: true
+        description: "Fail a pair whose dense refinement ran but could not confirm the pose (it keeps the feature pose), then try calibrate.fallback; dense makes no depth of a failed pair."
+      refine_stereo:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "The dense refinement's matcher: the dense section's matching and rectification keys, with the dense section's schema defaults. Its own, not the mission's dense section, so a dense setting (a stereo study) does not calibrate again."
+        properties:
+          block_size: {$ref: "#/properties/dense/properties/block_size"}
+          p1: {$ref: "#/properties/dense/properties/p1"}
+          p2: {$ref: "#/properties/dense/properties/p2"}
+          mode: {$ref: "#/properties/dense/properties/mode"}
+          uniqueness_ratio: {$ref: "#/properties/dense/properties/uniqueness_ratio"}
+          speckle_window: {$ref: "#/properties/dense/properties/speckle_window"}
+          speckle_range: {$ref: "#/properties/dense/properties/speckle_range"}
+          lr_max_diff: {$ref: "#/properties/dense/properties/lr_max_diff"}
+          edge_jump_px: {$ref: "#/properties/dense/properties/edge_jump_px"}
+          min_zncc: {$ref: "#/properties/dense/properties/min_zncc"}
+          hole_rim_px: {$ref: "#/properties/dense/properties/hole_rim_px"}
+          hole_min_area: {$ref: "#/properties/dense/properties/hole_min_area"}
+          wls: {$ref: "#/properties/dense/properties/wls"}
+          wls_lambda: {$ref: "#/properties/dense/properties/wls_lambda"}
+          wls_sigma: {$ref: "#/properties/dense/properties/wls_sigma"}
+          disparity_margin: {$ref: "#/properties/dense/properties/disparity_margin"}
+          max_num_disparities: {$ref: "#/properties/dense/properties/max_num_disparities"}
+          max_epipole_margin: {$ref: "#/properties/dense/properties/max_epipole_margin"}
+          max_rectify_rotation_deg: {$ref: "#/properties/dense/properties/max_rectify_rotation_deg"}
+          rectify_alpha: {$ref: "#/properties/dense/properties/rectify_alpha"}
+          interpolation: {$ref: "#/properties/dense/properties/interpolation"}
 
   sparse:
     type: object
@@ -569,10 +600,6 @@ properties:
         minimum: 0
         default: 0.5
         description: Rectification fails when the epipole lies inside the image widened by this share of its size on every side.
-      require_refined_pose:
-        type: boolean
-        default: true
-        description: "Refuse a pair whose calibration ran the dense refinement but had to keep the feature pose: calibration fails it (then tries calibrate.fallback), and dense makes no depth of it."
       floor_plane:
         type: boolean
         default: true
@@ -602,10 +629,12 @@ properties:
         anyOf:
           - {const: auto}
           - {type: number, minimum: 0, maximum: 1}
-        description: "OpenCV's free scaling of the rectified images (0: only valid pixels, 1: every source pixel kept); auto (absent): of 0, 0.25, ..., 1 the one keeping the most of the left image at full resolution. No default in the schema, so runs that leave it out keep their stage configs."
+        default: auto
+        description: "OpenCV's free scaling of the rectified images (0: only valid pixels, 1: every source pixel kept); auto: of 0, 0.25, ..., 1 the one keeping the most of the left image at full resolution."
       interpolation:
         enum: [nearest, linear, cubic, lanczos4]
-        description: "How the rectified images are resampled from the renders (OpenCV remap: INTER_NEAREST, INTER_LINEAR, INTER_CUBIC, INTER_LANCZOS4); absent: linear. No default in the schema, so runs that leave it out keep their stage configs."
+        default: linear
+        description: "How the rectified images are resampled from the renders (OpenCV remap: INTER_NEAREST, INTER_LINEAR, INTER_CUBIC, INTER_LANCZOS4)."
 
   integrate:
     type: object

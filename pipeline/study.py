@@ -144,7 +144,7 @@ def _get(data: dict, key: str):
 def _param_values(effective: dict, params) -> dict:
     """Each key's value in a config: its own, else the typed config's.
 
-    A key the schema leaves without a default has one there (dense.interpolation: linear).
+    A key the schema leaves without a default has one there (render.denoiser: none).
     """
     typed = config_mod.from_dict(effective)
     out = {}

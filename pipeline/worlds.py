@@ -1,7 +1,7 @@
 """Evaluation missions: run every mission of a folder, and one table of their key scores.
 
 ``colony worlds --configs configs/worlds --cores N`` (``make bench-worlds``) runs the
-workflow on each config of the folder, one after another as `colony sweep` does, then
+workflow on each config of the folder, one after another, then
 reads each run's metrics and writes ``results/worlds/table.json``, ``table.md`` and
 ``reports/worlds/index.html``: per mission the key score of every stage, then the
 median and the worst over the missions, each against its evaluation target (the

@@ -1,5 +1,6 @@
 """Schema validation: defaults, and errors that name the key."""
 
+import dataclasses
 import subprocess
 import sys
 
@@ -100,3 +101,34 @@ def test_the_old_sweep_section_is_refused_with_where_it_went(tmp_path):
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(config_mod.ConfigError, match="sweep: the failure sweep is a study now"):
         config_mod.load(path)
+
+
+def test_a_moved_key_is_refused_with_where_it_went(tmp_path):
+    data = yaml.safe_load(TINY.read_text())
+    data["dense"] = {"require_refined_pose": False}
+    with pytest.raises(ConfigError, match="dense.require_refined_pose: it is calibrate.require"):
+        config_mod.from_dict(data, "old.yaml")
+
+
+def test_the_refinement_matches_with_its_own_settings_not_the_dense_sections():
+    """calibrate.refine_stereo: the dense matcher's keys and schema defaults, whatever the
+    mission's dense section says; only the matcher's keys, typed and checked like dense's."""
+    cfg = config_mod.from_dict({"run": "t", "dense": {"block_size": 9, "mode": "sgbm"}})
+    refine = cfg.calibrate.refine_stereo
+    assert (refine.block_size, refine.mode) == (5, "hh")  # the schema's, not the mission's
+    assert refine.interpolation == "linear" and refine.rectify_alpha == "auto"
+    own = config_mod.from_dict({"run": "t", "calibrate": {"refine_stereo": {"block_size": 7}}})
+    assert own.calibrate.refine_stereo.block_size == 7 and own.dense.block_size == 5
+    for bad, message in (
+        ({"block_size": "7"}, "calibrate.refine_stereo.block_size: '7' is not of type"),
+        ({"stretch": []}, "'stretch' was unexpected"),  # a dense-stage key, not the matcher's
+    ):
+        with pytest.raises(ConfigError, match=message):
+            config_mod.from_dict({"run": "t", "calibrate": {"refine_stereo": bad}})
+    stage = config_mod.stage_config(config_mod.validate({"run": "t"}), "calibrate")
+    assert "dense" not in stage and stage["calibrate"]["refine_stereo"]["mode"] == "hh"
+    # the schema's list of the matcher's keys is the dataclass's, each one of dense's
+    schema = config_mod.load_schema()["properties"]
+    listed = schema["calibrate"]["properties"]["refine_stereo"]["properties"]
+    fields = [f.name for f in dataclasses.fields(config_mod.MatcherConfig)]
+    assert list(listed) == fields and set(fields) < set(schema["dense"]["properties"])

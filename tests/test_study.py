@@ -101,13 +101,11 @@ def test_a_mission_file_is_not_a_study_and_a_broken_mission_is_named(tmp_path):
 def test_each_variant_records_its_value_of_every_varied_key(tmp_path):
     """Set, or the mission's own; a key without a schema default reads its typed default."""
     s = study.load_file(
-        _study(
-            tmp_path, variants=[{"name": "base"}, {"name": "cubic", "dense.interpolation": "cubic"}]
-        )
+        _study(tmp_path, variants=[{"name": "base"}, {"name": "oidn", "render.denoiser": "oidn"}])
     )
     record = study.variants_record(s, study.sources(s.runs, {}))
     values = [v["param_values"] for v in record["variants"]]
-    assert values == [{"dense.interpolation": "linear"}, {"dense.interpolation": "cubic"}]
+    assert values == [{"render.denoiser": "none"}, {"render.denoiser": "oidn"}]
 
 
 READS = {
@@ -129,9 +127,15 @@ def test_jobs_are_shared_where_their_sections_and_inputs_agree(tmp_path):
     assert by_run[b] == {**{r: a for r in READS}, "integrate": b}  # its setting: its own
     assert by_run[c] == {r: c for r in READS}  # another building: nothing in common
     assert by_run[d]["dense"] == c
-    # the calibration reads the dense section (its refinement matches with the dense
-    # matcher): a dense setting shares the world, the plan and the renders, no more
+    # the calibration's refinement has a matcher of its own (calibrate.refine_stereo): a
+    # dense setting renders and calibrates once
     runs = study.load_file(_study(tmp_path, grid={"dense.block_size": [5, 7]})).runs
+    by_run = study.sources(runs, READS)
+    a, b = runs
+    assert [by_run[b][r] for r in READS] == [a, a, a, a, b, b]
+    runs = study.load_file(
+        _study(tmp_path, grid={"calibrate.refine_stereo.block_size": [5, 7]})
+    ).runs
     by_run = study.sources(runs, READS)
     a, b = runs
     assert [by_run[b][r] for r in READS] == [a, a, a, b, b, b]

@@ -10,9 +10,9 @@
 #   make study STUDY=stereo STUDY_ARGS='--config study=stereo_tune \
 #     missions=[configs/default.yaml,configs/tune.yaml,configs/tune_rough.yaml]'
 #
-# The renders are shared by every setting of a building but plan.baseline's. The
-# calibration's dense refinement matches with the dense section's matcher, so each dense
-# setting calibrates again.
+# The renders and calibrations are shared by every setting of a building but
+# plan.baseline's (the calibration's dense refinement has its own matcher,
+# calibrate.refine_stereo), so a dense setting costs its dense stage and what follows.
 study: stereo
 missions: [configs/worlds]
 variants:

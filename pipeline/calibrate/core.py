@@ -19,7 +19,7 @@
    Where the mounts may be off, the scale puts the two cameras' mean height at the
    nominal one.
 8. Sanity: enough inliers, a pose the dense refinement confirmed (where it is on and
-   ``dense.require_refined_pose``), and an estimate inside the prior's bounds (the
+   ``calibrate.require_refined_pose``), and an estimate inside the prior's bounds (the
    metric estimate, so a wrong scale also fails the pair); where the mounts may be
    off, also the right camera's height over the left and its tilt from it inside the
    mounts' bounds.
@@ -79,7 +79,6 @@ def calibrate_pair(
     mount: pose.Mount,
     params: CalibrateConfig,
     features: tuple | None = None,
-    stereo=None,
 ) -> CalibResult:
     """Calibrate one robot pair.
 
@@ -99,19 +98,18 @@ def calibrate_pair(
         bounds: ``{"dtheta_max": rad, "dT_max": m}``, and ``tilt_max`` (rad), ``dz_max``
             (m) where the mounts are not exact (the station's ``prior_bounds``).
         mount: what is known of the cameras' mounts.
-        params: calibration parameters.
+        params: calibration parameters (``params.refine_stereo``: the dense refinement's
+            matcher, run where ``params.dense_refine``).
         features: ``((points, descriptors) left, (points, descriptors) right)`` computed
             before with the same ``params.descriptor`` (e.g. another gating setting on the
             same pair); None computes them.
-        stereo: the dense matcher's parameters (`pipeline.config.DenseConfig`) for the
-            dense refinement; None (or ``params.dense_refine`` false) skips it.
     """
     args = (grey_left, grey_right, K, T_left_right_prior, up_left, bounds, mount, params)
-    first = _attempt(*args, params.descriptor, features, stereo)
+    first = _attempt(*args, params.descriptor, features)
     fallback = params.fallback
     if first.status == "ok" or fallback is None or fallback == params.descriptor:
         return first
-    second = _attempt(*args, fallback, None, stereo)
+    second = _attempt(*args, fallback, None)
     if second.status == "ok":
         second.extra["fallback_from"] = {"descriptor": params.descriptor, "reason": first.reason}
         second.extra["seconds_first_attempt"] = sum(
@@ -133,7 +131,6 @@ def _attempt(
     params,
     descriptor: str,
     features,
-    stereo,
 ) -> CalibResult:
     """`calibrate_pair` with one descriptor (``features``: its points and descriptors, or None)."""
     t0 = time.perf_counter()
@@ -201,7 +198,7 @@ def _attempt(
     sigma = (bounds["dtheta_max"], bounds["dT_max"])
     p, _ = pose.refine_pose(ml[inl], mr[inl], K, mount, prior, sigma, baseline, start)
     extra["T_features"] = pose.rig_pose(p, baseline, mount)
-    if stereo is not None and params.dense_refine:
+    if params.dense_refine:
         t1 = time.perf_counter()
         p, extra["dense_refinement"] = refine.refine_dense(
             grey_left,
@@ -214,11 +211,11 @@ def _attempt(
             mount,
             prior,
             sigma,
-            stereo,
+            params.refine_stereo,
             params.dense_refine_iterations,
         )
         extra["seconds_dense_refinement"] = time.perf_counter() - t1
-        if stereo.require_refined_pose and not extra["dense_refinement"]["applied"]:
+        if params.require_refined_pose and not extra["dense_refinement"]["applied"]:
             # the features alone pin the heading to tenths of a degree at best
             why = extra["dense_refinement"]["reason"]
             return failed(f"the dense refinement could not confirm the pose ({why})")

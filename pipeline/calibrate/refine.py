@@ -12,7 +12,8 @@ baseline as well (the floor lines up at a compensating scale).
 The refinement measures that vertical offset at every matched pixel, not only
 at the features:
 
-1. Rectify with the current pose and run the dense matcher (SGBM) over the range
+1. Rectify with the current pose and run SGBM with its checks (the dense stage's
+   matcher, with settings of its own: ``calibrate.refine_stereo``) over the range
    the inlier features span.
 2. At each pixel whose window has valid, smooth disparities, one Lucas–Kanade
    step measures the vertical offset ``v`` between the left window and the right
@@ -155,7 +156,7 @@ def refine_dense(
         mount: what is known of the cameras' mounts.
         prior: the robots' planar prior ``(dx, dy, dyaw)``, a weak factor.
         prior_sigma: its ``(heading rad, position m)`` standard deviations.
-        stereo: the dense matcher's parameters (`pipeline.config.DenseConfig`).
+        stereo: its matcher (`pipeline.config.MatcherConfig`: ``calibrate.refine_stereo``).
         iterations: most rounds of rectify, match and refit.
 
     Returns:
@@ -181,7 +182,9 @@ def refine_dense(
             break
         lo, num = _feature_range(K, rect, m_left, m_right, stereo)
         if num > stereo.max_num_disparities:
-            record["reason"] = f"disparity range {num} px exceeds dense.max_num_disparities"
+            record["reason"] = (
+                f"disparity range {num} px exceeds calibrate.refine_stereo.max_num_disparities"
+            )
             break
         rl, rr = rectify_images(rect, grey_left, grey_right, stereo.interpolation)
         disp = disparity(rl, rr, lo, num, stereo)

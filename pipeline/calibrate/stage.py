@@ -54,7 +54,6 @@ def calibrate_loaded(
         mount,
         params,
         features,
-        stereo=cfg.dense,
     )
 
 

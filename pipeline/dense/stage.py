@@ -107,18 +107,6 @@ def below_floor(depth: np.ndarray, K: np.ndarray, up_left, cam_height, tol: floa
     return (depth > 0) & (height_above < -tol)
 
 
-def _pose_confirmed(calib: dict) -> bool:
-    """False when the calibration's dense refinement ran and had to keep the feature pose.
-
-    A pair the refinement cannot work on (too few matched, textured windows) is one
-    whose features are few or one-sided too; its feature pose can be tenths of a degree
-    off, a disparity bias of pixels. A calibration run without the refinement says
-    nothing either way.
-    """
-    refinement = calib.get("dense_refinement")
-    return not isinstance(refinement, dict) or bool(refinement.get("applied"))
-
-
 def _sparse_in_rectified(pdir: Path, rect) -> tuple[np.ndarray, np.ndarray]:
     """Rectified left x (N,) and disparity (N,) of the pair's sparse points."""
     pts = read_arrays(pdir / "sparse.npz", ("points",), "sparse points (run sparse first)")[
@@ -164,13 +152,6 @@ def run(cfg: Config, station_id: str) -> Path:
         rec.update(status="failed", reason=f"calibration failed: {calib['reason']}")
     elif sparse["status"] != "ok":
         rec.update(status="failed", reason=f"sparse stage failed: {sparse['reason']}")
-    elif params.require_refined_pose and not _pose_confirmed(calib):
-        why = calib["dense_refinement"].get("reason")
-        rec.update(
-            status="failed",
-            reason=f"the dense refinement could not confirm the pose ({why}): depth from a "
-            "feature-only pose of this pair is not trusted (dense.require_refined_pose)",
-        )
     else:
         T = np.array(calib["T_left_right"])
         rect, why = rectify(

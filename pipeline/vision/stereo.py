@@ -20,7 +20,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from pipeline.config import DenseConfig
+from pipeline.config import MatcherConfig
 from pipeline.vision.zncc import zncc_map
 
 #: side of the window the match confidence (ZNCC) is measured over, px
@@ -39,7 +39,7 @@ def num_disparities_for(width: float) -> int:
     return int(16 * max(1, np.ceil(width / 16.0)))
 
 
-def search_range(sparse: np.ndarray, floor: np.ndarray, params: DenseConfig) -> tuple[int, int]:
+def search_range(sparse: np.ndarray, floor: np.ndarray, params: MatcherConfig) -> tuple[int, int]:
     """(min disparity, number of disparities) covering the scene with a margin.
 
     The scene is the sparse points (1st to 99th percentile: a stray wrong point does
@@ -53,7 +53,7 @@ def search_range(sparse: np.ndarray, floor: np.ndarray, params: DenseConfig) -> 
     return int(lo), num_disparities_for(hi - lo)
 
 
-def matcher(min_disparity: int, num_disparities: int, params: DenseConfig, channels: int = 1):
+def matcher(min_disparity: int, num_disparities: int, params: MatcherConfig, channels: int = 1):
     """The configured ``cv2.StereoSGBM``."""
     bs = params.block_size
     return cv2.StereoSGBM_create(
@@ -70,7 +70,7 @@ def matcher(min_disparity: int, num_disparities: int, params: DenseConfig, chann
     )
 
 
-def near_jumps(disp: np.ndarray, params: DenseConfig) -> np.ndarray:
+def near_jumps(disp: np.ndarray, params: MatcherConfig) -> np.ndarray:
     """(H, W) bool: pixels within half a block of a disparity jump between valid neighbours.
 
     Block matching smears a foreground disparity over the background by about half
@@ -158,7 +158,7 @@ def disparity(
     right: np.ndarray,
     min_disparity: int,
     num_disparities: int,
-    params: DenseConfig,
+    params: MatcherConfig,
 ) -> np.ndarray:
     """Left-image disparity (px, float32, NaN = invalid) of a rectified pair.
 

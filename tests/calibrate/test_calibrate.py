@@ -151,14 +151,13 @@ def test_a_pose_the_dense_refinement_cannot_confirm_fails_the_pair(tiny_run, tin
     args, _ = _tiny_pair(tiny_run, tiny_cfg)
     record = {"applied": False, "reason": "too few matched, textured pixels (43 < 300)"}
     monkeypatch.setattr(core.refine, "refine_dense", lambda *a, **k: (a[3], dict(record)))
-    params = dataclasses.replace(tiny_cfg.calibrate, fallback=None)
-    strict = dataclasses.replace(tiny_cfg.dense, require_refined_pose=True)
-    res = calibrate_pair(*args, params, stereo=strict)
+    params = dataclasses.replace(tiny_cfg.calibrate, fallback=None, require_refined_pose=True)
+    res = calibrate_pair(*args, params)
     assert res.status == "failed" and res.T_left_right is None
     assert res.reason == (
         "the dense refinement could not confirm the pose (too few matched, textured pixels "
         "(43 < 300))"
     )
     assert calibrate_pair(*args, dataclasses.replace(params, dense_refine=False)).status == "ok"
-    lenient = dataclasses.replace(tiny_cfg.dense, require_refined_pose=False)  # tiny's own
-    assert calibrate_pair(*args, params, stereo=lenient).status == "ok"
+    lenient = dataclasses.replace(params, require_refined_pose=False)  # tiny's own
+    assert calibrate_pair(*args, lenient).status == "ok"

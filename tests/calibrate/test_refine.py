@@ -10,7 +10,7 @@ from pipeline import conventions as cv
 from pipeline.calibrate import pose
 from pipeline.calibrate.refine import refine_dense
 
-STEREO = config_mod.from_dict({"run": "t"}).dense
+STEREO = config_mod.from_dict({"run": "t"}).calibrate.refine_stereo
 W, H = 320, 240
 K = cv.intrinsics_from_fov(W, H, math.radians(60))
 HEIGHT, PITCH = 0.4, math.radians(5.0)

@@ -1,5 +1,5 @@
 # The workflow's default profile: `snakemake --workflow-profile workflow/profiles/default`
-# (the Makefile, colony sweep and the tests pass it; Snakemake looks for it by itself only
+# (the Makefile, colony study and the tests pass it; Snakemake looks for it by itself only
 # beside a workflow/Snakefile, and this Snakefile is at the top). Threads per job are the rules' own
 # `threads:`; Snakemake sets OMP_NUM_THREADS, OPENBLAS_NUM_THREADS, MKL_NUM_THREADS and the
 # other numeric libraries' thread variables of each job to them, so parallel jobs do not
