@@ -117,6 +117,13 @@ COLUMNS = (
         None,
         True,
     ),
+    Column(
+        "dense_rms",
+        "dense RMS / theory, median of the judged 1-m bins (trimmed)",
+        lambda m: m["dense"].get("rms_over_theory_trimmed_median"),
+        1.2,
+        False,
+    ),
     Column("ate_ratio", "ATE / odometry's", lambda m: m["integrate"]["ate_ratio"], 0.25, False),
     Column(
         "map_completeness",

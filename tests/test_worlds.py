@@ -23,7 +23,11 @@ def _finished(root, run, rotation, wall_f1, ious):
             "scale_error_pct_median": 0.5,
             "floor_up_error_deg_median": 0.04,
         },
-        "dense": {"completeness": 0.85, "completeness_all_pairs": 0.7},
+        "dense": {
+            "completeness": 0.85,
+            "completeness_all_pairs": 0.7,
+            "rms_over_theory_trimmed_median": 0.9,
+        },
         "integrate": {
             "ate_ratio": 0.2,
             "map_f1_10cm": 0.9,
