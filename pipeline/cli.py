@@ -402,6 +402,20 @@ def _enter(args) -> None:
     log.info("colony %s: working in %s", args.command, Path.cwd())
 
 
+def _job_threads() -> None:
+    """Keep OpenCV to the job's threads: Snakemake gives them in ``OMP_NUM_THREADS``.
+
+    The numeric libraries read that variable; OpenCV's own thread pool does not, and took
+    every core in each job, so two one-thread jobs at once each ran two threads (two SIFT
+    comparisons of a station side by side: 3.8-4.0 s against 2.9-3.4 s with one each).
+    """
+    threads = os.environ.get("OMP_NUM_THREADS", "")
+    if threads.isdigit() and int(threads) > 0:
+        import cv2
+
+        cv2.setNumThreads(int(threads))
+
+
 def _version() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -421,6 +435,7 @@ def main(argv: list[str] | None = None) -> int:
         datefmt="%H:%M:%S",
         stream=sys.stderr,
     )
+    _job_threads()
     try:
         _enter(args)
         wants_config = args.command in NEEDS_CONFIG or (

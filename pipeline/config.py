@@ -261,7 +261,7 @@ class MatcherConfig:
     uniqueness_ratio: int  #: percent
     speckle_window: int  #: px, 0 = off
     speckle_range: int  #: px
-    lr_max_diff: float  #: left-right check tolerance, px
+    lr_max_diff: float | None  #: left-right check tolerance, px (None: no check)
     edge_jump_px: float  #: disparity step that marks a depth edge, px (0 = keep edges)
     min_zncc: float  #: least ZNCC of a match's windows (-1 = off)
     hole_rim_px: tuple[int, int]  #: rim dropped around holes, (along, across) the rows, px

@@ -529,10 +529,10 @@ properties:
         default: 2
         description: Disparity variation within a blob that still counts as one speckle, pixels.
       lr_max_diff:
-        type: number
+        type: [number, "null"]
         minimum: 0
         default: 1.0
-        description: Left-right consistency check, largest disagreement kept, pixels.
+        description: "Left-right consistency check (a second match, right to left), largest disagreement kept, pixels; null: no check."
       edge_jump_px:
         type: number
         minimum: 0

@@ -114,3 +114,15 @@ def test_a_stage_reads_and_writes_the_folders_it_is_given(tiny_run, tmp_path, mo
     assert cli.main([*argv, "--renders", "my_renders", "--pairs", "my_pairs"]) == 0
     assert (tmp_path / "my_pairs" / "s00" / "calib.json").is_file()
     assert not (tmp_path / "results").exists() and not (tmp_path / "renders").exists()
+
+
+def test_opencv_keeps_to_the_threads_snakemake_gives_the_job(tmp_path):
+    """Snakemake sets OMP_NUM_THREADS to a job's threads; OpenCV's own pool must follow it."""
+    code = (
+        "import cv2; from pipeline.cli import main; "
+        f"main(['world', '--config', {str(tmp_path / 'none.yaml')!r}]); print(cv2.getNumThreads())"
+    )
+    for threads in ("1", "3"):
+        env = {**os.environ, "OMP_NUM_THREADS": threads}
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+        assert out.stdout.strip() == threads, out.stderr[-1000:]

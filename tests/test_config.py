@@ -117,8 +117,11 @@ def test_the_refinement_matches_with_its_own_settings_not_the_dense_sections():
     refine = cfg.calibrate.refine_stereo
     assert (refine.block_size, refine.mode) == (5, "hh")  # the schema's, not the mission's
     assert refine.interpolation == "linear" and refine.rectify_alpha == "auto"
-    own = config_mod.from_dict({"run": "t", "calibrate": {"refine_stereo": {"block_size": 7}}})
+    own = config_mod.from_dict(
+        {"run": "t", "calibrate": {"refine_stereo": {"block_size": 7, "lr_max_diff": None}}}
+    )
     assert own.calibrate.refine_stereo.block_size == 7 and own.dense.block_size == 5
+    assert own.calibrate.refine_stereo.lr_max_diff is None and own.dense.lr_max_diff == 1.0
     for bad, message in (
         ({"block_size": "7"}, "calibrate.refine_stereo.block_size: '7' is not of type"),
         ({"stretch": []}, "'stretch' was unexpected"),  # a dense-stage key, not the matcher's

@@ -67,6 +67,22 @@ def test_named_variants_over_several_missions(tmp_path, monkeypatch):
     assert {v.run for v in stereo.variants} >= {"stereo-corridor_101-defaults"}
 
 
+def test_every_shipped_study_loads(monkeypatch):
+    """Each configs/studies file expands to variants, each a valid mission (loading
+    validates every variant's config and refuses unknown keys)."""
+    monkeypatch.chdir(REPO)
+    for path in sorted(Path("configs/studies").glob("*.yaml")):
+        assert study.load_file(str(path)).variants, path
+    variants = study.load_file("configs/studies/speed.yaml").variants
+    speed = {v.setting: v.settings for v in variants}
+    assert speed["shipped"] == {} and speed["lr_check"]["dense.lr_max_diff"] == 1.0
+    assert speed["before"] == {
+        "render.max_depth": 4,
+        "dense.lr_max_diff": 1.0,
+        "calibrate.refine_stereo.lr_max_diff": 1.0,
+    }
+
+
 @pytest.mark.parametrize(
     "spec, message",
     [

@@ -1,8 +1,10 @@
 """Semi-global matching on a rectified pair, with the usual checks (paper §4.3).
 
 OpenCV's StereoSGBM gives disparities at 1/16 px. A second matcher run right to
-left (ximgproc's ``createRightMatcher``) gives the left-right consistency check;
-speckles are removed by SGBM's own filter. A match must also look alike: the
+left (ximgproc's ``createRightMatcher``) gives the left-right consistency check, at
+the cost of a second match (``dense.lr_max_diff: null`` leaves it out; SGBM's own
+``disp12MaxDiff`` rejects nothing in OpenCV 5.1, so it stays off). Speckles are
+removed by SGBM's own filter. A match must also look alike: the
 right image warped onto the left by the disparity map must agree with it
 (windowed ZNCC at least ``dense.min_zncc``), which drops what SGBM's smoothness
 "matched" in render noise, dark corners and flat poster fields. Last, the rim
@@ -189,23 +191,23 @@ def disparity(
     raw_l_padded = m_left.compute(*padded)  # int16, 16 x disparity
     raw_l = raw_l_padded[:, crop]
     invalid_code = (min_disparity - 1) * 16
-    m_right = cv2.ximgproc.createRightMatcher(m_left)
-    raw_r_padded = m_right.compute(padded[1], padded[0])  # negative disparities, right view
-    raw_r = raw_r_padded[:, crop]
     disp = raw_l.astype(np.float32) / 16.0
-    valid = raw_l > invalid_code
-    # left-right check: the right view's disparity at x - d must agree
     h, w = disp.shape
     xs = np.arange(w, dtype=np.float32)[None, :] - disp
-    xr = np.round(np.where(valid, xs, -1)).astype(np.int64)
-    inside = valid & (xs >= 0) & (xs <= w - 1)  # the match must lie in the other image
-    rows = np.broadcast_to(np.arange(h)[:, None], (h, w))
-    back = np.full((h, w), np.nan, np.float32)
-    r_raw = raw_r[rows[inside], xr[inside]]
-    r_valid = r_raw > -(min_disparity + num_disparities) * 16  # createRightMatcher's invalid mark
-    back_vals = np.where(r_valid, -r_raw.astype(np.float32) / 16.0, np.nan)
-    back[inside] = back_vals
-    consistent = inside & (np.abs(back - disp) <= params.lr_max_diff)
+    # the match must lie in the other image
+    consistent = (raw_l > invalid_code) & (xs >= 0) & (xs <= w - 1)
+    raw_r_padded = None
+    if params.lr_max_diff is not None:  # the right view's disparity at x - d must agree
+        m_right = cv2.ximgproc.createRightMatcher(m_left)
+        raw_r_padded = m_right.compute(padded[1], padded[0])  # negative disparities
+        raw_r = raw_r_padded[:, crop]
+        xr = np.round(np.where(consistent, xs, -1)).astype(np.int64)
+        rows = np.broadcast_to(np.arange(h)[:, None], (h, w))
+        back = np.full((h, w), np.nan, np.float32)
+        r_raw = raw_r[rows[consistent], xr[consistent]]
+        r_valid = r_raw > -(min_disparity + num_disparities) * 16  # the right matcher's invalid
+        back[consistent] = np.where(r_valid, -r_raw.astype(np.float32) / 16.0, np.nan)
+        consistent &= np.abs(back - disp) <= params.lr_max_diff
     if params.edge_jump_px > 0:
         consistent &= ~near_jumps(np.where(consistent, disp, np.nan), params)
     if params.min_zncc > -1:
@@ -217,6 +219,8 @@ def disparity(
         wls.setLambda(params.wls_lambda)
         wls.setSigmaColor(params.wls_sigma)
         # on the padded maps: the filter's valid area is as wide as the search range
+        if raw_r_padded is None:
+            raw_r_padded = cv2.ximgproc.createRightMatcher(m_left).compute(padded[1], padded[0])
         smooth = wls.filter(raw_l_padded, padded[0], disparity_map_right=raw_r_padded)
         smooth = smooth[:, crop].astype(np.float32) / 16.0
         smooth[~np.isfinite(smooth)] = np.nan

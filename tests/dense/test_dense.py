@@ -87,6 +87,10 @@ def test_the_left_right_check_rejects_what_the_two_views_disagree_on():
     checked = disparity(a, b, 0, 64, dataclasses.replace(PARAMS, min_zncc=-1))
     assert np.isfinite(checked).mean() < 0.05
     assert np.isfinite(checked).mean() < 0.5 * np.isfinite(unchecked).mean()
+    # null: no right-to-left match at all, so also none of the pixels it has no match for go
+    none = disparity(a, b, 0, 64, dataclasses.replace(PARAMS, lr_max_diff=None, min_zncc=-1))
+    assert np.isfinite(none).mean() > 2 * np.isfinite(checked).mean()
+    assert np.isfinite(none)[np.isfinite(unchecked)].all()
 
 
 def test_the_zncc_check_rejects_matches_that_do_not_look_alike():

@@ -24,6 +24,10 @@ rule render:
     # depend on how many. A profile's set-threads gives more (Snakemake caps a job at
     # --cores on one machine; on a cluster it is the job's cpus-per-task).
     threads: 2
+    # Renders first: they take both cores, and what waits for them (calibrations, dense
+    # maps: one core each) then fills the cores two at a time, where a render left for
+    # last has one core idle beside the chain behind it.
+    priority: 1
     resources:
         mem_mb=1500,
         runtime=5,
