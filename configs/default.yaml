@@ -16,8 +16,8 @@ render:
   # samples, and nearer the converged image (docs/config.md, render.denoiser)
   spp: 16
   denoiser: oidn
-  # one indirect bounce fewer than the schema's 4: a third less path tracing, the same
-  # scores (docs/config.md, render.max_depth)
+  # one indirect bounce fewer than the schema's 4: a fifth less time rendering, every score
+  # within a few thousandths (docs/config.md, render.max_depth)
   max_depth: 3
 plan:
   mode: auction
@@ -31,7 +31,8 @@ plan:
     - {id: r3, x: 10.0, y: 1.4}
 # no left-right check (a second match, right to left) in the dense stage nor in the
 # calibration's refinement: SGBM's uniqueness and speckle filters, the edge and the hole-rim
-# checks drop nearly all it drops, for a quarter of the dense stage's time (docs/config.md, dense.lr_max_diff)
+# checks drop nearly all it drops, for 37-42 % of the matching time (docs/config.md,
+# dense.lr_max_diff)
 calibrate:
   refine_stereo: {lr_max_diff: null}
 dense:
