@@ -196,10 +196,13 @@ def disparity(
     xs = np.arange(w, dtype=np.float32)[None, :] - disp
     # the match must lie in the other image
     consistent = (raw_l > invalid_code) & (xs >= 0) & (xs <= w - 1)
-    raw_r_padded = None
+    # the right view's own match (negative disparities), for the check and for WLS
+    raw_r_padded = (
+        cv2.ximgproc.createRightMatcher(m_left).compute(padded[1], padded[0])
+        if params.lr_max_diff is not None or params.wls
+        else None
+    )
     if params.lr_max_diff is not None:  # the right view's disparity at x - d must agree
-        m_right = cv2.ximgproc.createRightMatcher(m_left)
-        raw_r_padded = m_right.compute(padded[1], padded[0])  # negative disparities
         raw_r = raw_r_padded[:, crop]
         xr = np.round(np.where(consistent, xs, -1)).astype(np.int64)
         rows = np.broadcast_to(np.arange(h)[:, None], (h, w))
@@ -219,8 +222,6 @@ def disparity(
         wls.setLambda(params.wls_lambda)
         wls.setSigmaColor(params.wls_sigma)
         # on the padded maps: the filter's valid area is as wide as the search range
-        if raw_r_padded is None:
-            raw_r_padded = cv2.ximgproc.createRightMatcher(m_left).compute(padded[1], padded[0])
         smooth = wls.filter(raw_l_padded, padded[0], disparity_map_right=raw_r_padded)
         smooth = smooth[:, crop].astype(np.float32) / 16.0
         smooth[~np.isfinite(smooth)] = np.nan
