@@ -1,7 +1,8 @@
 # colony workflow: world -> plan (checkpoint) -> render, calibrate, sparse and dense per
-# station -> integrate -> floorplan -> evaluate -> report. Every rule calls the `colony` CLI
-# with its own config file (results/<run>/config/<stage>.yaml, only the sections it reads),
-# so each step runs by hand exactly as here. Profile: workflow/profiles/default.
+# station -> integrate -> floorplan -> export (COLMAP, TUM, GeoJSON), evaluate -> report.
+# Every rule calls the `colony` CLI with its own config file (results/<run>/config/<stage>.yaml,
+# only the sections it reads), so each step runs by hand exactly as here. Profile:
+# workflow/profiles/default.
 # --configfile a mission (configs/*.yaml) or a study (configs/studies/*.yaml: every variant
 # a value of the {run} wildcard, jobs that agree shared, then the study's page).
 from snakemake.utils import min_version
@@ -25,6 +26,7 @@ include: "workflow/rules/dense.smk"
 include: "workflow/rules/compare.smk"
 include: "workflow/rules/integrate.smk"
 include: "workflow/rules/floorplan.smk"
+include: "workflow/rules/export.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/share.smk"
@@ -35,4 +37,6 @@ rule all:
     default_target: True
     input:
         expand("reports/{run}/index.html", run=MISSIONS),
+        # a mission's exports (a study's variants export by hand: colony export)
+        expand("results/{run}/export", run=MISSIONS) if STUDY is None else [],
         [] if STUDY is None else f"reports/{STUDY.name}/index.html",

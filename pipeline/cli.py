@@ -104,6 +104,12 @@ def _floorplan(args, cfg):
     floorplan.run(cfg)
 
 
+def _export(args, cfg):
+    from pipeline import export
+
+    export.run(cfg, tuple(args.format))
+
+
 def _study(args, cfg):
     from pipeline import study
 
@@ -171,6 +177,10 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "dense": ("dense stereo of one station, or of any rectified pair (stand-alone)", _dense),
     "integrate": ("pose-graph integration of the pair maps, or of any g2o file", _integrate),
     "floorplan": ("cut walls, doors and rooms from the integrated map", _floorplan),
+    "export": (
+        "write the run's map as a COLMAP model, TUM trajectories and a GeoJSON floor plan",
+        _export,
+    ),
     "evaluate": ("score a stage's outputs against ground truth", _evaluate),
     "report": ("write the HTML report from the metrics files", _report),
     "auction": ("run the market alone on an instance file (docs/DESIGN.md)", _auction),
@@ -225,6 +235,13 @@ FILES = {
         "R/map/global.ply, integrate.json (integrate)",
         "R/floorplan/: floorplan.json, floorplan.svg, occupancy.npz, occupancy.png",
     ),
+    "export": (
+        "R/map/poses.json, integrate.json (integrate), R/pairs/*/sparse.npz, sparse.ply, "
+        "sparse.json (sparse), the renders, R/plan/plan.json, stations.json (plan), "
+        "R/floorplan/floorplan.json (floorplan)",
+        "R/export/: colmap/ (images/, sparse/0/*.bin), tum/<robot>_optimised.txt, "
+        "<robot>_odometry.txt, floorplan.geojson, export.json",
+    ),
     "evaluate": (
         "the stage's outputs and the ground truth (world, GT poses and depth)",
         "R/metrics/<stage>.json (summary: the scorecard against targets:, casualties, runtimes)",
@@ -257,6 +274,7 @@ STAGE_FOLDERS = {
     "dense": ("renders", "pairs"),
     "integrate": ("plan", "renders", "pairs", "map"),
     "floorplan": ("map", "floorplan"),
+    "export": ("plan", "renders", "pairs", "map", "floorplan", "export"),
     "evaluate": ("world", "plan", "renders", "pairs", "map", "floorplan", "metrics", "benchmarks"),
     "report": ("world", "renders", "pairs", "map", "floorplan", "metrics", "report"),
 }
@@ -342,6 +360,16 @@ def build_parser() -> argparse.ArgumentParser:
                 "--table-only",
                 action="store_true",
                 help="tabulate finished missions without running them",
+            )
+        if name == "export":
+            from pipeline.export import FORMATS
+
+            p.add_argument(
+                "--format",
+                nargs="+",
+                choices=FORMATS,
+                default=list(FORMATS),
+                help="what to write (default: all); the export folder holds only these",
             )
         if name == "report":
             p.add_argument(

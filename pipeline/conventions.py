@@ -25,6 +25,10 @@ import numpy as np
 
 _MITSUBA_FROM_OPENCV = np.diag([-1.0, -1.0, 1.0, 1.0])
 
+#: COLMAP puts the top-left pixel's centre at (0.5, 0.5), OpenCV (and colony) at (0, 0):
+#: add it to colony's pixel coordinates and principal point to get COLMAP's
+COLMAP_PIXEL_SHIFT = 0.5
+
 
 def _check_matrix(name: str, m: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     m = np.asarray(m, dtype=np.float64)

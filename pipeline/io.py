@@ -194,78 +194,105 @@ PLY_SCALARS = {"u1": "uchar", "u2": "ushort", "i4": "int", "f4": "float"}
 
 
 def read_ply_vertices(path: str | Path) -> np.ndarray:
-    """The vertex records of a PLY written by `write_ply`, one field per property.
+    """The vertex records of a PLY, one field per numeric property.
 
-    Fields: ``x``, ``y``, ``z``, then ``nx`` ..., ``red`` ... and the scalars it has.
+    Fields: ``x``, ``y``, ``z``, then whatever else the file has (``nx`` ..., ``red`` ...,
+    the scalars `write_ply` writes), in native byte order.
     """
     return _read_ply(path)[0]
 
 
 def read_ply_scalar(path: str | Path, name: str) -> np.ndarray | None:
-    """The per-vertex property ``name`` of a PLY written by `write_ply` (None: absent)."""
+    """The per-vertex property ``name`` of a PLY (None: absent)."""
     vert = read_ply_vertices(path)
     return np.asarray(vert[name]) if name in (vert.dtype.names or ()) else None
 
 
 def _read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """The vertex records and (M, 3) triangles of a binary PLY written by `write_ply`."""
+    """The vertex records and (M, 3) triangles of any PLY (ASCII or binary, either endian).
+
+    Polygons of more than three corners are split into fans; vertex properties that are
+    lists are left out.
+
+    Raises:
+        InputError: naming the file: missing, not a PLY, truncated or without x, y, z.
+    """
+    import plyfile
+
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: file not found")
-    data = path.read_bytes()
-    end = data.find(b"end_header\n")
-    if not data.startswith(b"ply\n") or end < 0:
-        raise InputError(f"{path}: not a PLY file")
-    header = data[:end].decode("ascii", errors="replace").splitlines()
-    if "format binary_little_endian 1.0" not in header:
-        raise InputError(f"{path}: expected binary_little_endian PLY")
-    props, n_vert, n_face = [], 0, 0
-    element = None
-    for line in header:
-        words = line.split()
-        if words[:1] == ["element"]:
-            element = words[1]
-            if element == "vertex":
-                n_vert = int(words[2])
-            elif element == "face":
-                n_face = int(words[2])
-        elif words[:1] == ["property"] and element == "vertex":
-            kinds = {ply: np.dtype(k).newbyteorder("<").str for k, ply in PLY_SCALARS.items()}
-            if words[1] not in kinds:
-                raise InputError(f"{path}: vertex property {words[2]!r} of type {words[1]}")
-            props.append((words[2], kinds[words[1]]))
-    vdtype = np.dtype(props)
-    offset = end + len(b"end_header\n")
-    try:
-        vert = np.frombuffer(data, dtype=vdtype, count=n_vert, offset=offset)
-        fdtype = np.dtype([("n", "u1"), ("i", "<i4", (3,))])
-        faces = np.frombuffer(data, dtype=fdtype, count=n_face, offset=offset + vert.nbytes)
-    except ValueError as exc:
-        raise InputError(f"{path}: truncated PLY: {exc}") from exc
-    return vert, faces["i"].astype(np.int64)
+    errors = (plyfile.PlyParseError, ValueError, EOFError, UnicodeDecodeError, IndexError)
+    try:  # triangles read as one block; any other faces one by one
+        ply = plyfile.PlyData.read(str(path), known_list_len={"face": {"vertex_indices": 3}})
+    except errors:
+        try:
+            ply = plyfile.PlyData.read(str(path))
+        except errors as exc:
+            raise InputError(f"{path}: not a readable PLY file: {exc}") from exc
+    names = [e.name for e in ply.elements]
+    if "vertex" not in names:
+        raise InputError(f"{path}: the PLY has no vertex element (it has {names})")
+    raw = ply["vertex"].data
+    fields = [n for n in raw.dtype.names or () if raw.dtype[n].shape == () and n != "vertex"]
+    fields = [n for n in fields if raw.dtype[n].kind in "iuf"]
+    missing = [c for c in ("x", "y", "z") if c not in fields]
+    if missing:
+        raise InputError(f"{path}: the vertices have no {', '.join(missing)} property")
+    vert = np.empty(len(raw), dtype=[(n, raw.dtype[n].newbyteorder("=")) for n in fields])
+    for n in fields:
+        vert[n] = raw[n]
+    faces = np.zeros((0, 3), np.int64)
+    if "face" in names:
+        face = ply["face"].data
+        key = next((k for k in ("vertex_indices", "vertex_index") if k in face.dtype.names), None)
+        if key is None:
+            raise InputError(f"{path}: the faces have no vertex_indices property")
+        lists = face[key]
+        if lists.dtype != object:  # the triangles' block
+            faces = np.asarray(lists, np.int64).reshape(-1, 3)
+        else:
+            tris = [
+                np.stack([np.full(len(p) - 2, p[0]), p[1:-1], p[2:]], axis=1)
+                for p in (np.asarray(f, np.int64) for f in lists)
+                if len(p) >= 3
+            ]
+            faces = np.concatenate(tris) if tris else faces
+        if len(faces) and (faces.min() < 0 or faces.max() >= len(vert)):
+            raise InputError(f"{path}: a face names a vertex that is not there")
+    return vert, faces
 
 
 def read_ply_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read the vertices (N, 3) and triangles (M, 3) of a binary PLY written by `write_ply`.
+    """Read the vertices (N, 3) and triangles (M, 3) of a PLY mesh.
 
     Raises:
-        InputError: the file is missing or not such a PLY.
+        InputError: the file is missing or not a readable PLY.
     """
     vert, faces = _read_ply(path)
     return np.stack([vert["x"], vert["y"], vert["z"]], axis=1).astype(np.float64), faces
 
 
-def read_ply_points(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read the points (N, 3) and uint8 colours (N, 3) of a point cloud written by `write_ply`.
+def read_ply_points(path: str | Path, colours: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Read the points (N, 3) and uint8 colours (N, 3) of any PLY point cloud.
+
+    Args:
+        path: the cloud (ASCII or binary; Open3D's, plyfile's, `write_ply`'s).
+        colours: whether the colours are needed; if not, a cloud without them gives None.
 
     Raises:
-        InputError: the file is missing, not such a PLY, or has no colours.
+        InputError: the file is missing, not a readable PLY, or has no colours when needed.
     """
     vert, _ = _read_ply(path)
-    if "red" not in (vert.dtype.names or ()):
-        raise InputError(f"{path}: the point cloud has no colours")
     xyz = np.stack([vert["x"], vert["y"], vert["z"]], axis=1).astype(np.float64)
-    return xyz, np.stack([vert["red"], vert["green"], vert["blue"]], axis=1)
+    if not {"red", "green", "blue"} <= set(vert.dtype.names):
+        if colours:
+            raise InputError(f"{path}: the point cloud has no colours (red, green, blue)")
+        return xyz, None
+    rgb = np.stack([vert["red"], vert["green"], vert["blue"]], axis=1)
+    if rgb.dtype.kind == "f":  # colours in [0, 1]
+        rgb = np.clip(np.rint(rgb * 255.0), 0, 255)
+    return xyz, rgb.astype(np.uint8)
 
 
 def read_image(path: str | Path) -> np.ndarray:

@@ -13,6 +13,7 @@ STAGES = {
     "dense",
     "integrate",
     "floorplan",
+    "export",
     "evaluate",
     "report",
 }
@@ -54,8 +55,9 @@ def test_the_shared_layer_imports_no_stage():
 
 
 def test_estimators_name_no_ground_truth_file():
-    """Only the simulator (plan, render), the evaluation and the report open GT files."""
-    estimators = ("calibrate", "sparse", "dense", "integrate", "floorplan", "vision")
+    """Only the simulator (plan, render), the evaluation and the report open GT files (the
+    export writes only what the estimators made)."""
+    estimators = ("calibrate", "sparse", "dense", "integrate", "floorplan", "export", "vision")
     for stage in estimators:
         for path in sorted((REPO / "pipeline" / stage).rglob("*.py")):
             text = path.read_text()

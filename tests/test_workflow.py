@@ -189,6 +189,7 @@ def test_the_estimators_never_open_ground_truth(tiny_workflow, tmp_path):
             colony(stage, "--station", sid)
     colony("integrate")
     colony("floorplan")
+    colony("export")
     before = tiny_workflow / "results" / "tiny"
     for pattern in STAGE_OUTPUTS:
         for sid in STATIONS:
@@ -202,7 +203,8 @@ def test_the_estimators_never_open_ground_truth(tiny_workflow, tmp_path):
             else:
                 with np.load(a) as x, np.load(b) as y:
                     assert x.files == y.files and all(np.array_equal(x[k], y[k]) for k in x), name
-    for name in ("map/poses.json", "map/integrate.json", "floorplan/floorplan.json"):
+    names = ("map/poses.json", "map/integrate.json", "floorplan/floorplan.json")
+    for name in (*names, "export/export.json", "export/floorplan.geojson"):
         diff = _differences(
             _without_timings(read_json(before / name)), _without_timings(read_json(run / name))
         )
@@ -466,6 +468,9 @@ def test_a_planning_only_mission_runs_to_its_report(tmp_path):
     report = tmp_path / "reports" / "tiny_market"
     html = (report / "index.html").read_text()
     assert "Skipped: the plan has no stereo stations" in html
+    exported = read_json(run / "export" / "export.json")["formats"]
+    assert exported["colmap"]["status"] == exported["tum"]["status"] == "failed"
+    assert "planning-only" in exported["colmap"]["reason"]
     assert 'id="dense"' not in html and 'id="calibrate"' not in html
     # the tours before and after the renegotiation at the hidden room's door
     assert "Renegotiation 1" in html
@@ -485,3 +490,65 @@ def test_the_workflow_lints_clean():
     )
     kinds = set(re.findall(r"^    \* (.+?):$", proc.stdout + proc.stderr, re.M))
     assert kinds <= {"Specify a conda environment or container for each rule."}, kinds
+
+
+def test_the_exports_read_back_in_colmap_tum_and_geojson(tiny_workflow):
+    """results/<run>/export/: the COLMAP model read back with pycolmap holds every view at its
+    optimised pose and the sparse points where their pixels see them; the TUM trajectories
+    are the poses; the GeoJSON is the floor plan."""
+    import pycolmap
+    from scipy.spatial.transform import Rotation
+    from shapely.geometry import shape
+
+    run = tiny_workflow / "results" / "tiny"
+    export = run / "export"
+    record = read_json(export / "export.json")["formats"]
+    assert {f: r["status"] for f, r in record.items()} == dict.fromkeys(
+        ("colmap", "tum", "geojson"), "ok"
+    )
+    views = {k: np.array(v) for k, v in read_json(run / "map" / "poses.json")["views"].items()}
+    model = pycolmap.Reconstruction(str(export / "colmap" / "sparse" / "0"))
+    assert sorted(im.name for im in model.images.values()) == sorted(f"{v}.png" for v in views)
+    points = 0
+    for image in model.images.values():
+        view = image.name.removesuffix(".png")
+        assert np.allclose(image.projection_center(), views[view][:3, 3], atol=1e-9)
+        assert (export / "colmap" / "images" / image.name).read_bytes() == (
+            tiny_workflow / "renders" / "tiny" / image.name
+        ).read_bytes()
+        cams = read_json(tiny_workflow / "renders" / "tiny" / view.split("/")[0] / "cameras.json")
+        K = np.array(cams[view.split("/")[1]]["K"])
+        # COLMAP's pixel centres at +0.5: its principal point is colony's + 0.5
+        assert np.allclose(image.camera.params, [K[0, 0], K[1, 1], K[0, 2] + 0.5, K[1, 2] + 0.5])
+        points += image.num_points3D
+    sparse = [read_json(p) for p in sorted(run.glob("pairs/*/sparse.json"))]
+    in_map = [s for s in sparse if s["status"] == "ok" and f"{s['station']}/left" in views]
+    assert model.num_points3D() == sum(s["num_points"] for s in in_map) > 0
+    assert points == 2 * model.num_points3D()
+    # the points project onto their own keypoints at the optimised poses
+    assert model.compute_mean_reprojection_error() < 1.0
+    # TUM: a robot's optimised trajectory is its views' poses, in capture order
+    robots = {
+        read_json(p)[side]["robot"]
+        for p in (tiny_workflow / "renders" / "tiny").glob("*/cameras.json")
+        for side in ("left", "right")
+    }
+    assert record["tum"]["robots"] == sorted(robots)
+    for path in sorted((export / "tum").glob("*_optimised.txt")):
+        rows = np.loadtxt(path, comments="#", ndmin=2)
+        assert len(rows) and np.all(np.diff(rows[:, 0]) > 0)
+        centres = {tuple(np.round(T[:3, 3], 6)): T for T in views.values()}
+        for row in rows:
+            T = centres[tuple(np.round(row[1:4], 6))]
+            assert np.allclose(Rotation.from_quat(row[4:]).as_matrix(), T[:3, :3], atol=1e-6)
+    plan = read_json(run / "floorplan" / "floorplan.json")
+    collection = read_json(export / "floorplan.geojson")
+    kinds = [f["properties"]["kind"] for f in collection["features"]]
+    assert kinds.count("wall") == len(plan["walls"]) and kinds.count("room") == len(plan["rooms"])
+    for feature in collection["features"]:
+        if feature["properties"]["kind"] == "room":
+            room = next(r for r in plan["rooms"] if r["id"] == feature["properties"]["id"])
+            x, y = np.array(room["polygon"]).T  # the shoelace formula
+            area = 0.5 * abs(x @ np.roll(y, -1) - y @ np.roll(x, -1))
+            assert shape(feature["geometry"]).area == pytest.approx(area)
+            assert feature["properties"]["area_m2"] == pytest.approx(area)

@@ -162,7 +162,7 @@ def integrate_metrics(cfg: Config) -> dict:
         for i, n in enumerate(names)
     ]
     V, F = read_ply_mesh(cfg.world_dir / "mesh.ply")
-    map_pts, _ = read_ply_points(cfg.map_dir / "global.ply")
+    map_pts, _ = read_ply_points(cfg.map_dir / "global.ply", colours=False)
     reference = observed_surface(cfg, cfg.integrate.fuse_voxel_m)
     m = map_metrics(map_pts, MeshDistance(V, F), reference)
     f1_10 = next(r["f1"] for r in m["tolerances"] if r["tolerance_m"] == 0.10)
