@@ -56,3 +56,7 @@ targets:
   # here; the evaluation missions judge rooms (issue 16).
   floorplan_rooms_found: null
   floorplan_room_iou: null
+  # Its map finds 1 of the world's 6 pieces of furniture (2026-12-24): not judged here;
+  # the default mission judges them (issue 18).
+  measure_found_share: null
+  measure_size_error_m: null

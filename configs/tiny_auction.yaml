@@ -51,3 +51,7 @@ targets:
   # here; the evaluation missions judge rooms (issue 16).
   floorplan_rooms_found: null
   floorplan_room_iou: null
+  # The tiny world's map finds few of its pieces of furniture (configs/tiny.yaml: 1 of 6,
+  # 2026-12-24): not judged here; the default mission judges them (issue 18).
+  measure_found_share: null
+  measure_size_error_m: null

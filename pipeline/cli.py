@@ -110,6 +110,39 @@ def _export(args, cfg):
     export.run(cfg, tuple(args.format))
 
 
+def _coordinates(values: list[str] | None, n: int, what: str):
+    """``U,V`` or ``X,Y,Z`` strings as a (2, n) array."""
+    import numpy as np
+
+    try:
+        out = np.array([[float(x) for x in v.split(",")] for v in values], float)
+    except ValueError as exc:
+        raise InputError(f"{what}: expected numbers, got {values}") from exc
+    if out.shape != (2, n) or not np.isfinite(out).all():
+        raise InputError(f"{what}: expected two points of {n} numbers, got {values}")
+    return out
+
+
+def _measure(args, cfg):
+    import json
+
+    from pipeline import measure
+    from pipeline.io import _to_plain
+
+    if args.points is not None and (args.view or args.pixels):
+        raise InputError("give either --view with --pixels, or --points")
+    if args.points is not None:
+        result = measure.measure_points(cfg, _coordinates(args.points, 3, "--points"))
+    elif args.view or args.pixels:
+        if not (args.view and args.pixels):
+            raise InputError("--view and --pixels go together")
+        result = measure.measure_pixels(cfg, args.view, _coordinates(args.pixels, 2, "--pixels"))
+    else:
+        measure.run(cfg)
+        return
+    print(json.dumps(_to_plain(result), indent=1))
+
+
 def _study(args, cfg):
     from pipeline import study
 
@@ -177,6 +210,11 @@ STAGES: dict[str, tuple[str, Callable]] = {
     "dense": ("dense stereo of one station, or of any rectified pair (stand-alone)", _dense),
     "integrate": ("pose-graph integration of the pair maps, or of any g2o file", _integrate),
     "floorplan": ("cut walls, doors and rooms from the integrated map", _floorplan),
+    "measure": (
+        "find and measure the objects in the map, or measure a distance between two pixels "
+        "or points",
+        _measure,
+    ),
     "export": (
         "write the run's map as a COLMAP model, TUM trajectories and a GeoJSON floor plan",
         _export,
@@ -235,6 +273,12 @@ FILES = {
         "R/map/global.ply, integrate.json (integrate)",
         "R/floorplan/: floorplan.json, floorplan.svg, occupancy.npz, occupancy.png",
     ),
+    "measure": (
+        "R/map/global.ply (integrate), R/floorplan/floorplan.json (floorplan); --view: "
+        "R/pairs/<station>/depth.npy, dense.json, calib.json, the render's cameras.json, "
+        "R/map/poses.json",
+        "R/measure/objects.json; --view, --points: the measurement as JSON on stdout",
+    ),
     "export": (
         "R/map/poses.json, integrate.json (integrate), R/pairs/*/sparse.npz, sparse.ply, "
         "sparse.json (sparse), the renders, R/plan/plan.json, stations.json (plan), "
@@ -275,7 +319,8 @@ STAGE_FOLDERS = {
     "integrate": ("plan", "renders", "pairs", "map"),
     "floorplan": ("map", "floorplan"),
     "export": ("plan", "renders", "pairs", "map", "floorplan", "export"),
-    "evaluate": ("world", "plan", "renders", "pairs", "map", "floorplan", "metrics", "benchmarks"),
+    "measure": ("renders", "pairs", "map", "floorplan", "measure"),
+    "evaluate": tuple(k for k in config_mod.FOLDERS if k not in ("export", "report")),
     "report": ("world", "renders", "pairs", "map", "floorplan", "metrics", "report"),
 }
 
@@ -371,6 +416,10 @@ def build_parser() -> argparse.ArgumentParser:
                 default=list(FORMATS),
                 help="what to write (default: all); the export folder holds only these",
             )
+        if name == "measure":
+            p.add_argument("--view", metavar="S/left", help="a left view with a depth map")
+            p.add_argument("--pixels", nargs=2, metavar="U,V", help="two pixels of --view")
+            p.add_argument("--points", nargs=2, metavar="X,Y,Z", help="two world points, m")
         if name == "report":
             p.add_argument(
                 "--effective",

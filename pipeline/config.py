@@ -40,6 +40,7 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "integrate": ("camera", "plan", "integrate"),
     "floorplan": ("floorplan",),
     "export": (),
+    "measure": ("measure",),
     "evaluate_world": (),
     "evaluate_plan": (),
     "evaluate_render": ("evaluate",),
@@ -48,6 +49,7 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "evaluate_dense": (),
     "evaluate_integrate": ("integrate",),
     "evaluate_floorplan": (),
+    "evaluate_measure": ("measure",),
     "evaluate_summary": ("targets",),
     "report": (),
 }
@@ -334,6 +336,19 @@ class FloorplanConfig:
 
 
 @dataclass(frozen=True)
+class MeasureConfig:
+    """Distances with their uncertainty, and the objects standing in the map."""
+
+    disparity_sigma_px: float  #: the dense matching's disparity noise, px
+    object_min_height_m: float  #: lower map points are floor, m
+    object_max_height_m: float | str  #: objects cut below this height, m, or "auto"
+    object_wall_clearance_m: float  #: map points this close to a wall face are wall, m
+    object_resolution_m: float  #: top-view raster cell, m
+    object_close_m: float  #: gaps closed within an object, m
+    object_min_points: int  #: map points an object needs
+
+
+@dataclass(frozen=True)
 class CameraFaultConfig:
     """A robot whose camera is degraded (applied to its renders, seeded)."""
 
@@ -379,6 +394,8 @@ class TargetsConfig:
     floorplan_wall_f1: float  #: least wall-face F1 at 10 cm
     floorplan_rooms_found: float | None  #: least share of GT rooms found (None: not judged)
     floorplan_room_iou: float | None  #: least mean room IoU (None: not judged)
+    measure_found_share: float | None  #: least share of GT furniture found (None: not judged)
+    measure_size_error_m: float | None  #: largest median furniture size error, m (None: not)
     runtime_min: float  #: longest mission runtime, min
 
 
@@ -396,6 +413,7 @@ class Config:
     dense: DenseConfig
     integrate: IntegrateConfig
     floorplan: FloorplanConfig
+    measure: MeasureConfig
     failures: FailuresConfig
     evaluate: EvaluateConfig
     targets: TargetsConfig
@@ -494,6 +512,7 @@ FOLDERS = (
     "map",
     "floorplan",
     "export",
+    "measure",
     "metrics",
     "benchmarks",
     "report",

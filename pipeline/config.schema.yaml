@@ -17,7 +17,7 @@ properties:
     type: array
     items:
       enum: [world, camera, plan, render, calibrate, sparse, dense, integrate, floorplan,
-             failures, evaluate, targets]
+             measure, failures, evaluate, targets]
     uniqueItems: true
     description: >
       Written by the workflow into each stage's config (results/<run>/config/<stage>.yaml):
@@ -803,6 +803,49 @@ properties:
         default: true
         description: "For the rooms, close what no camera looked at: the stretches of gaps between collinear wall faces that the map shows nothing behind or the wall's other face behind, the unseen ends of spaces the cameras stood in, and unseen room corners; false: only doors close."
 
+  measure:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "Measurements (measure stage, colony measure): distances in a view's depth map with their uncertainty, and the objects standing in the map (pipeline.measure)."
+    properties:
+      disparity_sigma_px:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.25
+        description: "The dense matching's disparity noise, px: a depth's std is Z^2 sigma_d / (B f)."
+      object_min_height_m:
+        type: number
+        minimum: 0
+        default: 0.04
+        description: Map points lower than this over the floor are floor, not objects, m.
+      object_max_height_m:
+        anyOf:
+          - {const: auto}
+          - {type: number, exclusiveMinimum: 0}
+        default: auto
+        description: "Objects are cut from map points below this height, m; auto: 0.3 m under the ceiling the floor plan read from the map."
+      object_wall_clearance_m:
+        type: number
+        minimum: 0
+        default: 0.05
+        description: Map points this close to a wall face of the floor plan are wall, m.
+      object_resolution_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.02
+        description: Cell of the top-view raster objects are cut from, m.
+      object_close_m:
+        type: number
+        minimum: 0
+        default: 0.18
+        description: Gaps up to this wide between an object's points are closed (its faces seen apart), m.
+      object_min_points:
+        type: integer
+        minimum: 1
+        default: 300
+        description: Map points an object needs.
+
   failures:
     type: object
     additionalProperties: false
@@ -878,6 +921,8 @@ properties:
       floorplan_wall_f1: {type: number, minimum: 0, maximum: 1, default: 0.85, description: Least wall-face F1 at 10 cm.}
       floorplan_rooms_found: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 1.0, description: "Least share of the GT rooms (the corridors joined into one) found: an estimated room overlaps it by IoU 0.5 or more. null: not judged."}
       floorplan_room_iou: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 0.85, description: "Least mean IoU over the GT rooms (a room not found counts 0). null: not judged."}
+      measure_found_share: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 0.8, description: "Least share of the GT furniture found: an object's footprint overlaps it by IoU 0.5 or more. null: not judged."}
+      measure_size_error_m: {anyOf: [{type: number, exclusiveMinimum: 0}, {type: "null"}], default: 0.03, description: "Largest median size error (width, depth, height) of the furniture found, m. null: not judged."}
       runtime_min: {type: number, exclusiveMinimum: 0, default: 10.0, description: "Longest mission runtime, minutes (first job's start to last job's end)."}
 
 $defs:

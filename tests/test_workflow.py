@@ -115,12 +115,16 @@ def test_an_edit_of_one_section_reruns_only_the_stages_that_read_it(tiny_workflo
     override = tmp_path / "override.yaml"
     override.write_text("floorplan:\n  min_points: 30\n")
     jobs = _planned_jobs(tiny_workflow, TINY, override)
-    # the floor plan's config and the whole effective config (the report shows it); the
-    # summary's scorecard holds the floor plan's score
+    # the floor plan's config and the whole effective config (the report shows it); what
+    # reads the floor plan (the objects cut beside its walls, the exports); the summary's
+    # scorecard holds their scores
     assert jobs == {
         "stage_config": 2,
         "floorplan": 1,
+        "measure": 1,
+        "export": 1,
         "evaluate_floorplan": 1,
+        "evaluate_measure": 1,
         "evaluate_summary": 1,
         "report": 1,
         "all": 1,
@@ -271,6 +275,11 @@ def test_the_tiny_mission_keeps_its_quality(tiny_workflow):
     assert plan["status"] == "ok" and plan["wall_f1_10cm"] > 0.25
     dense = read_json(metrics / "dense.json")
     assert dense["completeness"] > 0.6 and dense["completeness_min"] > 0.5
+    # measured 2026-12-24: 1 of 6 pieces found; pixel distances 9.8 mm off (median), 72 %
+    # within twice their std
+    measure = read_json(metrics / "measure.json")
+    assert measure["num_found"] >= 1 and measure["distances"]["error_median_m"] < 0.03
+    assert measure["distances"]["within_2sigma_share"] > 0.5
     # judged by its own targets (configs/tiny.yaml), every one met
     summary = read_json(metrics / "summary.json")
     missed = [r["quantity"] for r in _untimed(summary["scorecard"]) if r["ok"] is False]
@@ -552,3 +561,53 @@ def test_the_exports_read_back_in_colmap_tum_and_geojson(tiny_workflow):
             area = 0.5 * abs(x @ np.roll(y, -1) - y @ np.roll(x, -1))
             assert shape(feature["geometry"]).area == pytest.approx(area)
             assert feature["properties"]["area_m2"] == pytest.approx(area)
+
+
+def test_a_distance_between_two_pixels_is_measured_with_its_std(tiny_workflow):
+    """`colony measure --view S/left --pixels`: the distance between two pixels' points,
+    against the GT points at the same pixels, within its stated std; bad views and pixels
+    are clear errors."""
+    import json
+
+    run = tiny_workflow / "results" / "tiny"
+    sid = next(s for s in STATIONS if read_json(run / "pairs" / s / "dense.json")["status"] == "ok")
+    depth = np.load(run / "pairs" / sid / "depth.npy")
+    gt = np.load(tiny_workflow / "renders" / "tiny" / sid / "left_depth_gt.npy")
+    v, u = np.nonzero((depth > 0) & (gt > 0))
+    a, b = np.argmin(u), np.argmax(u)  # far apart: the left- and rightmost pixels
+
+    def measure(*args):
+        config = run / "config" / "measure.yaml"
+        cmd = ["colony", "measure", "--config", str(config), *args]
+        return subprocess.run(cmd, cwd=tiny_workflow, env=ENV, capture_output=True, text=True)
+
+    proc = measure("--view", f"{sid}/left", "--pixels", f"{u[a]},{v[a]}", f"{u[b]},{v[b]}")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = json.loads(proc.stdout)
+    K = np.array(read_json(tiny_workflow / "renders" / "tiny" / sid / "cameras.json")["left"]["K"])
+    rays = np.linalg.solve(K, np.array([[u[a], u[b]], [v[a], v[b]], [1.0, 1.0]])).T
+    truth = np.linalg.norm(rays[0] * gt[v[a], u[a]] - rays[1] * gt[v[b], u[b]])
+    assert out["sigma_m"] > 0 and abs(out["distance_m"] - truth) < 3 * out["sigma_m"] + 0.01
+    assert len(out["points_world"]) == 2
+    # the right view has no depth map; a pixel without depth is refused
+    proc = measure("--view", f"{sid}/right", "--pixels", "1,1", "2,2")
+    assert proc.returncode == 2 and f"give {sid}/left" in proc.stderr
+    hole = np.argwhere(depth == 0)
+    if len(hole):
+        y, x = hole[0]
+        proc = measure("--view", f"{sid}/left", "--pixels", f"{x},{y}", f"{u[a]},{v[a]}")
+        assert proc.returncode == 2 and "has no depth at" in proc.stderr
+    proc = measure("--points", "1,2", "3,4,5")
+    assert proc.returncode == 2 and "--points" in proc.stderr
+    # two points of the map: their distance, with the map's noise there
+    from pipeline.io import read_ply_points
+
+    cloud, _ = read_ply_points(run / "map" / "global.ply")
+    p, q = cloud[0], cloud[-1]
+    proc = measure("--points", ",".join(map(str, p)), ",".join(map(str, q)))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = json.loads(proc.stdout)
+    assert out["distance_m"] == pytest.approx(np.linalg.norm(p - q), abs=1e-9)
+    assert 0 <= out["sigma_m"] < 0.05
+    proc = measure("--points", "1000,0,0", ",".join(map(str, q)))
+    assert proc.returncode == 2 and "no map point within" in proc.stderr

@@ -19,6 +19,7 @@ STAGES = (
     "dense",
     "integrate",
     "floorplan",
+    "measure",
     "summary",
 )
 
@@ -41,6 +42,8 @@ def run(cfg: Config, stage: str) -> Path:
         from pipeline.evaluate.integrate import integrate_metrics as compute
     elif stage == "floorplan":
         from pipeline.evaluate.floorplan import floorplan_metrics as compute
+    elif stage == "measure":
+        from pipeline.evaluate.measure import measure_metrics as compute
     elif stage == "summary":
         from pipeline.evaluate.summary import summary_metrics as compute
     else:

@@ -17,10 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.config import Config, TargetsConfig
+from pipeline.evaluate.measure import MATCH_IOU
+from pipeline.evaluate.stage import STAGES as EVALUATED
 from pipeline.io import InputError, read_json
 
-#: the metrics the summary reads
-STAGES = ("world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan")
+#: the metrics the summary reads: every stage's
+STAGES = tuple(s for s in EVALUATED if s != "summary")
 #: a GT room counts as found when an estimated room overlaps it by this IoU
 ROOM_FOUND_IOU = 0.5
 #: how many of the worst stations, views or rooms a diagnosis names
@@ -225,6 +227,21 @@ def _floorplan_why(f: dict) -> dict[str, str]:
     return out
 
 
+def _measure_why(mm: dict) -> dict[str, str]:
+    if mm.get("status", "ok") != "ok":
+        reason = f"measure {mm.get('status')}: {mm.get('reason')}"
+        return {"furniture_found": reason, "furniture_size": reason}
+    kinds = ", ".join(f"{k} {v:.2f}" for k, v in mm["found_share_by_kind"].items())
+    axes = mm["size_error_median_by_axis_m"]
+    return {
+        "furniture_found": f"found by kind: {kinds}; {mm['unmatched_objects']} objects match "
+        "no piece",
+        "furniture_size": "median by axis (width, depth, height): "
+        + ("–" if axes is None else ", ".join(f"{a:.3f}" for a in axes))
+        + " m",
+    }
+
+
 def diagnoses(m: dict, benchmarks: list[dict] = ()) -> dict[str, str]:
     """Per key score (the scorecard rows' ``key``), why it is where it is.
 
@@ -246,6 +263,8 @@ def diagnoses(m: dict, benchmarks: list[dict] = ()) -> dict[str, str]:
         out |= _integrate_why(m["integrate"], p.get("wall_coverage"))
     if "floorplan" in m:
         out |= _floorplan_why(m["floorplan"])
+    if "measure" in m:
+        out |= _measure_why(m["measure"])
     per_rule: dict[str, float] = {}
     for b in benchmarks:
         if np.isfinite(b["seconds"]):
@@ -277,6 +296,7 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
         }
 
     r, c, d, i, f = (m[k] for k in ("render", "calibrate", "dense", "integrate", "floorplan"))
+    mm = m["measure"]
     p = m["plan"]
     plan_row = row(
         "plan",
@@ -424,6 +444,23 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
             "–" if t.floorplan_room_iou is None else f"≥ {t.floorplan_room_iou:g}",
             (f.get("room_mean_iou") or 0) >= (t.floorplan_room_iou or 0),
             key="room_iou",
+        ),
+        row(
+            "measure",
+            f"GT furniture found (an object's footprint overlaps by IoU ≥ {MATCH_IOU:g}; share)",
+            mm.get("found_share"),
+            "–" if t.measure_found_share is None else f"≥ {t.measure_found_share:g}",
+            (mm.get("found_share") or 0) >= (t.measure_found_share or 0),
+            ".2f",
+            "furniture_found",
+        ),
+        row(
+            "measure",
+            "median size error of the furniture found (width, depth, height), m",
+            mm.get("size_error_median_m"),
+            "–" if t.measure_size_error_m is None else f"≤ {t.measure_size_error_m:g}",
+            (mm.get("size_error_median_m") or 1e9) <= (t.measure_size_error_m or 1e9),
+            key="furniture_size",
         ),
     ]
     return rows

@@ -127,6 +127,7 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
     dense = _metrics(cfg, "dense")
     integrate = _metrics(cfg, "integrate")
     floorplan = _metrics(cfg, "floorplan")
+    measure = _metrics(cfg, "measure")
     out_dir = cfg.report_dir
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
@@ -232,6 +233,7 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
             integrate=integrate,
             map_view=map_view,
             floorplan=floorplan,
+            measure=measure,
             benchmarks=summary["benchmarks"],
             metrics_dir=str(cfg.metrics_dir),
         )

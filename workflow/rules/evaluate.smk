@@ -208,6 +208,33 @@ rule evaluate_floorplan:
         "colony evaluate --config {input.config} {params.folders} --stage floorplan > {log} 2>&1"
 
 
+rule evaluate_measure:
+    input:
+        config=stage_config("evaluate_measure"),
+        objects=rules.measure.output.objects,
+        world=rules.world.output.world,
+        stations=rules.plan.output.stations,
+        calib=station_files(rules.calibrate.output.calib),
+        info=station_files(rules.dense.output.info),
+        depth=station_files(rules.dense.output.depth),
+        left_gt=station_files(rules.render.output.left_depth_gt),
+        cameras=station_files(rules.render.output.cameras),
+    output:
+        metrics=f"{RESULTS}/metrics/measure.json",
+    params:
+        folders=folders(world="input.world:1", plan="input.stations:1", renders="input.cameras:2", pairs="input.info:2", measure="input.objects:1", metrics="output.metrics:1"),
+    log:
+        f"{LOGS}/evaluate_measure.log",
+    benchmark:
+        f"{BENCH}/evaluate_measure.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "colony evaluate --config {input.config} {params.folders} --stage measure > {log} 2>&1"
+
+
 # The scorecard against the run's targets, the casualties and the jobs' runtimes.
 rule evaluate_summary:
     input:
