@@ -143,6 +143,45 @@ def _measure(args, cfg):
     print(json.dumps(_to_plain(result), indent=1))
 
 
+def _region(values: list[str]):
+    """``X0,Y0,X1,Y1`` (a rectangle) or three or more ``X,Y`` corners, as a polygon (M, 2)."""
+    import numpy as np
+
+    try:
+        nums = [[float(x) for x in v.split(",")] for v in values]
+    except ValueError as exc:
+        raise InputError(f"--region: expected numbers, got {values}") from exc
+    if len(nums) == 1 and len(nums[0]) == 4:
+        x0, y0, x1, y1 = nums[0]
+        if x0 == x1 or y0 == y1:
+            raise InputError(f"--region: the rectangle {values[0]} has no area")
+        return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+    if len(nums) >= 3 and all(len(n) == 2 for n in nums):
+        return np.array(nums)
+    raise InputError(f"--region: expected X0,Y0,X1,Y1 or three or more X,Y corners, got {values}")
+
+
+def _query(args, cfg):
+    from pipeline import query
+    from pipeline.evaluate.query import query_metrics, report_markdown
+    from pipeline.io import read_json, read_ply_points, write_json
+
+    if not args.name or "/" in args.name or args.name.startswith("."):
+        raise InputError(f"--name: expected a plain folder name, got {args.name!r}")
+    polygon = _region(args.region)
+    out = query.run(cfg, polygon, args.name, args.voxel)
+    if not (cfg.world_dir / "mesh.ply").is_file():
+        log.warning("query: no ground truth in %s: the region is not scored", cfg.world_dir)
+        return
+    cloud, _ = read_ply_points(out / "cloud.ply", colours=False)
+    metrics = query_metrics(cfg, polygon, cloud)
+    write_json(out / "metrics.json", metrics)
+    (out / "report.md").write_text(
+        report_markdown(args.name, read_json(out / "query.json"), metrics)
+    )
+    log.info("query: %s", out / "report.md")
+
+
 def _study(args, cfg):
     from pipeline import study
 
@@ -215,6 +254,11 @@ STAGES: dict[str, tuple[str, Callable]] = {
         "or points",
         _measure,
     ),
+    "query": (
+        "reconstruct a floor-plan region at full detail from every station that sees it, "
+        "scored beside the global map",
+        _query,
+    ),
     "export": (
         "write the run's map as a COLMAP model, TUM trajectories and a GeoJSON floor plan",
         _export,
@@ -279,6 +323,11 @@ FILES = {
         "R/map/poses.json",
         "R/measure/objects.json; --view, --points: the measurement as JSON on stdout",
     ),
+    "query": (
+        "R/map/poses.json, integrate.json, global.ply (integrate), R/pairs/*/dense.ply "
+        "(dense); for the score, R/world/mesh.ply and the GT depth maps",
+        "R/query/<name>/: cloud.ply, query.json; metrics.json, report.md",
+    ),
     "export": (
         "R/map/poses.json, integrate.json (integrate), R/pairs/*/sparse.npz, sparse.ply, "
         "sparse.json (sparse), the renders, R/plan/plan.json, stations.json (plan), "
@@ -320,7 +369,8 @@ STAGE_FOLDERS = {
     "floorplan": ("map", "floorplan"),
     "export": ("plan", "renders", "pairs", "map", "floorplan", "export"),
     "measure": ("renders", "pairs", "map", "floorplan", "measure"),
-    "evaluate": tuple(k for k in config_mod.FOLDERS if k not in ("export", "report")),
+    "query": ("world", "plan", "renders", "pairs", "map", "query"),
+    "evaluate": tuple(k for k in config_mod.FOLDERS if k not in ("export", "query", "report")),
     "report": ("world", "renders", "pairs", "map", "floorplan", "metrics", "report"),
 }
 
@@ -420,6 +470,18 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--view", metavar="S/left", help="a left view with a depth map")
             p.add_argument("--pixels", nargs=2, metavar="U,V", help="two pixels of --view")
             p.add_argument("--points", nargs=2, metavar="X,Y,Z", help="two world points, m")
+        if name == "query":
+            p.add_argument(
+                "--region",
+                nargs="+",
+                required=True,
+                metavar="X,Y",
+                help="X0,Y0,X1,Y1 (a rectangle) or three or more X,Y corners, world metres",
+            )
+            p.add_argument("--name", default="region", help="the query's folder name")
+            p.add_argument(
+                "--voxel", type=float, default=0.005, help="the cloud's voxel, m (0.005)"
+            )
         if name == "report":
             p.add_argument(
                 "--effective",

@@ -513,6 +513,7 @@ FOLDERS = (
     "floorplan",
     "export",
     "measure",
+    "query",
     "metrics",
     "benchmarks",
     "report",

@@ -321,6 +321,16 @@ def wrap_angle(a):
     return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
 
 
+def in_floor_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """Which points (N, 2 or 3) stand over a floor-plan polygon (M, 2), at any height."""
+    from matplotlib.path import Path
+
+    points = np.asarray(points, dtype=np.float64)
+    if len(points) == 0:
+        return np.zeros(0, bool)
+    return Path(np.asarray(polygon, dtype=np.float64)).contains_points(points[:, :2])
+
+
 def world_to_grid(xy: np.ndarray, origin: np.ndarray, resolution: float) -> np.ndarray:
     """Occupancy-grid indices ``(ix, iy)`` of world points ``(N, 2)``."""
     xy = np.asarray(xy, dtype=np.float64)

@@ -13,6 +13,8 @@ STAGES = {
     "dense",
     "integrate",
     "floorplan",
+    "measure",
+    "query",
     "export",
     "evaluate",
     "report",
@@ -57,7 +59,7 @@ def test_the_shared_layer_imports_no_stage():
 def test_estimators_name_no_ground_truth_file():
     """Only the simulator (plan, render), the evaluation and the report open GT files (the
     export writes only what the estimators made)."""
-    estimators = ("calibrate", "sparse", "dense", "integrate", "floorplan", "export", "vision")
+    estimators = sorted(STAGES - {"world", "plan", "render", "evaluate", "report"}) + ["vision"]
     for stage in estimators:
         for path in sorted((REPO / "pipeline" / stage).rglob("*.py")):
             text = path.read_text()

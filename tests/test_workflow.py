@@ -611,3 +611,43 @@ def test_a_distance_between_two_pixels_is_measured_with_its_std(tiny_workflow):
     assert 0 <= out["sigma_m"] < 0.05
     proc = measure("--points", "1000,0,0", ",".join(map(str, q)))
     assert proc.returncode == 2 and "no map point within" in proc.stderr
+
+
+def test_a_query_reconstructs_a_region_at_full_detail_beside_the_map(tiny_workflow):
+    """`colony query --region`: the stations that see a room, its cloud at 5 mm, and its
+    scores beside the global map's on the same GT reference; bad regions are errors."""
+    run = tiny_workflow / "results" / "tiny"
+    room = read_json(run / "world" / "floorplan_gt.json")["rooms"][0]["polygon"]
+
+    def query(*args):
+        config = run / "config" / "effective.yaml"
+        cmd = ["colony", "query", "--config", str(config), *args]
+        return subprocess.run(cmd, cwd=tiny_workflow, env=ENV, capture_output=True, text=True)
+
+    proc = query("--region", *(f"{x},{y}" for x, y in room), "--name", "room0")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = run / "query" / "room0"
+    record = read_json(out / "query.json")
+    in_map = read_json(run / "map" / "integrate.json")["stations_in_map"]
+    assert record["stations"] and set(record["stations"]) <= set(in_map)
+    from pipeline.io import read_ply_points
+
+    cloud, _ = read_ply_points(out / "cloud.ply")
+    assert len(cloud) == record["num_points"] > 0
+    from matplotlib.path import Path as Polygon
+
+    assert Polygon(np.array(room)).contains_points(cloud[:, :2]).all()
+    metrics = read_json(out / "metrics.json")
+    q, g = metrics["query"], metrics["global_map"]
+    assert q["num_reference_points"] == g["num_reference_points"] > 0
+    assert q["num_map_points"] > g["num_map_points"]  # finer than the map's voxel
+    # at 1 cm the full detail finds more of the surface
+    assert q["tolerances"][0]["completeness"] > g["tolerances"][0]["completeness"]
+    assert "| 1 cm |" in (out / "report.md").read_text()
+    for bad, message in (
+        (("1,2,3",), "expected X0,Y0,X1,Y1"),
+        (("1,1,1,5",), "no area"),
+        (("100,100,101,101",), "no station of the map sees"),
+    ):
+        proc = query("--region", *bad)
+        assert proc.returncode == 2 and message in proc.stderr, proc.stderr[-500:]

@@ -92,15 +92,16 @@ def observed_surface(cfg: Config, voxel: float) -> np.ndarray:
     return np.asarray(cloud.voxel_down_sample(voxel).points)
 
 
-def map_metrics(map_pts: np.ndarray, mesh_distance, reference: np.ndarray) -> dict:
+def map_metrics(
+    map_pts: np.ndarray, mesh_distance, reference: np.ndarray, tolerances=TOLERANCES_M
+) -> dict:
     """Accuracy, completeness and F1 at each tolerance, plus distance percentiles."""
     import open3d as o3d
 
     out = {"num_map_points": int(len(map_pts)), "num_reference_points": int(len(reference))}
     if len(map_pts) == 0:
         out["tolerances"] = [
-            {"tolerance_m": t, "accuracy": 0.0, "completeness": 0.0, "f1": 0.0}
-            for t in TOLERANCES_M
+            {"tolerance_m": t, "accuracy": 0.0, "completeness": 0.0, "f1": 0.0} for t in tolerances
         ]
         return out
     d_acc = mesh_distance(map_pts)
@@ -108,7 +109,7 @@ def map_metrics(map_pts: np.ndarray, mesh_distance, reference: np.ndarray) -> di
     mp = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(map_pts))
     d_comp = np.asarray(ref.compute_point_cloud_distance(mp))
     rows = []
-    for t in TOLERANCES_M:
+    for t in tolerances:
         a, c = float(np.mean(d_acc < t)), float(np.mean(d_comp < t))
         rows.append(
             {

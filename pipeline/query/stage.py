@@ -1,0 +1,74 @@
+"""The query stage's driver (what it does: `pipeline.query`)."""
+
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pipeline import conventions as cv
+from pipeline.config import Config
+from pipeline.io import (
+    InputError,
+    read_json,
+    read_ply_points,
+    staged_outputs,
+    write_json,
+    write_ply,
+)
+
+log = logging.getLogger(__name__)
+
+
+def run(cfg: Config, polygon: np.ndarray, name: str, voxel: float) -> Path:
+    """Reconstruct a region at full detail from every station that sees it.
+
+    Returns:
+        the query's folder (``results/<run>/query/<name>``).
+
+    Raises:
+        InputError: the run has no map, or no station sees the region.
+    """
+    import open3d as o3d
+
+    t0 = time.perf_counter()
+    if voxel <= 0:
+        raise InputError(f"--voxel: expected a positive size, got {voxel}")
+    info = read_json(cfg.map_dir / "integrate.json")
+    if info["status"] != "ok":
+        raise InputError(f"{cfg.map_dir}: integrate {info['status']}: {info['reason']}")
+    views = read_json(cfg.map_dir / "poses.json")["views"]
+    scales = {**info.get("pair_scales_from_heights", {}), **info.get("pair_scales_from_graph", {})}
+    pieces, used = [], {}
+    for sid in info["stations_in_map"]:
+        pts, colours = read_ply_points(cfg.pairs_dir / sid / "dense.ply")
+        T = np.array(views[f"{sid}/left"], float)
+        world = (pts * scales.get(sid, 1.0)) @ T[:3, :3].T + T[:3, 3]
+        inside = cv.in_floor_polygon(world, polygon)
+        if inside.any():
+            pieces.append((world[inside], colours[inside]))
+            used[sid] = int(inside.sum())
+    if not pieces:
+        raise InputError(f"--region: no station of the map sees {polygon.tolist()}")
+    cloud = o3d.geometry.PointCloud(
+        o3d.utility.Vector3dVector(np.concatenate([p for p, _ in pieces]))
+    )
+    cloud.colors = o3d.utility.Vector3dVector(np.concatenate([c for _, c in pieces]) / 255.0)
+    cloud = cloud.voxel_down_sample(voxel)
+    points = np.asarray(cloud.points)
+    colours = np.clip(np.rint(np.asarray(cloud.colors) * 255), 0, 255).astype(np.uint8)
+    out_dir = cfg.folder("query") / name
+    rec = {
+        "region": polygon,
+        "voxel_m": voxel,
+        "stations": used,
+        "num_points": int(len(points)),
+        "seconds": time.perf_counter() - t0,
+    }
+    with staged_outputs(out_dir, replace_dir=True) as tmp:
+        write_ply(tmp / "cloud.ply", points, colors=colours)
+        write_json(tmp / "query.json", rec)
+    log.info("query %s: %d stations, %d points at %g m", name, len(used), len(points), voxel)
+    return out_dir
