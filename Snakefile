@@ -1,5 +1,6 @@
 # colony workflow: world -> plan (checkpoint) -> render, calibrate, sparse and dense per
-# station -> integrate -> floorplan -> measure, export (COLMAP, TUM, GeoJSON), evaluate -> report.
+# station -> integrate -> floorplan -> measure, view, export (COLMAP, TUM, GeoJSON), evaluate ->
+# report.
 # Every rule calls the `colony` CLI with its own config file (results/<run>/config/<stage>.yaml,
 # only the sections it reads), so each step runs by hand exactly as here. Profile:
 # workflow/profiles/default.
@@ -27,6 +28,7 @@ include: "workflow/rules/compare.smk"
 include: "workflow/rules/integrate.smk"
 include: "workflow/rules/floorplan.smk"
 include: "workflow/rules/measure.smk"
+include: "workflow/rules/view.smk"
 include: "workflow/rules/export.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/report.smk"

@@ -38,6 +38,13 @@ def _render(args, cfg):
 
     if args.threads is not None and args.threads < 1:
         raise InputError(f"--threads: expected a positive number, got {args.threads}")
+    if (args.station is None) == (args.viewpoints is None):
+        raise InputError("give --station ID, or --viewpoints DIR (colony view --choose's)")
+    if args.viewpoints is not None:
+        from pipeline.render.stage import render_views
+
+        render_views(cfg, Path(args.viewpoints), args.threads)
+        return
     render.run(cfg, args.station, args.threads)
 
 
@@ -121,6 +128,15 @@ def _coordinates(values: list[str] | None, n: int, what: str):
     if out.shape != (2, n) or not np.isfinite(out).all():
         raise InputError(f"{what}: expected two points of {n} numbers, got {values}")
     return out
+
+
+def _view(args, cfg):
+    from pipeline import view
+
+    if args.choose:
+        view.choose(cfg)
+    else:
+        view.run(cfg)
 
 
 def _measure(args, cfg):
@@ -254,6 +270,7 @@ STAGES: dict[str, tuple[str, Callable]] = {
         "or points",
         _measure,
     ),
+    "view": ("render the map from viewpoints no robot stood at", _view),
     "query": (
         "reconstruct a floor-plan region at full detail from every station that sees it, "
         "scored beside the global map",
@@ -285,9 +302,11 @@ FILES = {
         "R/plan/: stations.json, plan.json; GT: stations_gt.json",
     ),
     "render": (
-        "R/world/ (world), R/plan/stations.json, stations_gt.json (plan)",
+        "R/world/ (world), R/plan/stations.json, stations_gt.json (plan); --viewpoints: "
+        "R/viewpoints/viewpoints.json (view --choose)",
         "renders/<run>/<station>/: left.png, right.png, cameras.json; GT: cameras_gt.json, "
-        "left_depth_gt.npy, right_depth_gt.npy",
+        "left_depth_gt.npy, right_depth_gt.npy; --viewpoints: renders/<run>/views/<id>/gt.png, "
+        "depth_gt.npy",
     ),
     "calibrate": (
         "renders/<run>/<station>/: left.png, right.png, cameras.json (render)",
@@ -322,6 +341,13 @@ FILES = {
         "R/pairs/<station>/depth.npy, dense.json, calib.json, the render's cameras.json, "
         "R/map/poses.json",
         "R/measure/objects.json; --view, --points: the measurement as JSON on stdout",
+    ),
+    "view": (
+        "R/viewpoints/viewpoints.json (--choose: R/plan/stations.json, R/world/world.json), "
+        "R/map/poses.json, integrate.json (integrate), R/pairs/*/dense.ply, depth.npy "
+        "(dense), the renders' left.png, cameras.json",
+        "R/views/: views.json, <id>/render.png, <id>/depth.npy; --choose: "
+        "R/viewpoints/viewpoints.json",
     ),
     "query": (
         "R/map/poses.json, integrate.json, global.ply (integrate), R/pairs/*/dense.ply "
@@ -370,6 +396,7 @@ STAGE_FOLDERS = {
     "export": ("plan", "renders", "pairs", "map", "floorplan", "export"),
     "measure": ("renders", "pairs", "map", "floorplan", "measure"),
     "query": ("world", "plan", "renders", "pairs", "map", "query"),
+    "view": ("world", "plan", "renders", "pairs", "map", "viewpoints", "views"),
     "evaluate": tuple(k for k in config_mod.FOLDERS if k not in ("export", "query", "report")),
     "report": ("world", "renders", "pairs", "map", "floorplan", "metrics", "report"),
 }
@@ -470,6 +497,12 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--view", metavar="S/left", help="a left view with a depth map")
             p.add_argument("--pixels", nargs=2, metavar="U,V", help="two pixels of --view")
             p.add_argument("--points", nargs=2, metavar="X,Y,Z", help="two world points, m")
+        if name == "view":
+            p.add_argument(
+                "--choose",
+                action="store_true",
+                help="only choose the viewpoints (view.viewpoints) and write them",
+            )
         if name == "query":
             p.add_argument(
                 "--region",
@@ -493,9 +526,18 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--out", required=True, metavar="OUT", help="result JSON")
         if name in ("render", "calibrate", "compare", "sparse"):
             p.add_argument(
-                "--station", required=True, metavar="ID", help="station id from stations.json"
+                "--station",
+                required=name != "render",
+                metavar="ID",
+                help="station id from stations.json",
             )
         if name == "render":
+            p.add_argument(
+                "--viewpoints",
+                metavar="DIR",
+                help="render the GT scene at the viewpoints of DIR/viewpoints.json (colony view "
+                "--choose) into renders/<run>/views/, instead of a station",
+            )
             p.add_argument(
                 "--threads",
                 type=int,
@@ -533,6 +575,7 @@ def _enter(args) -> None:
         "effective",
         "configs",
         "record",
+        "viewpoints",
     ):
         value = getattr(args, name, None)
         if value is not None:

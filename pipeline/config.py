@@ -41,6 +41,7 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "floorplan": ("floorplan",),
     "export": (),
     "measure": ("measure",),
+    "view": ("view",),
     "evaluate_world": (),
     "evaluate_plan": (),
     "evaluate_render": ("evaluate",),
@@ -50,6 +51,7 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "evaluate_integrate": ("integrate",),
     "evaluate_floorplan": (),
     "evaluate_measure": ("measure",),
+    "evaluate_view": (),
     "evaluate_summary": ("targets",),
     "report": (),
 }
@@ -349,6 +351,30 @@ class MeasureConfig:
 
 
 @dataclass(frozen=True)
+class ViewpointConfig:
+    """A viewpoint of the view stage."""
+
+    x: float  #: world x, m
+    y: float  #: world y, m
+    z: float  #: the camera's height, m
+    yaw_deg: float  #: heading, degrees counter-clockwise from +x
+    pitch_deg: float  #: positive looks up, degrees
+    id: str | None = None  #: its name (default v00, v01 ...)
+
+
+@dataclass(frozen=True)
+class ViewConfig:
+    """Views of the map from where no robot stood."""
+
+    viewpoints: tuple[ViewpointConfig, ...] | str  #: the viewpoints, or "auto"
+    count: int  #: auto: how many
+    seed: int  #: auto: their seed
+    heights_m: tuple[float, ...]  #: auto: camera heights, in turn, m
+    pitches_deg: tuple[float, ...]  #: auto: the pitch at each height, degrees
+    wall_clearance_m: float  #: auto: least distance from a wall face, m
+
+
+@dataclass(frozen=True)
 class CameraFaultConfig:
     """A robot whose camera is degraded (applied to its renders, seeded)."""
 
@@ -396,6 +422,10 @@ class TargetsConfig:
     floorplan_room_iou: float | None  #: least mean room IoU (None: not judged)
     measure_found_share: float | None  #: least share of GT furniture found (None: not judged)
     measure_size_error_m: float | None  #: largest median furniture size error, m (None: not)
+    view_covered_share: float | None  #: least median covered share of the views in rooms
+    view_psnr_db: float | None  #: least median PSNR of the views, dB
+    view_ssim: float | None  #: least median SSIM of the views
+    view_depth_error_m: float | None  #: largest median depth error of the views, m
     runtime_min: float  #: longest mission runtime, min
 
 
@@ -414,6 +444,7 @@ class Config:
     integrate: IntegrateConfig
     floorplan: FloorplanConfig
     measure: MeasureConfig
+    view: ViewConfig
     failures: FailuresConfig
     evaluate: EvaluateConfig
     targets: TargetsConfig
@@ -514,6 +545,8 @@ FOLDERS = (
     "export",
     "measure",
     "query",
+    "viewpoints",
+    "views",
     "metrics",
     "benchmarks",
     "report",
@@ -604,6 +637,17 @@ def validate(data: object, source: str = "config") -> dict:
 
 def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
     """Cross-field checks the schema cannot express (those whose sections are all given)."""
+    if "view" in sections:
+        view = data["view"]
+        if len(view["heights_m"]) != len(view["pitches_deg"]):
+            raise ConfigError(
+                f"{source}: view.pitches_deg: {len(view['pitches_deg'])} pitches for "
+                f"{len(view['heights_m'])} heights (view.heights_m); give one per height"
+            )
+        if view["viewpoints"] != "auto":
+            ids = [v.get("id") or f"v{i:02d}" for i, v in enumerate(view["viewpoints"])]
+            if len(set(ids)) < len(ids):
+                raise ConfigError(f"{source}: view.viewpoints: duplicate ids {ids}")
     world = data["world"]
     if "world" in sections:
         ranges = ("room_width", "room_depth", "furniture_per_room", "posters_per_room")

@@ -17,7 +17,7 @@ properties:
     type: array
     items:
       enum: [world, camera, plan, render, calibrate, sparse, dense, integrate, floorplan,
-             measure, failures, evaluate, targets]
+             measure, view, failures, evaluate, targets]
     uniqueItems: true
     description: >
       Written by the workflow into each stage's config (results/<run>/config/<stage>.yaml):
@@ -846,6 +846,57 @@ properties:
         default: 300
         description: Map points an object needs.
 
+  view:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "Views of the map from where no robot stood (view stage, colony view; pipeline.view), scored against the GT scene rendered there."
+    properties:
+      viewpoints:
+        anyOf:
+          - {const: auto}
+          - type: array
+            minItems: 1
+            items:
+              type: object
+              additionalProperties: false
+              required: [x, y, z, yaw_deg, pitch_deg]
+              properties:
+                id: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
+                x: {type: number}
+                y: {type: number}
+                z: {type: number, exclusiveMinimum: 0}
+                yaw_deg: {type: number}
+                pitch_deg: {type: number, minimum: -89, maximum: 89}
+        default: auto
+        description: "The viewpoints (world metres, degrees; z the camera's height), or auto: view.count of them drawn in the floor plan's rooms."
+      count:
+        type: integer
+        minimum: 1
+        default: 6
+        description: "auto: how many viewpoints."
+      seed:
+        type: integer
+        default: 0
+        description: "auto: the viewpoints' seed."
+      heights_m:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        default: [0.4, 1.6]
+        description: "auto: the cameras' heights, in turn (a robot's, a person's eye)."
+      pitches_deg:
+        type: array
+        items: {type: number, minimum: -89, maximum: 89}
+        minItems: 1
+        default: [5.0, -10.0]
+        description: "auto: the pitch at each of heights_m (positive looks up)."
+      wall_clearance_m:
+        type: number
+        minimum: 0
+        default: 0.5
+        description: "auto: a viewpoint stands at least this far from every wall face, m."
+
   failures:
     type: object
     additionalProperties: false
@@ -923,6 +974,10 @@ properties:
       floorplan_room_iou: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 0.85, description: "Least mean IoU over the GT rooms (a room not found counts 0). null: not judged."}
       measure_found_share: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 0.8, description: "Least share of the GT furniture found: an object's footprint overlaps it by IoU 0.5 or more. null: not judged."}
       measure_size_error_m: {anyOf: [{type: number, exclusiveMinimum: 0}, {type: "null"}], default: 0.03, description: "Largest median size error (width, depth, height) of the furniture found, m. null: not judged."}
+      view_covered_share: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 0.9, description: "Least median share of the pixels the map covers, over the views from viewpoints in a room. null: not judged."}
+      view_psnr_db: {anyOf: [{type: number}, {type: "null"}], default: 25.0, description: "Least median PSNR of the views on the pixels they cover, dB. null: not judged."}
+      view_ssim: {anyOf: [{type: number, maximum: 1}, {type: "null"}], default: 0.8, description: "Least median SSIM of the views on the pixels they cover. null: not judged."}
+      view_depth_error_m: {anyOf: [{type: number, exclusiveMinimum: 0}, {type: "null"}], default: 0.02, description: "Largest median depth error of the views on the pixels they cover, m. null: not judged."}
       runtime_min: {type: number, exclusiveMinimum: 0, default: 10.0, description: "Longest mission runtime, minutes (first job's start to last job's end)."}
 
 $defs:

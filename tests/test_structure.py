@@ -15,6 +15,7 @@ STAGES = {
     "floorplan",
     "measure",
     "query",
+    "view",
     "export",
     "evaluate",
     "report",

@@ -280,6 +280,10 @@ def test_the_tiny_mission_keeps_its_quality(tiny_workflow):
     measure = read_json(metrics / "measure.json")
     assert measure["num_found"] >= 1 and measure["distances"]["error_median_m"] < 0.03
     assert measure["distances"]["within_2sigma_share"] > 0.5
+    view = read_json(metrics / "view.json")  # measured 2026-12-24: TINY_VIEWS
+    assert view["status"] == "ok" and view["num_views"] == 6
+    assert view["covered_share_median"] > 0.5 and view["depth_error_median_m"] < 0.1
+    assert view["psnr_median"] > 15 and view["ssim_median"] > 0.2
     # judged by its own targets (configs/tiny.yaml), every one met
     summary = read_json(metrics / "summary.json")
     missed = [r["quantity"] for r in _untimed(summary["scorecard"]) if r["ok"] is False]
@@ -370,6 +374,13 @@ def test_tiny_mission_through_snakemake(tiny_workflow):
     assert (run / "floorplan" / "floorplan.svg").read_text().startswith("<svg")
     fp = read_json(run / "metrics" / "floorplan.json")
     assert "Floor plan" in html and f"{fp['wall_f1_10cm']:.3f}" in html
+    views = read_json(run / "metrics" / "view.json")
+    assert "Views from where no robot stood" in html and f"{views['psnr_median']:.1f} dB" in html
+    for v in views["views"]:  # each view beside its GT
+        assert (
+            f"assets/views/{v['id']}_render.png" in html
+            and f"assets/views/{v['id']}_gt.png" in html
+        )
     assert (tmp_path / "reports" / "tiny" / "assets" / "floorplan_overlay.png").is_file()
     # the page in a real browser: everything loads, nothing complains
     shot = tmp_path / "reports" / "tiny" / "screenshot.png"

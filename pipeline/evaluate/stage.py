@@ -20,6 +20,7 @@ STAGES = (
     "integrate",
     "floorplan",
     "measure",
+    "view",
     "summary",
 )
 
@@ -44,6 +45,8 @@ def run(cfg: Config, stage: str) -> Path:
         from pipeline.evaluate.floorplan import floorplan_metrics as compute
     elif stage == "measure":
         from pipeline.evaluate.measure import measure_metrics as compute
+    elif stage == "view":
+        from pipeline.evaluate.view import view_metrics as compute
     elif stage == "summary":
         from pipeline.evaluate.summary import summary_metrics as compute
     else:

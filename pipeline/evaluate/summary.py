@@ -265,6 +265,19 @@ def diagnoses(m: dict, benchmarks: list[dict] = ()) -> dict[str, str]:
         out |= _floorplan_why(m["floorplan"])
     if "measure" in m:
         out |= _measure_why(m["measure"])
+    if "view" in m and m["view"].get("status", "ok") != "ok":
+        reason = f"view {m['view']['status']}: {m['view']['reason']}"
+        out |= dict.fromkeys(("view_covered", "view_psnr", "view_ssim", "view_depth"), reason)
+    elif m.get("view", {}).get("views"):
+        views = m["view"]["views"]
+        for key, name, fmt, worse in (
+            ("view_covered", "covered_share", ".2f", False),
+            ("view_psnr", "psnr_db", ".1f", False),
+            ("view_ssim", "ssim", ".2f", False),
+            ("view_depth", "depth_error_median_m", ".3f", True),
+        ):
+            scored = [(v["id"], v[name]) for v in views if v[name] is not None]
+            out[key] = f"worst views: {_worst(scored, fmt, worse)}"
     per_rule: dict[str, float] = {}
     for b in benchmarks:
         if np.isfinite(b["seconds"]):
@@ -462,7 +475,33 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
             (mm.get("size_error_median_m") or 1e9) <= (t.measure_size_error_m or 1e9),
             key="furniture_size",
         ),
+        *view_rows(m["view"], t, row),
     ]
+    return rows
+
+
+def view_rows(v: dict, t: TargetsConfig, row) -> list[dict]:
+    """The scorecard's lines of the views from new viewpoints (medians over the views)."""
+    specs = (  # quantity, metric, target, at least (else at most), format, key
+        ("pixels the map covers (median share, viewpoints in a room)",
+         "covered_share_in_rooms_median", t.view_covered_share, True, ".2f", "view_covered"),
+        ("PSNR on the covered pixels (median), dB", "psnr_median", t.view_psnr_db, True, ".1f",
+         "view_psnr"),
+        ("SSIM on the covered pixels (median)", "ssim_median", t.view_ssim, True, ".2f",
+         "view_ssim"),
+        ("depth error on the covered pixels (median), m", "depth_error_median_m",
+         t.view_depth_error_m, False, ".3f", "view_depth"),
+    )  # fmt: skip
+    rows = []
+    for quantity, metric, target, at_least, fmt, key in specs:
+        value = v.get(metric)
+        if target is None:
+            text, ok = "–", None
+        elif at_least:
+            text, ok = f"≥ {target:g}", (value or 0) >= target
+        else:
+            text, ok = f"≤ {target:g}", (value if value is not None else 1e9) <= target
+        rows.append(row("view", quantity, value, text, ok, fmt, key))
     return rows
 
 

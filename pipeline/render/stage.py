@@ -135,3 +135,33 @@ def run(cfg: Config, station_id: str, threads: int | None = None) -> Path:
         }
         write_cameras(tmp, cameras_record(camera, station, info))
     return out_dir
+
+
+def render_views(cfg: Config, viewpoints_dir: Path, threads: int | None = None) -> Path:
+    """Render the GT scene at the view stage's viewpoints (``viewpoints_dir/viewpoints.json``).
+
+    Writes ``renders/<run>/views/<id>/gt.png`` and ``depth_gt.npy`` per viewpoint, with
+    the mission's renderer settings (samples, denoiser, exposure), so the GT image is what
+    a robot's camera there would have captured; returns that folder.
+    """
+    record = read_json(Path(viewpoints_dir) / "viewpoints.json")
+    world = read_json(cfg.world_dir / "world.json")
+    rcfg = cfg.render
+    cam = record["camera"]
+    K, w, h = np.array(cam["K"], float), cam["width"], cam["height"]
+    hfov_deg = float(np.degrees(cv.hfov_from_intrinsics(K, w)))
+    rooms = rooms_at(world, [(v["x"], v["y"]) for v in record["views"]])
+    scene = scene_dict(world, cfg.world_dir, focus_rooms=rooms)
+    renderer = Renderer(scene, rcfg.variant, rcfg.max_depth, rcfg.sampler, threads, rcfg.denoiser)
+    out_dir = cfg.renders_dir / "views"
+    with staged_outputs(out_dir, replace_dir=True) as tmp:
+        for v in record["views"]:
+            t0 = time.perf_counter()
+            T = np.array(v["T_world_cam"], float)
+            seed = image_seed(rcfg.seed, "views", v["id"])
+            rgb = renderer.rgb(T, hfov_deg, w, h, rcfg.spp, rcfg.near_clip, seed=seed)
+            write_image(tmp / v["id"] / "gt.png", linear_to_srgb8(rgb, rcfg.exposure))
+            depth = renderer.z_depth(T, K, hfov_deg, w, h, rcfg.near_clip)
+            write_depth(tmp / v["id"] / "depth_gt.npy", depth)
+            log.info("render view %s in %.1f s", v["id"], time.perf_counter() - t0)
+    return out_dir

@@ -128,6 +128,7 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
     integrate = _metrics(cfg, "integrate")
     floorplan = _metrics(cfg, "floorplan")
     measure = _metrics(cfg, "measure")
+    views = _metrics(cfg, "view")
     out_dir = cfg.report_dir
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
@@ -198,6 +199,10 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
             draw_trajectories(world, integrate, assets / "trajectories.png")
             draw_floorplan_overlay(world, floorplan, assets / "floorplan_overlay.png")
             shutil.copy(floorplan["svg"], assets / "floorplan.svg")
+        for v in views.get("views", []):  # the map's view beside the GT scene's
+            (assets / "views").mkdir(exist_ok=True)
+            shutil.copy(v["render"], assets / "views" / f"{v['id']}_render.png")
+            shutil.copy(v["gt"], assets / "views" / f"{v['id']}_gt.png")
         map_view = None
         if stereo and integrate["map"]["num_map_points"]:
             import plotly.offline
@@ -234,6 +239,7 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
             map_view=map_view,
             floorplan=floorplan,
             measure=measure,
+            view=views,
             benchmarks=summary["benchmarks"],
             metrics_dir=str(cfg.metrics_dir),
         )

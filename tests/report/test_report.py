@@ -68,7 +68,28 @@ def test_the_scorecard_marks_each_target_met_or_missed():
                 "rooms": [{"gt_room": "room0", "iou": 0.95}, {"gt_room": "corridor", "iou": 0.05}],
             },
         },
+        "measure": {
+            "status": "ok",
+            "found_share": 0.65,
+            "found_share_by_kind": {"box": 0.8, "desk": 0.0},
+            "unmatched_objects": 3,
+            "size_error_median_m": 0.025,
+            "size_error_median_by_axis_m": [0.03, 0.02, 0.02],
+        },
+        "view": {
+            "status": "ok",
+            "covered_share_in_rooms_median": 0.95,
+            "psnr_median": 22.9,
+            "ssim_median": 0.64,
+            "depth_error_median_m": 0.025,
+            "views": [
+                {"id": "v00", "covered_share": 0.9, "psnr_db": 20.0, "ssim": 0.6},
+                {"id": "v01", "covered_share": 1.0, "psnr_db": 25.8, "ssim": 0.7},
+            ],
+        },
     }
+    for v in metrics["view"]["views"]:
+        v["depth_error_median_m"] = 0.025
     rows = scorecard(metrics, targets)
     verdicts = [(r["stage"], r["ok"]) for r in rows]
     assert verdicts == [
@@ -89,6 +110,12 @@ def test_the_scorecard_marks_each_target_met_or_missed():
         ("floorplan", True),
         ("floorplan", False),  # rooms found: 1 of 2
         ("floorplan", False),  # mean room IoU
+        ("measure", False),  # furniture found
+        ("measure", True),  # their size error
+        ("view", True),  # covered
+        ("view", False),  # PSNR
+        ("view", False),  # SSIM
+        ("view", False),  # depth error
     ]
     # a missed target says why, from the same metrics
     why = {r["key"]: r["why"] for r in rows}
@@ -98,6 +125,8 @@ def test_the_scorecard_marks_each_target_met_or_missed():
     assert why["rotation_deg"] == "worst of 2 calibrated: s01 0.030, s00 0.010"
     assert why["rooms_found"] == "not found (IoU): corridor 0.05"
     assert why["tasks"] == "1 of 21 tasks not done"
+    assert why["furniture_found"] == "found by kind: box 0.80, desk 0.00; 3 objects match no piece"
+    assert why["view_psnr"] == "worst views: v00 20.0, v01 25.8"
     jobs = [{"seconds": 30.0, "end": 100.0}, {"seconds": 50.0, "end": 200.0}]
     assert mission_wall_clock(jobs) == 130.0 and mission_wall_clock([]) is None  # 70 -> 200
     assert runtime_row(130.0, targets)["ok"] and not runtime_row(601.0, targets)["ok"]

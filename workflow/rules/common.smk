@@ -142,7 +142,7 @@ def station_files(pattern):
     return files
 
 
-STAGES = ["world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan", "measure"]
+STAGES = ["world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan", "measure", "view"]
 PER_STATION = ["render", "calibrate", "compare_calibrate", "sparse", "dense", "compare_dense"]
 
 

@@ -235,6 +235,29 @@ rule evaluate_measure:
         "colony evaluate --config {input.config} {params.folders} --stage measure > {log} 2>&1"
 
 
+rule evaluate_view:
+    input:
+        config=stage_config("evaluate_view"),
+        world=rules.world.output.world,
+        viewpoints=rules.viewpoints.output.viewpoints,
+        views=rules.view.output.views,
+        gt=rules.render_views.output.views,
+    output:
+        metrics=f"{RESULTS}/metrics/view.json",
+    params:
+        folders=folders(world="input.world:1", renders="input.gt:1", viewpoints="input.viewpoints:1", views="input.views:0", metrics="output.metrics:1"),
+    log:
+        f"{LOGS}/evaluate_view.log",
+    benchmark:
+        f"{BENCH}/evaluate_view.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "colony evaluate --config {input.config} {params.folders} --stage view > {log} 2>&1"
+
+
 # The scorecard against the run's targets, the casualties and the jobs' runtimes.
 rule evaluate_summary:
     input:

@@ -19,6 +19,8 @@ rule report:
         depth=station_files(rules.dense.output.depth),
         dense_preview=station_files(rules.dense.output.preview),
         clouds=station_files(rules.dense.output.cloud),
+        views=rules.view.output.views,
+        views_gt=rules.render_views.output.views,
     output:
         html="reports/{run}/index.html",
     params:
