@@ -55,3 +55,9 @@ targets:
   # 2026-12-24): not judged here; the default mission judges them (issue 18).
   measure_found_share: null
   measure_size_error_m: null
+  # Views of a 160x120, 4-spp map are far from the 640x480 targets: not judged here; the
+  # end-to-end tests hold them to floors of their own, the default mission to the targets.
+  view_covered_share: null
+  view_psnr_db: null
+  view_ssim: null
+  view_depth_error_m: null

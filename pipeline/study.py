@@ -326,9 +326,17 @@ def run_workflow(config: Path, cores: int, what: str, capture: bool = True) -> N
 # ---------------------------------------------------------------- shared jobs
 
 
+#: rules that read another stage's config (``stage_config(...)`` in their rule), by name
+RULE_STAGE = {"viewpoints": "view", "render_views": "render"}
+
+
 def stage_key(effective: dict, stage: str) -> str:
-    """What a stage's job depends on in the config: its sections, not the run's name."""
-    part = config_mod.stage_config(effective, stage)
+    """What a stage's job depends on in the config: its sections, not the run's name.
+
+    ``stage`` is a rule's name: a stage of `pipeline.config.STAGE_SECTIONS`, or a rule of
+    `RULE_STAGE` that reads that stage's config.
+    """
+    part = config_mod.stage_config(effective, RULE_STAGE.get(stage, stage))
     part.pop("run")
     return config_mod.dump(part)
 
