@@ -185,17 +185,19 @@ def _query(args, cfg):
     if not args.name or "/" in args.name or args.name.startswith("."):
         raise InputError(f"--name: expected a plain folder name, got {args.name!r}")
     polygon = _region(args.region)
-    out = query.run(cfg, polygon, args.name, args.voxel)
-    if not (cfg.world_dir / "mesh.ply").is_file():
+
+    def score(folder):  # against GT, beside the map's points there (evaluation code)
+        cloud, _ = read_ply_points(folder / "cloud.ply", colours=False)
+        metrics = query_metrics(cfg, polygon, cloud)
+        write_json(folder / "metrics.json", metrics)
+        text = report_markdown(args.name, read_json(folder / "query.json"), metrics)
+        (folder / "report.md").write_text(text)
+
+    scored = (cfg.world_dir / "mesh.ply").is_file()
+    if not scored:
         log.warning("query: no ground truth in %s: the region is not scored", cfg.world_dir)
-        return
-    cloud, _ = read_ply_points(out / "cloud.ply", colours=False)
-    metrics = query_metrics(cfg, polygon, cloud)
-    write_json(out / "metrics.json", metrics)
-    (out / "report.md").write_text(
-        report_markdown(args.name, read_json(out / "query.json"), metrics)
-    )
-    log.info("query: %s", out / "report.md")
+    out = query.run(cfg, polygon, args.name, args.voxel, score if scored else None)
+    log.info("query: %s", out)
 
 
 def _study(args, cfg):

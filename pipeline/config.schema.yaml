@@ -869,7 +869,7 @@ properties:
                 yaw_deg: {type: number}
                 pitch_deg: {type: number, minimum: -89, maximum: 89}
         default: auto
-        description: "The viewpoints (world metres, degrees; z the camera's height), or auto: view.count of them drawn in the floor plan's rooms."
+        description: "The viewpoints (world metres, degrees; z the camera's height), or auto: view.count of them drawn in the spaces of world.json (the building map the planner reads) that hold a station."
       count:
         type: integer
         minimum: 1
@@ -974,7 +974,7 @@ properties:
       floorplan_room_iou: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 0.85, description: "Least mean IoU over the GT rooms (a room not found counts 0). null: not judged."}
       measure_found_share: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 0.8, description: "Least share of the GT furniture found: an object's footprint overlaps it by IoU 0.5 or more. null: not judged."}
       measure_size_error_m: {anyOf: [{type: number, exclusiveMinimum: 0}, {type: "null"}], default: 0.03, description: "Largest median size error (width, depth, height) of the furniture found, m. null: not judged."}
-      view_covered_share: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 0.9, description: "Least median share of the pixels the map covers, over the views from viewpoints in a room. null: not judged."}
+      view_covered_share: {anyOf: [{type: number, minimum: 0, maximum: 1}, {type: "null"}], default: 0.9, description: "Least median share of the pixels the map covers, over the views from viewpoints inside a space of the building. null: not judged."}
       view_psnr_db: {anyOf: [{type: number}, {type: "null"}], default: 25.0, description: "Least median PSNR of the views on the pixels they cover, dB. null: not judged."}
       view_ssim: {anyOf: [{type: number, maximum: 1}, {type: "null"}], default: 0.8, description: "Least median SSIM of the views on the pixels they cover. null: not judged."}
       view_depth_error_m: {anyOf: [{type: number, exclusiveMinimum: 0}, {type: "null"}], default: 0.02, description: "Largest median depth error of the views on the pixels they cover, m. null: not judged."}

@@ -292,6 +292,8 @@ def read_ply_points(path: str | Path, colours: bool = True) -> tuple[np.ndarray,
     rgb = np.stack([vert["red"], vert["green"], vert["blue"]], axis=1)
     if rgb.dtype.kind == "f":  # colours in [0, 1]
         rgb = np.clip(np.rint(rgb * 255.0), 0, 255)
+    elif rgb.dtype.itemsize > 1:  # 16-bit colours
+        rgb = np.rint(rgb.astype(np.float64) * 255.0 / 65535.0)
     return xyz, rgb.astype(np.uint8)
 
 

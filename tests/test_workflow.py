@@ -588,7 +588,10 @@ def test_a_distance_between_two_pixels_is_measured_with_its_std(tiny_workflow):
     sid = next(s for s in STATIONS if read_json(run / "pairs" / s / "dense.json")["status"] == "ok")
     depth = np.load(run / "pairs" / sid / "depth.npy")
     gt = np.load(tiny_workflow / "renders" / "tiny" / sid / "left_depth_gt.npy")
-    v, u = np.nonzero((depth > 0) & (gt > 0))
+    from pipeline.io import read_image
+
+    stereo = read_image(run / "pairs" / sid / "mask.png")[..., 0] == 255
+    v, u = np.nonzero((depth > 0) & (gt > 0) & stereo)
     a, b = np.argmin(u), np.argmax(u)  # far apart: the left- and rightmost pixels
 
     def measure(*args):
@@ -602,6 +605,7 @@ def test_a_distance_between_two_pixels_is_measured_with_its_std(tiny_workflow):
     K = np.array(read_json(tiny_workflow / "renders" / "tiny" / sid / "cameras.json")["left"]["K"])
     rays = np.linalg.solve(K, np.array([[u[a], u[b]], [v[a], v[b]], [1.0, 1.0]])).T
     truth = np.linalg.norm(rays[0] * gt[v[a], u[a]] - rays[1] * gt[v[b], u[b]])
+    assert out["sources"] == ["stereo", "stereo"] and out["pair_scale"] > 0
     assert out["sigma_m"] > 0 and abs(out["distance_m"] - truth) < 3 * out["sigma_m"] + 0.01
     assert len(out["points_world"]) == 2
     # the right view has no depth map; a pixel without depth is refused

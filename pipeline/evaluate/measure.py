@@ -7,7 +7,7 @@
   ``found_share`` is over every GT piece, seen or not; objects that match no piece are
   counted.
 - **Distances.** In each station's left depth map, `PAIRS_PER_STATION` seeded pixel pairs
-  with both an estimate and a GT depth: the distance the measure stage gives
+  with both a stereo estimate and a GT depth: the distance the measure stage gives
   (`pipeline.vision.measuring`, the same code) against the distance between the GT
   points at the same pixels, and how often the error is within twice the stated std.
 """
@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.config import Config
-from pipeline.io import gt_depth_path, read_depth, read_json, read_stations
-from pipeline.vision.measuring import depth_sigma, distance_with_sigma, pixel_points
+from pipeline.io import gt_depth_path, read_depth, read_image, read_json, read_stations
+from pipeline.vision.measuring import pair_distances, pixel_points, rectification_of
 
 #: a GT piece is found by an object whose footprint overlaps its own by this IoU at least
 MATCH_IOU = 0.5
@@ -99,49 +99,56 @@ def object_metrics(found: dict, furniture: list[dict]) -> dict:
 
 
 def distance_metrics(cfg: Config) -> dict:
-    """Pixel-to-pixel distances in the left depth maps against the GT depth's."""
+    """Pixel-to-pixel distances in the left depth maps against the GT depth's.
+
+    On the stereo pixels (the floor-plane test's have no stereo std), at the map's scale
+    of each pair, as ``colony measure --view`` gives them.
+    """
     rng = np.random.default_rng(0)
     errors, sigmas, truths = [], [], []
+    info_path = cfg.map_dir / "integrate.json"
+    info = read_json(info_path) if info_path.is_file() else {}
+    scales = {**info.get("pair_scales_from_heights", {}), **info.get("pair_scales_from_graph", {})}
     for st in read_stations(cfg.plan_dir)["stations"]:
         pdir = cfg.pairs_dir / st["id"]
-        if not (pdir / "dense.json").is_file() or read_json(pdir / "dense.json")["status"] != "ok":
+        if not (pdir / "dense.json").is_file():
+            continue
+        dense = read_json(pdir / "dense.json")
+        if dense["status"] != "ok":
             continue
         depth = read_depth(pdir / "depth.npy")
+        stereo = read_image(pdir / "mask.png")[..., 0] == 255
         gt = read_depth(gt_depth_path(cfg.renders_dir / st["id"], "left"))
-        K = np.array(read_json(cfg.renders_dir / st["id"] / "cameras.json")["left"]["K"], float)
+        cam = read_json(cfg.renders_dir / st["id"] / "cameras.json")["left"]
+        K = np.array(cam["K"], float)
         T = np.array(read_json(pdir / "calib.json")["T_left_right"], float)
-        v, u = np.nonzero((depth > 0) & (gt > 0))
+        rect = rectification_of(dense, T, K, cam["width"], cam["height"])
+        v, u = np.nonzero((depth > 0) & stereo & (gt > 0))
         if len(u) < 2:
             continue
         pick = rng.integers(0, len(u), (PAIRS_PER_STATION, 2))
-        uv1, uv2 = (
-            np.stack([u[pick[:, 0]], v[pick[:, 0]]], 1),
-            np.stack([u[pick[:, 1]], v[pick[:, 1]]], 1),
-        )
-        p1, p2 = pixel_points(depth, K, uv1), pixel_points(depth, K, uv2)
-        s1, s2 = (
-            depth_sigma(
-                p[:, 2], float(np.linalg.norm(T[:3, 3])), K[0, 0], cfg.measure.disparity_sigma_px
-            )
-            for p in (p1, p2)
-        )
-        d, sigma = distance_with_sigma(p1, p2, s1, s2)
+        uv1 = np.stack([u[pick[:, 0]], v[pick[:, 0]]], 1)
+        uv2 = np.stack([u[pick[:, 1]], v[pick[:, 1]]], 1)
+        sigma_d = cfg.measure.disparity_sigma_px
+        d, sigma, _, _ = pair_distances(depth, K, rect, sigma_d, uv1, uv2)
+        s = scales.get(st["id"], 1.0)
         d_gt = np.linalg.norm(pixel_points(gt, K, uv1) - pixel_points(gt, K, uv2), axis=1)
-        errors.append(d - d_gt)
-        sigmas.append(sigma)
+        errors.append(d * s - d_gt)
+        sigmas.append(sigma * s)
         truths.append(d_gt)
     if not errors:
         return {"num_pairs": 0}
-    e, s, t = (np.concatenate(x) for x in (errors, sigmas, truths))
-    keep = t > 0
-    e, s, t = e[keep], s[keep], t[keep]
+    e, sig, t = (np.concatenate(x) for x in (errors, sigmas, truths))
+    keep = (t > 0) & (sig > 0)
+    e, sig, t = e[keep], sig[keep], t[keep]
     return {
         "disparity_sigma_px": cfg.measure.disparity_sigma_px,
         "num_pairs": int(len(e)),
         "error_median_m": float(np.median(np.abs(e))),
         "relative_error_median": float(np.median(np.abs(e) / t)),
-        "sigma_median_m": float(np.median(s)),
-        "within_2sigma_share": float(np.mean(np.abs(e) <= 2 * s)),
+        "sigma_median_m": float(np.median(sig)),
+        "error_over_sigma_median": float(np.median(np.abs(e) / sig)),
+        "within_2sigma_share": float(np.mean(np.abs(e) <= 2 * sig)),
     }
 
 

@@ -483,8 +483,8 @@ def scorecard(m: dict, t: TargetsConfig) -> list[dict]:
 def view_rows(v: dict, t: TargetsConfig, row) -> list[dict]:
     """The scorecard's lines of the views from new viewpoints (medians over the views)."""
     specs = (  # quantity, metric, target, at least (else at most), format, key
-        ("pixels the map covers (median share, viewpoints in a room)",
-         "covered_share_in_rooms_median", t.view_covered_share, True, ".2f", "view_covered"),
+        ("pixels the map covers (median share, viewpoints inside a space)",
+         "covered_share_in_spaces_median", t.view_covered_share, True, ".2f", "view_covered"),
         ("PSNR on the covered pixels (median), dB", "psnr_median", t.view_psnr_db, True, ".1f",
          "view_psnr"),
         ("SSIM on the covered pixels (median)", "ssim_median", t.view_ssim, True, ".2f",

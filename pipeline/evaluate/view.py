@@ -101,7 +101,7 @@ def view_metrics(cfg: Config) -> dict:
         values = [r[key] for r in rows if r[key] is not None]
         return float(np.median(values)) if values else None
 
-    in_rooms = [r for r in rows if r["gt_room"] is not None]
+    in_spaces = [r for r in rows if r["gt_room"] is not None]
     return {
         "status": made["status"],
         "reason": made["reason"],
@@ -109,7 +109,7 @@ def view_metrics(cfg: Config) -> dict:
         "psnr_median": median("psnr_db"),
         "ssim_median": median("ssim"),
         "covered_share_median": median("covered_share"),
-        "covered_share_in_rooms_median": median("covered_share", in_rooms),
+        "covered_share_in_spaces_median": median("covered_share", in_spaces),
         "depth_error_median_m": median("depth_error_median_m"),
         "views": rows,
     }

@@ -169,6 +169,7 @@ def tum_trajectories(cfg: Config, views: dict[str, np.ndarray]) -> tuple[dict[st
 def floorplan_geojson(plan: dict) -> dict:
     """The floor plan (docs/DESIGN.md's form) as a GeoJSON FeatureCollection (world metres)."""
     from shapely.geometry import LineString, Polygon, mapping
+    from shapely.geometry.polygon import orient
 
     features = []
     for kind in ("walls", "doors"):
@@ -181,7 +182,7 @@ def floorplan_geojson(plan: dict) -> dict:
                 }
             )
     for room in plan["rooms"]:
-        polygon = Polygon(room["polygon"])
+        polygon = orient(Polygon(room["polygon"]), 1.0)  # RFC 7946: exterior anticlockwise
         features.append(
             {
                 "type": "Feature",

@@ -12,15 +12,19 @@ from pipeline.config import Config
 from pipeline.io import (
     InputError,
     read_depth,
+    read_image,
     read_json,
     read_ply_points,
     staged_outputs,
     write_json,
 )
 from pipeline.measure.objects import find_objects
-from pipeline.vision.measuring import depth_sigma, distance_with_sigma, pixel_points
+from pipeline.vision.measuring import pair_distances, rectification_of
 
 log = logging.getLogger(__name__)
+
+#: ``mask.png``'s value where the dense stage's floor-plane test gave the depth
+FLOOR_MASK_VALUE = 128
 
 #: a 3-D point is measured at the map's nearest point within this distance, m
 SNAP_M = 0.1
@@ -47,6 +51,14 @@ def run(cfg: Config) -> Path:
     if plan["status"] != "ok":
         status = "skipped" if plan["status"] == "skipped" else "failed"
         rec.update(status=status, reason=f"floorplan {plan['status']}: {plan['reason']}")
+    elif cfg.measure.object_max_height_m == "auto" and not (plan.get("heights") or {}).get(
+        "ceiling_m"
+    ):
+        rec.update(
+            status="failed",
+            reason="the floor plan found no ceiling height to cut objects below: set "
+            "measure.object_max_height_m",
+        )
     else:
         top = object_top(cfg, plan)
         points, _ = read_ply_points(cfg.map_dir / "global.ply", colours=False)
@@ -64,8 +76,12 @@ def run(cfg: Config) -> Path:
     return cfg.folder("measure")
 
 
-def _view_depth(cfg: Config, view: str) -> tuple[np.ndarray, np.ndarray, float, np.ndarray | None]:
-    """A left view's depth map, K, baseline and optimised pose (None: not in the map)."""
+def _view_depth(cfg: Config, view: str) -> dict:
+    """A left view's depth map and what measuring in it needs.
+
+    Its floor-plane pixels, K, rectified geometry, the map's scale of its pair and its
+    optimised pose (None: not in the map).
+    """
     sid, _, side = view.partition("/")
     if side != "left":
         raise InputError(f"--view {view}: depth maps are the left camera's; give {sid}/left")
@@ -75,37 +91,66 @@ def _view_depth(cfg: Config, view: str) -> tuple[np.ndarray, np.ndarray, float, 
     dense = read_json(pdir / "dense.json")
     if dense["status"] != "ok":
         raise InputError(f"--view {view}: the station has no depth: {dense['reason']}")
+    cam = read_json(cfg.renders_dir / sid / "cameras.json")["left"]
+    K = np.array(cam["K"], float)
     T_lr = np.array(read_json(pdir / "calib.json")["T_left_right"], float)
-    K = np.array(read_json(cfg.renders_dir / sid / "cameras.json")["left"]["K"], float)
-    poses = cfg.map_dir / "poses.json"
-    views = read_json(poses)["views"] if poses.is_file() else {}
-    pose = np.array(views[view], float) if view in views else None
-    return read_depth(pdir / "depth.npy"), K, float(np.linalg.norm(T_lr[:3, 3])), pose
+    out = {
+        "depth": read_depth(pdir / "depth.npy"),
+        "floor": read_image(pdir / "mask.png")[..., 0] == FLOOR_MASK_VALUE,
+        "K": K,
+        "rectification": rectification_of(dense, T_lr, K, cam["width"], cam["height"]),
+        "scale": 1.0,
+        "pose": None,
+    }
+    if (cfg.map_dir / "integrate.json").is_file():
+        info = read_json(cfg.map_dir / "integrate.json")
+        scales = {
+            **info.get("pair_scales_from_heights", {}),
+            **info.get("pair_scales_from_graph", {}),
+        }
+        out["scale"] = float(scales.get(sid, 1.0))
+        views = read_json(cfg.map_dir / "poses.json")["views"] if info["status"] == "ok" else {}
+        out["pose"] = np.array(views[view], float) if view in views else None
+    return out
 
 
 def measure_pixels(cfg: Config, view: str, pixels: np.ndarray) -> dict:
     """The distance between two pixels' points in a left view's depth map, with its std.
 
+    The depth map is the pair's; the map may scale the pair (integrate's pair scales), and
+    the points, distance and std are given at the map's scale. A pixel whose depth came
+    from the floor-plane test has no stereo std, so the distance then has none.
+
     Raises:
         InputError: the view has no depth map, or a pixel has no depth.
     """
-    depth, K, baseline, pose = _view_depth(cfg, view)
-    pts = pixel_points(depth, K, pixels)
+    v = _view_depth(cfg, view)
+    d, sigma, p1, p2 = pair_distances(
+        v["depth"],
+        v["K"],
+        v["rectification"],
+        cfg.measure.disparity_sigma_px,
+        pixels[:1],
+        pixels[1:],
+    )
+    pts = np.vstack([p1, p2])
     for uv, p in zip(pixels, pts, strict=True):
         if not np.isfinite(p).all():
             raise InputError(f"--pixels: {view} has no depth at ({uv[0]:g}, {uv[1]:g})")
-    sigma_z = depth_sigma(pts[:, 2], baseline, K[0, 0], cfg.measure.disparity_sigma_px)
-    d, sigma = distance_with_sigma(pts[:1], pts[1:], sigma_z[:1], sigma_z[1:])
+    iu, iv = np.rint(pixels).astype(int).T
+    sources = ["floor plane" if v["floor"][b, a] else "stereo" for a, b in zip(iu, iv, strict=True)]
+    s = v["scale"]
     out = {
         "view": view,
         "pixels": pixels,
-        "points_camera": pts,
-        "depth_sigma_m": sigma_z,
-        "distance_m": float(d[0]),
-        "sigma_m": float(sigma[0]),
+        "sources": sources,
+        "pair_scale": s,
+        "points_camera": pts * s,
+        "distance_m": float(d[0] * s),
+        "sigma_m": float(sigma[0] * s) if sources == ["stereo", "stereo"] else None,
     }
-    if pose is not None:
-        out["points_world"] = pts @ pose[:3, :3].T + pose[:3, 3]
+    if v["pose"] is not None:
+        out["points_world"] = (pts * s) @ v["pose"][:3, :3].T + v["pose"][:3, 3]
     return out
 
 

@@ -22,8 +22,12 @@ from pipeline.io import (
 log = logging.getLogger(__name__)
 
 
-def run(cfg: Config, polygon: np.ndarray, name: str, voxel: float) -> Path:
+def run(cfg: Config, polygon: np.ndarray, name: str, voxel: float, score=None) -> Path:
     """Reconstruct a region at full detail from every station that sees it.
+
+    ``score``, if given, is called with the scratch folder holding ``cloud. py`` and
+    ``query.json`` before they are published, to write its own files beside them: all
+    appear together, or none.
 
     Returns:
         the query's folder (``results/<run>/query/<name>``).
@@ -70,5 +74,7 @@ def run(cfg: Config, polygon: np.ndarray, name: str, voxel: float) -> Path:
     with staged_outputs(out_dir, replace_dir=True) as tmp:
         write_ply(tmp / "cloud.ply", points, colors=colours)
         write_json(tmp / "query.json", rec)
+        if score is not None:
+            score(tmp)
     log.info("query %s: %d stations, %d points at %g m", name, len(used), len(points), voxel)
     return out_dir

@@ -2,14 +2,16 @@
 
 Every calibrated station's dense cloud (one point per matched pixel of its left view,
 coloured by it) is put in the world at the optimised pose and the map's pair scale,
-then drawn into the new camera as a square splat the size of the pixel it came from,
-seen from there: a point ``Z_s`` from its own camera (focal ``f_s``) covers
-``Z_s / f_s`` metres, ``f Z_s / (f_s Z)`` pixels at depth ``Z`` in the new view. A depth
-buffer keeps the nearest surface; the colour is the mean of the splats within
-`DEPTH_TOLERANCE` of it, each weighted down with its offset from its centre, and the
-depth their mean. This is forward warping of the captured views (image-based rendering
-with their depth maps), not a mesh: what no station saw stays empty, and that is the
-uncovered share.
+then drawn into the new camera as a square splat about the size of the pixel it came
+from, seen from there (half that size, rounded, either side of its centre): a point
+``Z_s`` from its own camera (focal ``f_s``) covers ``Z_s / f_s`` metres, ``f Z_s /
+(f_s Z)`` pixels at depth ``Z`` in the new view. A depth buffer keeps the nearest
+surface, less what shows through a nearer one's gaps (`seen_through`); the colour is
+the mean of the splats within `DEPTH_TOLERANCE` of it, each weighted down with its
+offset from its centre, and the depth their mean; one-pixel cracks are closed
+(`close_cracks`), and `resample` then takes the colours from the captured images. This
+is forward warping of the captured views (image-based rendering with their depth
+maps), not a mesh: what no station saw stays empty, and that is the uncovered share.
 """
 
 from __future__ import annotations
@@ -51,7 +53,8 @@ def splat(
     inside = (u > -m) & (u < width + m) & (v > -m) & (v < height + m)
     u, v, z, colours, spacing = u[inside], v[inside], z[inside], colours[inside], spacing[inside]
     iu, iv = np.rint(u).astype(np.int64), np.rint(v).astype(np.int64)
-    # a square of 2 r + 1 pixels covers a footprint of up to 2 r + 2 (the cracks closed after)
+    # half the footprint, rounded: a 1-px footprint is a 3 x 3 square (the overlap blends
+    # neighbours; half as wide left cracks and scored worse, docs/results.md)
     radius = np.clip(np.floor(0.5 * K[0, 0] * spacing / z + 0.5), 0, max_radius).astype(int)
     offsets = [
         (dx, dy)
@@ -75,7 +78,7 @@ def splat(
     weight = np.zeros(width * height)
     for dx, dy in offsets:
         idx, pix = footprint(dx, dy)
-        near = z[idx] <= zbuf[pix] * (1 + DEPTH_TOLERANCE) + 0.01
+        near = np.isfinite(zbuf[pix]) & (z[idx] <= zbuf[pix] * (1 + DEPTH_TOLERANCE) + 0.01)
         idx, pix = idx[near], pix[near]
         w = 1.0 / (1.0 + dx * dx + dy * dy)
         np.add.at(acc, pix, w * colours[idx])
@@ -93,16 +96,23 @@ def splat(
 def seen_through(zbuf: np.ndarray, radius: int) -> np.ndarray:
     """The depth buffer without what shows through the gaps of a nearer surface.
 
-    A pixel farther than `THROUGH_FACTOR` times the nearest depth within ``radius``
-    pixels (plus 5 cm) is a farther surface seen between a near one's splats: it is
-    emptied (depth inf), for `close_cracks` to fill from the near surface.
+    The reference is the depth buffer's grey-level opening over ``radius`` pixels (the
+    largest of the minima of the windows that hold a pixel): a near surface's gaps,
+    narrower than the window, take its depth, while beside a real silhouette some
+    window lies wholly behind it and keeps the far depth. A pixel farther than
+    `THROUGH_FACTOR` times the reference (plus 5 cm) is a farther surface seen between a
+    near one's splats: it is emptied (depth inf), for `close_cracks` to fill.
     """
     import cv2
 
     finite = np.where(np.isfinite(zbuf), zbuf, 1e6).astype(np.float32)
     kernel = np.ones((2 * radius + 1, 2 * radius + 1), np.uint8)
-    nearest = cv2.erode(finite, kernel, borderType=cv2.BORDER_REPLICATE)
-    return np.where(zbuf > nearest * THROUGH_FACTOR + 0.05, np.inf, zbuf)
+    reference = cv2.dilate(
+        cv2.erode(finite, kernel, borderType=cv2.BORDER_REPLICATE),
+        kernel,
+        borderType=cv2.BORDER_REPLICATE,
+    )
+    return np.where(zbuf > reference * THROUGH_FACTOR + 0.05, np.inf, zbuf)
 
 
 def close_cracks(rgb: np.ndarray, depth: np.ndarray, passes: int = 2):

@@ -27,7 +27,7 @@ def test_the_floor_plan_geojson_holds_its_walls_doors_and_rooms():
     plan = {
         "walls": [[0, 0, 4, 0], [4, 0, 4, 3]],
         "doors": [[1, 0, 2, 0]],
-        "rooms": [{"id": "room0", "polygon": [[0, 0], [4, 0], [4, 3], [0, 3]]}],
+        "rooms": [{"id": "room0", "polygon": [[0, 0], [0, 3], [4, 3], [4, 0]]}],  # clockwise
     }
     collection = export.floorplan_geojson(plan)
     assert collection["type"] == "FeatureCollection"
@@ -38,6 +38,7 @@ def test_the_floor_plan_geojson_holds_its_walls_doors_and_rooms():
     assert [g.length for g in by_kind["door"]] == [1.0]
     (room,) = by_kind["room"]
     assert room.area == 12.0 and room.exterior.is_closed
+    assert room.exterior.is_ccw  # RFC 7946's right-hand rule
 
 
 def test_a_run_without_a_map_exports_nothing_but_says_why(in_tmp):

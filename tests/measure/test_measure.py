@@ -66,7 +66,12 @@ def test_the_stated_std_of_a_distance_is_its_spread_under_depth_noise():
     uv = np.array([[100.0, 200.0], [500.0, 300.0]])
     p = pixel_points(depth, K, uv)
     assert p[0] == pytest.approx([-1.32, -0.24, 3.0], abs=1e-9)  # (u - cx) Z / f, ...
-    s = depth_sigma(p[:, 2], 1.0, 500.0, 0.25)
+    s = depth_sigma(p, np.eye(3), 500.0, 1.0, 0.25)  # a parallel pair: Z^2 sigma_d / (B f)
+    assert s == pytest.approx(p[:, 2] ** 2 * 0.25 / 500.0)
+    turned = np.array([[1.0, 0, 0], [0, np.cos(0.2), -np.sin(0.2)], [0, np.sin(0.2), np.cos(0.2)]])
+    assert depth_sigma(p, turned, 500.0, 1.0, 0.25) == pytest.approx(
+        p[:, 2] * (p @ turned[2]) * 0.25 / 500.0
+    )
     d, sigma = distance_with_sigma(p[:1], p[1:], s[:1], s[1:])
     # the spread of the distance when each depth is off by its std along its ray
     z = p[:, 2] + rng.normal(0, 1, (20000, 2)) * s

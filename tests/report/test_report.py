@@ -78,7 +78,7 @@ def test_the_scorecard_marks_each_target_met_or_missed():
         },
         "view": {
             "status": "ok",
-            "covered_share_in_rooms_median": 0.95,
+            "covered_share_in_spaces_median": 0.95,
             "psnr_median": 22.9,
             "ssim_median": 0.64,
             "depth_error_median_m": 0.025,

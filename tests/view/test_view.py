@@ -78,3 +78,16 @@ def test_auto_viewpoints_stand_in_the_spaces_with_stations_away_from_their_walls
     ]
     T = cv.robot_to_camera_pose(1.0, 1.0, 0.0, 1.6, np.radians(-10.0))
     assert T[2, 3] == pytest.approx(1.6) and T[2, 2] < 0  # an eye looking a little down
+
+
+def test_what_shows_through_a_near_surfaces_gaps_is_dropped():
+    # a near wall whose points lie 3 px apart but splat 1 px wide (a surface seen more
+    # obliquely than it was captured), over a dense far wall
+    far, far_c, far_s = _wall(4.0, lambda p: np.tile([0, 0, 255], (len(p), 1)), step=0.02)
+    near, near_c, _ = _wall(2.0, lambda p: np.tile([255, 0, 0], (len(p), 1)), step=0.06, half=0.5)
+    near_s = np.full(len(near), 0.005)
+    pts, col, sp = (np.concatenate(x) for x in ((far, near), (far_c, near_c), (far_s, near_s)))
+    _, depth = splat(pts, col.astype(np.uint8), sp, K, np.eye(4), W, H)
+    inside = depth[10:50, 20:60]  # the near wall covers +-25 px around the centre
+    assert not np.any(inside > 3.0)  # no far depth between the near wall's points
+    assert np.allclose(depth[:3, :3], 4.0, atol=0.01)  # beside it, the far wall stays
