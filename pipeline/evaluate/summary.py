@@ -528,7 +528,10 @@ def summary_metrics(cfg: Config) -> dict:
         if not path.is_file():
             raise InputError(f"{path}: metrics not found; run `colony evaluate --stage {stage}`")
         metrics[stage] = read_json(path)
-    benchmarks = [b for b in read_benchmarks(cfg.benchmarks_dir) if b["job"] != "evaluate_summary"]
+    # the jobs the summary waits for: not itself, nor what runs beside or after it (a file
+    # of theirs may be there from an earlier run, and is not the summary's declared input)
+    beside = ("evaluate_summary", "export", "report")
+    benchmarks = [b for b in read_benchmarks(cfg.benchmarks_dir) if b["job"] not in beside]
     wall_clock = mission_wall_clock(benchmarks)
     rows = scorecard(metrics, cfg.targets) + [runtime_row(wall_clock, cfg.targets, benchmarks)]
     return {

@@ -151,7 +151,7 @@ def benchmark_files(wildcards):
     stations = planned_stations(wildcards)
     bench = BENCH.format(run=wildcards.run)
     files = [f"{bench}/{s}.tsv" for s in STAGES if s not in PER_STATION]
-    files += [f"{bench}/{s}.tsv" for s in ("viewpoints", "render_views", "export")]
+    files += [f"{bench}/{s}.tsv" for s in ("viewpoints", "render_views")]
     files += [f"{bench}/{s}/{station}.tsv" for s in PER_STATION for station in stations]
     return files + [f"{bench}/evaluate_{s}.tsv" for s in STAGES]
 

@@ -217,12 +217,15 @@ rule evaluate_measure:
         calib=station_files(rules.calibrate.output.calib),
         info=station_files(rules.dense.output.info),
         depth=station_files(rules.dense.output.depth),
+        mask=station_files(rules.dense.output.mask),
         left_gt=station_files(rules.render.output.left_depth_gt),
         cameras=station_files(rules.render.output.cameras),
+        # the map's scale of each pair
+        map_info=rules.integrate.output.info,
     output:
         metrics=f"{RESULTS}/metrics/measure.json",
     params:
-        folders=folders(world="input.world:1", plan="input.stations:1", renders="input.cameras:2", pairs="input.info:2", measure="input.objects:1", metrics="output.metrics:1"),
+        folders=folders(world="input.world:1", plan="input.stations:1", renders="input.cameras:2", pairs="input.info:2", map="input.map_info:1", measure="input.objects:1", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_measure.log",
     benchmark:
