@@ -117,17 +117,27 @@ def _export(args, cfg):
     export.run(cfg, tuple(args.format))
 
 
-def _coordinates(values: list[str] | None, n: int, what: str):
+def _comma_numbers(values: list[str], what: str) -> list[list[float]]:
+    """Each ``A,B,...`` string of an option as its numbers (finite)."""
+    import math
+
+    try:
+        nums = [[float(x) for x in v.split(",")] for v in values]
+    except ValueError as exc:
+        raise InputError(f"{what}: expected numbers, got {values}") from exc
+    if not all(math.isfinite(x) for n in nums for x in n):
+        raise InputError(f"{what}: expected finite numbers, got {values}")
+    return nums
+
+
+def _coordinates(values: list[str], n: int, what: str):
     """``U,V`` or ``X,Y,Z`` strings as a (2, n) array."""
     import numpy as np
 
-    try:
-        out = np.array([[float(x) for x in v.split(",")] for v in values], float)
-    except ValueError as exc:
-        raise InputError(f"{what}: expected numbers, got {values}") from exc
-    if out.shape != (2, n) or not np.isfinite(out).all():
+    nums = _comma_numbers(values, what)
+    if len(nums) != 2 or any(len(x) != n for x in nums):
         raise InputError(f"{what}: expected two points of {n} numbers, got {values}")
-    return out
+    return np.array(nums, dtype=float)
 
 
 def _view(args, cfg):
@@ -163,10 +173,7 @@ def _region(values: list[str]):
     """``X0,Y0,X1,Y1`` (a rectangle) or three or more ``X,Y`` corners, as a polygon (M, 2)."""
     import numpy as np
 
-    try:
-        nums = [[float(x) for x in v.split(",")] for v in values]
-    except ValueError as exc:
-        raise InputError(f"--region: expected numbers, got {values}") from exc
+    nums = _comma_numbers(values, "--region")
     if len(nums) == 1 and len(nums[0]) == 4:
         x0, y0, x1, y1 = nums[0]
         if x0 == x1 or y0 == y1:

@@ -518,6 +518,46 @@ def read_station(station_dir: str | Path) -> dict:
     return {"cameras": cams, "rgb": rgb, "grey": grey, "K": np.array(cams["left"]["K"])}
 
 
+#: ``mask.png`` (dense stage): where ``depth.npy`` came from stereo, and from the floor-plane test
+STEREO_MASK_VALUE = 255
+FLOOR_MASK_VALUE = 128
+
+
+def read_mask(path: str | Path) -> np.ndarray:
+    """A dense ``mask.png`` as (H, W) uint8: `STEREO_MASK_VALUE`, `FLOOR_MASK_VALUE` or 0."""
+    return read_image(path)[..., 0]
+
+
+def read_map_scales(map_dir: str | Path) -> dict[str, float]:
+    """Each mapped pair's scale as integrate fused its cloud (absent: 1).
+
+    From ``integrate.json``: the pose graph's where it gave one, else the robots'
+    heights'. A run without a map gives none.
+    """
+    path = Path(map_dir) / "integrate.json"
+    if not path.is_file():
+        return {}
+    info = read_json(path)
+    return {**info.get("pair_scales_from_heights", {}), **info.get("pair_scales_from_graph", {})}
+
+
+def mapped_clouds(map_dir: str | Path, pairs_dir: str | Path) -> Iterator[tuple]:
+    """Each mapped station's dense cloud as integrate placed it.
+
+    Yields ``(station, points in its left camera at the map's scale, the same in the
+    world, colours)`` for the stations of ``integrate.json``'s ``stations_in_map``, at
+    the optimised left pose of ``poses.json``.
+    """
+    info = read_json(Path(map_dir) / "integrate.json")
+    views = read_json(Path(map_dir) / "poses.json")["views"]
+    scales = read_map_scales(map_dir)
+    for sid in info["stations_in_map"]:
+        pts, colours = read_ply_points(Path(pairs_dir) / sid / "dense.ply")
+        pts = pts * scales.get(sid, 1.0)
+        T = np.asarray(views[f"{sid}/left"], dtype=np.float64)
+        yield sid, pts, pts @ T[:3, :3].T + T[:3, 3], colours
+
+
 def write_occupancy(path: str | Path, grid: np.ndarray, origin, resolution: float) -> None:
     """Write an occupancy grid ``.npz``: ``grid``, ``origin`` and ``resolution``.
 

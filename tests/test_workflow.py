@@ -275,7 +275,7 @@ def test_the_tiny_mission_keeps_its_quality(tiny_workflow):
     assert plan["status"] == "ok" and plan["wall_f1_10cm"] > 0.25
     dense = read_json(metrics / "dense.json")
     assert dense["completeness"] > 0.6 and dense["completeness_min"] > 0.5
-    # measured 2026-12-24: 1 of 6 pieces found; pixel distances 9.8 mm off (median), 72 %
+    # measured 2026-12-24: 1 of 6 pieces found; pixel distances 9.5 mm off (median), 71 %
     # within twice their std
     measure = read_json(metrics / "measure.json")
     assert measure["num_found"] >= 1 and measure["distances"]["error_median_m"] < 0.03

@@ -16,6 +16,8 @@ from pipeline.dense.floor import floor_depth
 from pipeline.dense.planes import sweep_planes
 from pipeline.dense.stereo import dense_disparity, fill_background
 from pipeline.io import (
+    FLOOR_MASK_VALUE,
+    STEREO_MASK_VALUE,
     InputError,
     read_arrays,
     read_image,
@@ -50,8 +52,6 @@ STANDALONE = {
     "stretch": [],  # a benchmark's rig is parallel: nothing foreshortened to undo
 }
 
-#: ``mask.png`` value of pixels whose depth comes from the floor-plane test (stereo: 255)
-FLOOR_MASK_VALUE = 128
 #: stereo nearer than the floor plane by more than this disparity (px) sees an object on it
 FLOOR_AGREEMENT_PX = 1.0
 
@@ -243,7 +243,7 @@ def run(cfg: Config, station_id: str) -> Path:
                 rec["pixels_stereo"] = int((depth > 0).sum()) - rec.get("pixels_floor_plane", 0)
     mask = depth > 0
     rec["valid_fraction"] = float(mask.mean())
-    mask_img = np.where(mask, 255, 0).astype(np.uint8)
+    mask_img = np.where(mask, STEREO_MASK_VALUE, 0).astype(np.uint8)
     if on_floor is not None:
         mask_img[on_floor & mask] = FLOOR_MASK_VALUE
     z = depth[mask]

@@ -17,7 +17,15 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.config import Config
-from pipeline.io import gt_depth_path, read_depth, read_image, read_json, read_stations
+from pipeline.io import (
+    STEREO_MASK_VALUE,
+    gt_depth_path,
+    read_depth,
+    read_json,
+    read_map_scales,
+    read_mask,
+    read_stations,
+)
 from pipeline.vision.measuring import pair_distances, pixel_points, rectification_of
 
 #: a GT piece is found by an object whose footprint overlaps its own by this IoU at least
@@ -106,9 +114,7 @@ def distance_metrics(cfg: Config) -> dict:
     """
     rng = np.random.default_rng(0)
     errors, sigmas, truths = [], [], []
-    info_path = cfg.map_dir / "integrate.json"
-    info = read_json(info_path) if info_path.is_file() else {}
-    scales = {**info.get("pair_scales_from_heights", {}), **info.get("pair_scales_from_graph", {})}
+    scales = read_map_scales(cfg.map_dir)
     for st in read_stations(cfg.plan_dir)["stations"]:
         pdir = cfg.pairs_dir / st["id"]
         if not (pdir / "dense.json").is_file():
@@ -117,7 +123,7 @@ def distance_metrics(cfg: Config) -> dict:
         if dense["status"] != "ok":
             continue
         depth = read_depth(pdir / "depth.npy")
-        stereo = read_image(pdir / "mask.png")[..., 0] == 255
+        stereo = read_mask(pdir / "mask.png") == STEREO_MASK_VALUE
         gt = read_depth(gt_depth_path(cfg.renders_dir / st["id"], "left"))
         cam = read_json(cfg.renders_dir / st["id"] / "cameras.json")["left"]
         K = np.array(cam["K"], float)

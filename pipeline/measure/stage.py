@@ -10,10 +10,12 @@ import numpy as np
 
 from pipeline.config import Config
 from pipeline.io import (
+    FLOOR_MASK_VALUE,
     InputError,
     read_depth,
-    read_image,
     read_json,
+    read_map_scales,
+    read_mask,
     read_ply_points,
     staged_outputs,
     write_json,
@@ -23,24 +25,22 @@ from pipeline.vision.measuring import pair_distances, rectification_of
 
 log = logging.getLogger(__name__)
 
-#: ``mask.png``'s value where the dense stage's floor-plane test gave the depth
-FLOOR_MASK_VALUE = 128
-
 #: a 3-D point is measured at the map's nearest point within this distance, m
 SNAP_M = 0.1
 #: the map's noise at a point: the spread of its points within this radius off their plane, m
 NOISE_RADIUS_M = 0.05
 
 
-def object_top(cfg: Config, plan: dict) -> float:
-    """The height objects are cut below: the config's, or 0.3 m under the map's ceiling."""
+def object_top(cfg: Config, plan: dict) -> float | None:
+    """The height objects are cut below: the config's, or 0.3 m under the map's ceiling.
+
+    None: auto, and the floor plan found no ceiling.
+    """
     top = cfg.measure.object_max_height_m
     if top != "auto":
         return float(top)
     ceiling = (plan.get("heights") or {}).get("ceiling_m")
-    if ceiling is None:
-        raise InputError("the floor plan found no ceiling height: set measure.object_max_height_m")
-    return float(ceiling) - 0.3
+    return None if ceiling is None else float(ceiling) - 0.3
 
 
 def run(cfg: Config) -> Path:
@@ -51,9 +51,7 @@ def run(cfg: Config) -> Path:
     if plan["status"] != "ok":
         status = "skipped" if plan["status"] == "skipped" else "failed"
         rec.update(status=status, reason=f"floorplan {plan['status']}: {plan['reason']}")
-    elif cfg.measure.object_max_height_m == "auto" and not (plan.get("heights") or {}).get(
-        "ceiling_m"
-    ):
+    elif object_top(cfg, plan) is None:
         rec.update(
             status="failed",
             reason="the floor plan found no ceiling height to cut objects below: set "
@@ -96,7 +94,7 @@ def _view_depth(cfg: Config, view: str) -> dict:
     T_lr = np.array(read_json(pdir / "calib.json")["T_left_right"], float)
     out = {
         "depth": read_depth(pdir / "depth.npy"),
-        "floor": read_image(pdir / "mask.png")[..., 0] == FLOOR_MASK_VALUE,
+        "floor": read_mask(pdir / "mask.png") == FLOOR_MASK_VALUE,
         "K": K,
         "rectification": rectification_of(dense, T_lr, K, cam["width"], cam["height"]),
         "scale": 1.0,
@@ -104,11 +102,7 @@ def _view_depth(cfg: Config, view: str) -> dict:
     }
     if (cfg.map_dir / "integrate.json").is_file():
         info = read_json(cfg.map_dir / "integrate.json")
-        scales = {
-            **info.get("pair_scales_from_heights", {}),
-            **info.get("pair_scales_from_graph", {}),
-        }
-        out["scale"] = float(scales.get(sid, 1.0))
+        out["scale"] = float(read_map_scales(cfg.map_dir).get(sid, 1.0))
         views = read_json(cfg.map_dir / "poses.json")["views"] if info["status"] == "ok" else {}
         out["pose"] = np.array(views[view], float) if view in views else None
     return out

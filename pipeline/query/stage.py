@@ -12,8 +12,8 @@ from pipeline import conventions as cv
 from pipeline.config import Config
 from pipeline.io import (
     InputError,
+    mapped_clouds,
     read_json,
-    read_ply_points,
     staged_outputs,
     write_json,
     write_ply,
@@ -43,13 +43,8 @@ def run(cfg: Config, polygon: np.ndarray, name: str, voxel: float, score=None) -
     info = read_json(cfg.map_dir / "integrate.json")
     if info["status"] != "ok":
         raise InputError(f"{cfg.map_dir}: integrate {info['status']}: {info['reason']}")
-    views = read_json(cfg.map_dir / "poses.json")["views"]
-    scales = {**info.get("pair_scales_from_heights", {}), **info.get("pair_scales_from_graph", {})}
     pieces, used = [], {}
-    for sid in info["stations_in_map"]:
-        pts, colours = read_ply_points(cfg.pairs_dir / sid / "dense.ply")
-        T = np.array(views[f"{sid}/left"], float)
-        world = (pts * scales.get(sid, 1.0)) @ T[:3, :3].T + T[:3, 3]
+    for sid, _, world, colours in mapped_clouds(cfg.map_dir, cfg.pairs_dir):
         inside = cv.in_floor_polygon(world, polygon)
         if inside.any():
             pieces.append((world[inside], colours[inside]))

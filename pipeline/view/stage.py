@@ -12,9 +12,10 @@ from pipeline import conventions as cv
 from pipeline.config import Config
 from pipeline.io import (
     InputError,
+    mapped_clouds,
     read_depth,
     read_json,
-    read_ply_points,
+    read_map_scales,
     read_stations,
     read_view_image,
     staged_outputs,
@@ -101,37 +102,32 @@ def choose(cfg: Config) -> Path:
 
 def map_points(cfg: Config) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
     """Every mapped station's dense points in the world, their colours and footprints (m)."""
-    info = read_json(cfg.map_dir / "integrate.json")
-    views = read_json(cfg.map_dir / "poses.json")["views"]
-    scales = {**info.get("pair_scales_from_heights", {}), **info.get("pair_scales_from_graph", {})}
-    pts, cols, spacing = [], [], []
-    for sid in info["stations_in_map"]:
-        p, c = read_ply_points(cfg.pairs_dir / sid / "dense.ply")
+    pts, cols, spacing, stations = [], [], [], []
+    for sid, local, world, colours in mapped_clouds(cfg.map_dir, cfg.pairs_dir):
         K = np.array(read_json(cfg.renders_dir / sid / "cameras.json")["left"]["K"], float)
-        s = scales.get(sid, 1.0)
-        T = np.array(views[f"{sid}/left"], float)
-        pts.append((p * s) @ T[:3, :3].T + T[:3, 3])
-        cols.append(c)
-        spacing.append(p[:, 2] * s / K[0, 0])
-    return (
-        np.concatenate(pts),
-        np.concatenate(cols),
-        np.concatenate(spacing),
-        info["stations_in_map"],
-    )
+        pts.append(world)
+        cols.append(colours)
+        spacing.append(local[:, 2] / K[0, 0])
+        stations.append(sid)
+    return np.concatenate(pts), np.concatenate(cols), np.concatenate(spacing), stations
 
 
-def source_view(cfg: Config, sid: str) -> dict:
-    """A mapped station's left view: its image, depth map (scaled to the map), K and pose."""
-    info = read_json(cfg.map_dir / "integrate.json")
-    scales = {**info.get("pair_scales_from_heights", {}), **info.get("pair_scales_from_graph", {})}
-    cams = read_json(cfg.renders_dir / sid / "cameras.json")
-    return {
-        "K": np.array(cams["left"]["K"], float),
-        "T_world_cam": np.array(read_json(cfg.map_dir / "poses.json")["views"][f"{sid}/left"]),
-        "image": read_view_image(cfg.renders_dir / sid, "left", cams),
-        "depth": read_depth(cfg.pairs_dir / sid / "depth.npy") * scales.get(sid, 1.0),
-    }
+def source_views(cfg: Config, stations: list[str]) -> list[dict]:
+    """The mapped stations' left views: image, depth map (at the map's scale), K and pose."""
+    poses = read_json(cfg.map_dir / "poses.json")["views"]
+    scales = read_map_scales(cfg.map_dir)
+    out = []
+    for sid in stations:
+        cams = read_json(cfg.renders_dir / sid / "cameras.json")
+        out.append(
+            {
+                "K": np.array(cams["left"]["K"], float),
+                "T_world_cam": np.array(poses[f"{sid}/left"], float),
+                "image": read_view_image(cfg.renders_dir / sid, "left", cams),
+                "depth": read_depth(cfg.pairs_dir / sid / "depth.npy") * scales.get(sid, 1.0),
+            }
+        )
+    return out
 
 
 def run(cfg: Config) -> Path:
@@ -154,7 +150,7 @@ def run(cfg: Config) -> Path:
     with staged_outputs(cfg.folder("views"), replace_dir=True) as tmp:
         if rec["status"] == "ok":
             points, colours, spacing, rec["stations"] = map_points(cfg)
-            sources = [source_view(cfg, sid) for sid in rec["stations"]]
+            sources = source_views(cfg, rec["stations"])
         for v in record["views"] if rec["status"] == "ok" else []:
             T = np.array(v["T_world_cam"], float)
             rgb, depth = splat(points, colours, spacing, K, T, w, h)
