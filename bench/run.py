@@ -83,10 +83,13 @@ def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     from bench import market_bench
 
-    market = market_bench.run()
-    (OUT / "market.json").write_text(json.dumps({"schema": 1, "market": market}, indent=1) + "\n")
-    (OUT / "market.md").write_text(market_bench.table(market))
-    print(market_bench.table(market))
+    market, objectives = market_bench.run(), market_bench.objectives()
+    (OUT / "market.json").write_text(
+        json.dumps({"schema": 1, "market": market, "objectives": objectives}, indent=1) + "\n"
+    )
+    market_md = market_bench.table(market) + "\n" + market_bench.objectives_table(objectives)
+    (OUT / "market.md").write_text(market_md)
+    print(market_md)
     calib = run_json("bench.pairs_bench")
     (OUT / "pairs.json").write_text(json.dumps({"schema": 1, "pairs": calib}, indent=1) + "\n")
     (OUT / "pairs.md").write_text(pairs_table(calib))

@@ -206,6 +206,8 @@ class PlanConfig:
     speed: float  #: robot speed, m/s
     dwell: float  #: time at a task, s
     deals: tuple[str, ...]  #: deal kinds allowed
+    objective: str  #: distance | makespan | weighted
+    makespan_weight: float  #: weighted: weight of the longest work
     odometry: OdometryConfig  #: dead-reckoning noise
 
 

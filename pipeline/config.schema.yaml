@@ -274,6 +274,17 @@ properties:
         minimum: 0
         default: 5.0
         description: Time a robot spends at a task (capturing), seconds.
+      objective:
+        type: string
+        enum: [distance, makespan, weighted]
+        default: distance
+        description: "Auction mode: what the market minimises. distance: the team's total path length (the paper's); makespan: the longest robot's travel and dwell time, equal ones going to the shorter total; weighted: (1 - makespan_weight) x total length + makespan_weight x longest work, time counted as metres at plan.speed."
+      makespan_weight:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.5
+        description: "objective weighted: weight of the longest robot's work against the total distance."
       deals:
         type: array
         items: {type: string, enum: [single, swap, bundle]}

@@ -341,3 +341,54 @@ def grid_to_world(ij: np.ndarray, origin: np.ndarray, resolution: float) -> np.n
     """World coordinates of the centres of grid cells ``(ix, iy)`` ``(N, 2)``."""
     ij = np.asarray(ij, dtype=np.float64)
     return np.asarray(origin, dtype=np.float64) + (ij + 0.5) * resolution
+
+
+def segment_cells(a, b, origin, resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """Every grid cell a straight segment passes through, and its length in each.
+
+    Exact: the segment is cut where it crosses a grid line. Where it passes through
+    a corner of four cells, the two it only touches are included too (length 0), as
+    a diagonal grid step may not cut a corner.
+
+    Returns:
+        ((N, 2) cell indices ``(ix, iy)``, (N,) metres of the segment in each).
+    """
+    p0 = (np.asarray(a, dtype=np.float64) - origin) / resolution
+    p1 = (np.asarray(b, dtype=np.float64) - origin) / resolution
+    d = p1 - p0
+    cuts = [np.array([0.0, 1.0])]
+    per_axis = []
+    for k in (0, 1):
+        if d[k] == 0:
+            per_axis.append(np.empty(0))
+            continue
+        lines = np.arange(np.ceil(min(p0[k], p1[k])), np.floor(max(p0[k], p1[k])) + 1)
+        t = (lines - p0[k]) / d[k]
+        per_axis.append(t[(t > 0) & (t < 1)])
+        cuts.append(per_axis[-1])
+    t = np.unique(np.concatenate(cuts))
+    mids = 0.5 * (t[:-1] + t[1:])
+    cells = np.floor(p0 + mids[:, None] * d).astype(np.int64)
+    lengths = np.diff(t) * float(np.linalg.norm(d)) * resolution
+    if len(t) == 1:  # a point
+        cells, lengths = np.floor(p0)[None].astype(np.int64), np.zeros(1)
+    corners = np.intersect1d(per_axis[0], per_axis[1])
+    if len(corners):
+        eps = 1e-9
+        before = np.floor(p0 + (corners - eps)[:, None] * d).astype(np.int64)
+        after = np.floor(p0 + (corners + eps)[:, None] * d).astype(np.int64)
+        touched = np.vstack(
+            [np.stack([after[:, 0], before[:, 1]], 1), np.stack([before[:, 0], after[:, 1]], 1)]
+        )
+        cells = np.vstack([cells, touched])
+        lengths = np.concatenate([lengths, np.zeros(len(touched))])
+    return cells, lengths
+
+
+def on_occupied(cells: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Whether each cell ``(ix, iy)`` is occupied or off the grid."""
+    ix, iy = cells[:, 0], cells[:, 1]
+    inside = (ix >= 0) & (iy >= 0) & (ix < grid.shape[1]) & (iy < grid.shape[0])
+    hit = ~inside
+    hit[inside] = grid[iy[inside], ix[inside]] != 0
+    return hit

@@ -1,4 +1,4 @@
-"""make bench's stage times: a finished run's benchmarks beside the previous record's."""
+"""make bench: a run's stage times beside the previous record's; the market's objectives."""
 
 import json
 
@@ -34,3 +34,18 @@ def test_each_stage_sums_its_jobs_beside_the_previous_figure(in_tmp):
     assert "| render | 2 | 24 | 30 | -6 s (-20%) | 12 | 300 |" in md
     assert "| world | 1 | 3 | – | – |" in md
     assert "previous" not in stage_times.measure("r", in_tmp / "none.json")
+
+
+def test_the_market_benchmark_scores_every_objective_against_its_optimum(monkeypatch):
+    from bench import market_bench
+
+    monkeypatch.setattr(market_bench, "EXACT_SIZES", ((5, 2),))
+    monkeypatch.setattr(market_bench, "EXACT_SEEDS", range(3))
+    monkeypatch.setattr(market_bench, "NEAR_SIZES", ())
+    rows = market_bench.objectives()
+    assert [r["objective"] for r in rows] == ["distance", "makespan", "weighted"]
+    for r in rows:
+        assert r["reference"] == "exact" and r["seeds"] == 3
+        assert 1.0 - 1e-9 <= r["market_over_reference_median"] <= r["market_over_reference_max"]
+    table = market_bench.objectives_table(rows)
+    assert table.count("| exact |") == 3

@@ -56,6 +56,8 @@ def test_shipped_configs_validate():
         (lambda d: d["world"].update(clutter_per_room=[3, 1]), "world.clutter_per_room"),
         (lambda d: d["plan"]["stations"][1].update(id="s00"), "plan.stations"),
         (lambda d: d.pop("run"), "<top level>"),
+        (lambda d: d["plan"].update(objective="time"), "plan.objective"),
+        (lambda d: d["plan"].update(makespan_weight=1.5), "plan.makespan_weight"),
     ],
 )
 def test_schema_errors_name_the_key(edit, key):

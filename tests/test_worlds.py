@@ -14,7 +14,12 @@ def _finished(root, run, rotation, wall_f1, ious):
     m = root / "results" / run / "metrics"
     m.mkdir(parents=True)
     metrics = {
-        "plan": {"num_tasks_done": 10, "num_tasks_appeared": 10},
+        "plan": {
+            "num_tasks_done": 10,
+            "num_tasks_appeared": 10,
+            "team_cost_m": 80.0,
+            "makespan_s": 300.0,
+        },
         "calibrate": {
             "num_ok": 9,
             "num_stations": 10,
@@ -80,6 +85,24 @@ def test_the_table_gives_each_mission_then_the_median_and_the_worst(in_tmp):
     assert "- **a**" not in md
     page = (in_tmp / "reports" / "worlds" / "index.html").read_text()
     assert 'href="../b/index.html"' in page and 'class="miss"' in page
+
+
+def test_a_planning_only_mission_has_plan_scores_and_no_others(in_tmp):
+    from pipeline.worlds import mission_row
+
+    m = in_tmp / "results" / "p" / "metrics"
+    m.mkdir(parents=True)
+    skipped = {"status": "skipped", "reason": "the plan has no stereo stations"}
+    plan = {"num_tasks_done": 19, "num_tasks_appeared": 20, "team_cost_m": 57.7}
+    for stage in ("calibrate", "dense", "integrate", "floorplan"):
+        (m / f"{stage}.json").write_text(json.dumps({"schema": 1, **skipped}))
+    (m / "plan.json").write_text(json.dumps({"schema": 1, **plan, "makespan_s": 146.0}))
+    (m / "summary.json").write_text(json.dumps({"schema": 1, "wall_clock_s": 60.0}))
+    values = mission_row(in_tmp / "results" / "p")["values"]
+    assert values["tasks_done"] == 0.95
+    assert values["driven_m"] == 57.7 and values["makespan_s"] == 146.0
+    assert values["calibrated"] is None and values["ate_ratio"] is None
+    assert values["wall_f1"] is None and values["rooms_found"] is None
 
 
 def test_an_unfinished_mission_or_an_empty_folder_is_bad_input(in_tmp, capsys):

@@ -1,11 +1,61 @@
-"""Plan metrics: team cost against the reference solvers, makespan, tasks done, deals, events."""
+"""Plan metrics: the market against its references, tasks done, deals, events, routes.
+
+The driven routes are checked against the GT occupancy.
+"""
 
 from __future__ import annotations
 
+import itertools
 from collections import Counter
 
+import numpy as np
+
+from pipeline import conventions as cv
 from pipeline.config import Config
-from pipeline.io import read_json, read_stations
+from pipeline.io import read_json, read_occupancy, read_stations
+
+MAX_LISTED = 10
+
+
+def route_collisions(paths: dict[str, list], occupancy: dict) -> dict:
+    """The driven routes against an occupancy grid (obstacles grown by the robot radius).
+
+    A leg that passes through an occupied cell, or off the grid, collides: the
+    robot's body would touch a wall or furniture there (`cv.segment_cells`:
+    every cell a straight piece crosses, and the corners it touches).
+
+    Returns:
+        ``legs``, ``legs_colliding``, ``colliding_m`` (length of route on occupied
+        cells), ``collision_free``, and up to `MAX_LISTED` ``collisions``
+        (robot, leg index, an occupied cell's centre on it).
+    """
+    grid, origin, res = occupancy["grid"], occupancy["origin"], occupancy["resolution"]
+    legs = colliding = 0
+    colliding_m = 0.0
+    listed = []
+    for robot in sorted(paths):
+        for k, leg in enumerate(paths[robot]):
+            pts = np.asarray(leg, dtype=np.float64).reshape(-1, 2)
+            legs += 1
+            pieces = [cv.segment_cells(a, b, origin, res) for a, b in itertools.pairwise(pts)]
+            if not pieces:
+                continue
+            cells = np.vstack([c for c, _ in pieces])
+            lengths = np.concatenate([m for _, m in pieces])
+            hit = cv.on_occupied(cells, grid)
+            if hit.any():
+                colliding += 1
+                colliding_m += float(lengths[hit].sum())
+                if len(listed) < MAX_LISTED:
+                    centre = cv.grid_to_world(cells[hit][:1], origin, res)[0]
+                    listed.append({"robot": robot, "leg": k, "xy": centre.tolist()})
+    return {
+        "legs": legs,
+        "legs_colliding": colliding,
+        "colliding_m": colliding_m,
+        "collision_free": colliding == 0,
+        "collisions": listed,
+    }
 
 
 def plan_metrics(cfg: Config) -> dict:
@@ -34,11 +84,22 @@ def plan_metrics(cfg: Config) -> dict:
             if base.get("greedy") and base.get("market_initial") is not None
             else None
         ),
+        # what the market minimised, in metres (time as metres at the robots' speed)
+        "objective": rec.get("objective", {"name": "distance"}),
         "deals": dict(Counter(e["deal"] for e in deals)),
         "num_deals": len(deals),
         "num_failures": sum(1 for e in events if e["kind"] == "failure"),
         "num_discoveries": sum(1 for e in events if e["kind"] == "discovery"),
         "wall_coverage": rec.get("coverage", {}).get("wall_share"),
+        "routes": (
+            route_collisions(rec.get("paths", {}), read_occupancy(cfg.world_dir / "occupancy.npz"))
+            if rec["mode"] == "auction"
+            else {
+                "collision_free": None,
+                "reason": "manual mode: travel is drawn as straight lines between the "
+                "listed stations, not planned on the occupancy grid",
+            }
+        ),
         "plan_seconds": rec.get("plan_seconds"),
         "prior_bounds": [{"id": s["id"], **s["prior_bounds"]} for s in stations],
         # For the report's drawings.

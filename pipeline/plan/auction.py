@@ -3,8 +3,11 @@
 IN: ``{"robots": [{"id": "r0", "start": [x, y]}], "tasks": [{"id": "t0",
 "position": [x, y]}], "metric": "euclidean"}``, or ``"metric": "grid"`` with
 ``"grid": "path/to/occupancy.npz"`` (8-connected shortest paths). Optional
-``"speed"`` (m/s, default 1) for the makespan, ``"near_optimal_seconds"`` (OR-Tools'
-time limit, default 1). Tours are open paths from each start.
+``"speed"`` (m/s, default 1) and ``"dwell"`` (s at each task, default 0) for the
+makespan, ``"objective"`` (``"distance"``, the default, ``"makespan"`` or
+``"weighted"``) with ``"makespan_weight"`` (weighted only, default 0.5), and
+``"near_optimal_seconds"`` (OR-Tools' time limit, default 1). Tours are open paths
+from each start.
 """
 
 from __future__ import annotations
@@ -56,6 +59,19 @@ def cost_matrix(instance: dict, points: np.ndarray, path: str) -> np.ndarray:
     raise InputError(f'{path}: metric: expected "euclidean" or "grid", got {metric!r}')
 
 
+def _number(instance: dict, key: str, default: float, path: str, above_zero: bool) -> float:
+    value = instance.get(key, default)
+    if (
+        not isinstance(value, int | float)
+        or isinstance(value, bool)
+        or value < 0
+        or (above_zero and value == 0)
+    ):
+        bound = "> 0" if above_zero else ">= 0"
+        raise InputError(f"{path}: {key}: expected a number {bound}, got {value!r}")
+    return float(value)
+
+
 def solve_instance(instance: dict, path: str = "instance") -> dict:
     """Run the market on an instance; the result has the form docs/DESIGN.md gives.
 
@@ -79,23 +95,38 @@ def solve_instance(instance: dict, path: str = "instance") -> dict:
             raise InputError(
                 f"{path}: task {t!r} at {positions[i].tolist()} cannot be reached by any robot"
             )
-    speed = float(instance.get("speed", 1.0))
+    speed = _number(instance, "speed", 1.0, path, above_zero=True)
+    dwell = _number(instance, "dwell", 0.0, path, above_zero=False)
+    try:
+        objective = mk.Objective(
+            instance.get("objective", "distance"),
+            _number(instance, "makespan_weight", 0.5, path, above_zero=False),
+            visit_cost=dwell * speed,
+        )
+    except (TypeError, ValueError) as e:
+        raise InputError(f"{path}: {e}") from None
     t0 = time.perf_counter()
     market = mk.city_market(D, robots, tasks)
+    market.objective = objective
     result = mk.solve(market)
     plan_seconds = time.perf_counter() - t0
-    near = references.near_optimal(D, n, float(instance.get("near_optimal_seconds", 1.0)))
+    near = references.near_optimal(
+        D, n, float(instance.get("near_optimal_seconds", 1.0)), objective
+    )
     costs = {r: market.cost(r) for r in robots}
+    value = result["market"]
     return {
         "tours": market.tour_labels(),
-        "team_cost": result["market"],
-        "makespan": max(costs.values()) / speed,
+        "objective": objective.name,
+        "objective_value": value,
+        "team_cost": market.team_cost(),
+        "makespan": max(market.work(r) for r in robots) / speed,
         "tour_costs": costs,
         "accounts": market.accounts_dict(),
         "references": {
             "greedy": result["greedy"],
             "near_optimal": near,
-            "market_over_near_optimal": result["market"] / near if near else None,
+            "market_over_near_optimal": value / near if near else None,
         },
         "deals": result["deals"],
         "plan_seconds": plan_seconds,

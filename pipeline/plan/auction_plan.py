@@ -261,6 +261,8 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
         pcfg.speed,
         pcfg.dwell,
         set(pcfg.deals),
+        pcfg.objective,
+        pcfg.makespan_weight,
     )
     result = mission.run()
     m = result.market
@@ -307,10 +309,16 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
         )
     # 4. Baselines on the single-robot-task problem known at the start.
     known_cities = [t for t in tasks if t.kind == "city" and t.hidden_in is None]
-    near = None
+    near = near_value = None
     if known_cities and not stations:
         pts = np.array([starts[r][:2] for r in ids] + [t.points[0] for t in known_cities])
-        near = references.near_optimal(costs.matrix(pts), len(ids), time_limit_s=2.0)
+        D = costs.matrix(pts)
+        near = references.near_optimal(D, len(ids), time_limit_s=2.0)
+        near_value = (
+            near
+            if m.objective.weight == 0.0
+            else references.near_optimal(D, len(ids), time_limit_s=2.0, objective=m.objective)
+        )
     failed_at = {f.robot: f.time for f in cfg.failures.robots if f.robot not in m.alive}
     plan_rec = {
         "mode": "auction",
@@ -349,6 +357,17 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
             "market_initial": result.initial_market_cost,
             "near_optimal": near,
             "market_over_near_optimal": result.initial_market_cost / near if near else None,
+        },
+        "objective": {
+            "name": m.objective.name,
+            "makespan_weight": m.objective.weight,
+            "visit_cost_m": m.objective.visit_cost,
+            "greedy": result.greedy_value,
+            "market_initial": result.initial_market_value,
+            "near_optimal": near_value,
+            "market_over_near_optimal": (
+                result.initial_market_value / near_value if near_value else None
+            ),
         },
         "coverage": {"wall_share": share, "stations": len(stations), "captured": len(records)},
         "accounts": m.accounts_dict(result.travelled),

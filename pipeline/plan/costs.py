@@ -106,7 +106,8 @@ def string_pull(path: np.ndarray, costs: GridCosts) -> np.ndarray:
     """Shorten a grid path to the few waypoints a robot would drive between in straight lines.
 
     From each kept waypoint, jump to the farthest later one whose straight segment
-    stays on free cells (checked every half cell).
+    stays on free cells (checked every half cell, so a segment may clip the corner
+    of an occupied cell: the plan evaluation measures it with `cv.segment_cells`).
     """
     path = np.asarray(path, dtype=np.float64)
     if len(path) <= 2:

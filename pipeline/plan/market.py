@@ -20,6 +20,12 @@ distinct robots must hold. Tours are open paths from each robot's position.
    deal is left.
 3. After every award and deal each party re-sequences its own tour
    (or-opt and 2-opt), so bids and savings are those of well-ordered tours.
+
+Prices are changes of the team's `Objective`: its total distance (the paper's),
+its makespan, or a weighted sum of the two. Under the makespan a bid is what the
+task adds to the longest robot's work, and among bids that add nothing the one
+that adds the least distance wins; deals likewise close when they shorten the
+makespan, or keep it and shorten the distance.
 """
 
 from __future__ import annotations
@@ -29,6 +35,50 @@ from dataclasses import dataclass, field
 import numpy as np
 
 EPS = 1e-9
+OBJECTIVES = ("distance", "makespan", "weighted")
+
+
+@dataclass(frozen=True)
+class Objective:
+    """What the team minimises, in metres.
+
+    A robot's *work* is its path length plus ``visit_cost`` per visit: the time it
+    spends at a task, as metres of driving (dwell × speed). The longest work over
+    the speed is the makespan of tours that never wait for a partner.
+
+    - ``distance``: the sum of the path lengths.
+    - ``makespan``: the longest work; equal makespans go to the shorter sum.
+    - ``weighted``: (1 − w) × sum of path lengths + w × longest work, w = ``makespan_weight``.
+    """
+
+    name: str = "distance"
+    makespan_weight: float = 0.5  # weighted only
+    visit_cost: float = 0.0
+
+    def __post_init__(self):
+        if self.name not in OBJECTIVES:
+            raise ValueError(f"objective: expected one of {OBJECTIVES}, got {self.name!r}")
+        if not 0.0 <= self.makespan_weight <= 1.0:
+            raise ValueError(f"makespan_weight: expected 0..1, got {self.makespan_weight}")
+        if self.visit_cost < 0:
+            raise ValueError(f"visit_cost: expected >= 0, got {self.visit_cost}")
+
+    @property
+    def weight(self) -> float:
+        """Weight of the longest work (0: distance, 1: makespan)."""
+        return {"distance": 0.0, "makespan": 1.0}.get(self.name, self.makespan_weight)
+
+    def value(self, lengths, visits) -> float:
+        """The objective of tours with these path lengths and numbers of visits."""
+        lengths = np.asarray(lengths, dtype=np.float64)
+        work = lengths + self.visit_cost * np.asarray(visits, dtype=np.float64)
+        w = self.weight
+        return float((1.0 - w) * lengths.sum() + w * (work.max() if len(work) else 0.0))
+
+
+def better(value_change: float, length_change: float) -> bool:
+    """Whether a change lowers the objective, or keeps it and shortens the distance."""
+    return value_change < -EPS or (value_change <= EPS and length_change < -EPS)
 
 
 @dataclass(frozen=True)
@@ -78,6 +128,8 @@ class Market:
     time: float = 0.0
     alive: set[str] = field(default_factory=set)
     kinds: set[str] = field(default_factory=lambda: {"single", "swap", "bundle"})
+    objective: Objective = field(default_factory=Objective)
+    _work_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         for r in self.robots:
@@ -105,6 +157,53 @@ class Market:
     def team_cost(self) -> float:
         """Sum of the tour costs."""
         return sum(self.cost(r) for r in self.robots)
+
+    def work(self, r: str, tour: list[int] | None = None) -> float:
+        """Robot r's path length plus its visits' `Objective.visit_cost`."""
+        tour = self.tours[r] if tour is None else tour
+        return self.path_cost(r, tour) + self.objective.visit_cost * len(tour)
+
+    def team_value(self) -> float:
+        """The objective of the current tours (the team cost, under distance)."""
+        if self.objective.weight == 0.0:
+            return self.team_cost()
+        return self.objective.value(
+            [self.cost(r) for r in self.robots], [len(self.tours[r]) for r in self.robots]
+        )
+
+    def _current_work(self, r: str) -> float:
+        """Robot r's work on its current tour, remembered while tour, start and costs stay."""
+        key = (tuple(self.tours[r]), self._start(r))
+        hit = self._work_cache.get(r)
+        if hit is None or hit[0] != key or hit[1] is not self.D:
+            hit = (key, self.D, self.work(r))
+            self._work_cache[r] = hit
+        return hit[2]
+
+    def _longest(self, replaced: dict[str, list[int]]) -> float:
+        return max(
+            self.work(r, replaced[r]) if r in replaced else self._current_work(r)
+            for r in self.robots
+        )
+
+    def value_change(
+        self,
+        length_change: float,
+        after: dict[str, list[int]],
+        before: dict[str, list[int]] | None = None,
+    ) -> float:
+        """Change of the objective when the tours ``before`` become ``after``.
+
+        ``before`` and ``after`` replace some robots' current tours; ``length_change``
+        is the change of their summed path length, which the caller has at hand.
+        Under the distance objective it is the answer, exactly.
+        """
+        w = self.objective.weight
+        if w == 0.0:
+            return length_change
+        before = before or {}
+        longest = self._longest({**before, **after}) - self._longest(before)
+        return (1.0 - w) * length_change + w * longest
 
     def may_hold(self, r: str, s: int, tour: list[int] | None = None) -> bool:
         """Whether robot r may take slot s: alive, and not holding the station's other viewpoint."""
@@ -179,63 +278,79 @@ class Market:
                     continue
                 c, tour = self.insertion(r, [s])
                 if np.isfinite(c):
-                    bids[r] = (c, tour)
-                    self._record("bid", task=label, robot=r, price=c)
+                    bids[r] = (self.value_change(c, {r: tour}), c, tour)
+                    self._record("bid", task=label, robot=r, price=bids[r][0])
             if not bids:
                 self._record("unassigned", task=label, reason="no robot can reach it")
                 return False
-            r = min(bids, key=lambda k: (bids[k][0], k))
-            self.tours[r] = self.improve(r, bids[r][1])
+            r = min(bids, key=lambda k: (bids[k][0], bids[k][1], k))
+            self.tours[r] = self.improve(r, bids[r][2])
             self.accounts[r].revenue += bids[r][0]
             self._record("award", task=label, robot=r, price=bids[r][0])
             return True
         left, right = task_slots
-        single = {}
+        single = {}  # (robot, slot) -> (objective change, length change, tour)
         for r in alive:
             for s in (left, right):
                 c, tour = self.insertion(r, [s])
-                single[r, s] = (c, tour)
+                single[r, s] = (self.value_change(c, {r: tour}) if np.isfinite(c) else c, c, tour)
                 if np.isfinite(c):
-                    self._record("bid", task=self.slots[s].label, robot=r, price=c)
-        pairs = [
-            (single[a, left][0] + single[b, right][0], a, b)
-            for a in alive
-            for b in alive
-            if a != b and np.isfinite(single[a, left][0]) and np.isfinite(single[b, right][0])
-        ]
+                    self._record("bid", task=self.slots[s].label, robot=r, price=single[r, s][0])
+        pairs = []
+        for a in alive:
+            for b in alive:
+                (_, ca, ta), (_, cb, tb) = single[a, left], single[b, right]
+                if a != b and np.isfinite(ca) and np.isfinite(cb):
+                    pairs.append((self.value_change(ca + cb, {a: ta, b: tb}), ca + cb, a, b))
         if not pairs:
             self._record("unassigned", task=label, reason="no two robots can reach both viewpoints")
             return False
-        _, a, b = min(pairs)
+        joint, _, a, b = min(pairs)
+        prices = {a: single[a, left][0], b: single[b, right][0]}
+        if self.objective.weight > 0.0:  # the pair's price is not the sum of its bids
+            prices[b] = joint - prices[a]
         for r, s in ((a, left), (b, right)):
-            self.tours[r] = self.improve(r, single[r, s][1])
-            self.accounts[r].revenue += single[r, s][0]
-            self._record("award", task=self.slots[s].label, robot=r, price=single[r, s][0])
+            self.tours[r] = self.improve(r, single[r, s][2])
+            self.accounts[r].revenue += prices[r]
+            self._record("award", task=self.slots[s].label, robot=r, price=prices[r])
         return True
 
     # ------------------------------------------------------------ trading
 
-    def _saving(self, r: str, remove: list[int]) -> tuple[float, list[int]]:
-        rest = [s for s in self.tours[r] if s not in remove]
-        return self.cost(r) - self.path_cost(r, rest), rest
-
     def _best_sale(self, seller: str, segment: list[int]):
-        saving, rest = self._saving(seller, segment)
+        """The seller's saving and the lowest bid for a segment of its tour.
+
+        Returns:
+            (saving, length saving, rest of the seller's tour,
+            None or (buyer, bid, length bid, buyer's tour)), all in objective units
+            but the length ones.
+        """
+        rest = [s for s in self.tours[seller] if s not in segment]
+        length_saving = self.cost(seller) - self.path_cost(seller, rest)
+        saving = -self.value_change(-length_saving, {seller: rest})
         best = None
         for buyer in self.robots:
             if buyer == seller or not all(self.may_hold(buyer, s) for s in segment):
                 continue
             c, tour = self.insertion(buyer, segment)
-            if np.isfinite(c) and (best is None or c < best[1]):
-                best = (buyer, c, tour)
-        return saving, rest, best
+            if not np.isfinite(c):
+                continue
+            bid = self.value_change(c, {buyer: tour}, before={seller: rest})
+            if best is None or (bid, c) < (best[1], best[2]):
+                best = (buyer, bid, c, tour)
+        return saving, length_saving, rest, best
 
     def _sell(self, seller: str, segment: list[int], kind: str) -> bool:
-        saving, rest, best = self._best_sale(seller, segment)
+        saving, length_saving, rest, best = self._best_sale(seller, segment)
         labels = [self.slots[s].label for s in segment]
-        if best is None or best[1] >= saving - EPS:
+        if best is None:
             return False
-        buyer, c, tour = best
+        if self.objective.weight == 0.0:
+            if best[1] >= saving - EPS:
+                return False
+        elif not better(best[1] - saving, best[2] - length_saving):
+            return False
+        buyer, c, _, tour = best
         self._record("offer", deal=kind, seller=seller, tasks=labels, reserve=saving)
         self._record("bid", deal=kind, robot=buyer, tasks=labels, price=c)
         price = 0.5 * (c + saving)
@@ -256,7 +371,7 @@ class Market:
         return True
 
     def _swap(self, a: str, b: str) -> bool:
-        base = self.cost(a) + self.cost(b)
+        cost_a, cost_b = self.cost(a), self.cost(b)
         best = None
         for sa in self.tours[a]:
             rest_a = [s for s in self.tours[a] if s != sa]
@@ -267,12 +382,18 @@ class Market:
                 ca, ta = self.insertion(a, [sb], rest_a)
                 cb, tb = self.insertion(b, [sa], rest_b)
                 new_a, new_b = self.path_cost(a, rest_a) + ca, self.path_cost(b, rest_b) + cb
-                gain = base - new_a - new_b
-                if gain > EPS and (best is None or gain > best[0]):
-                    best = (gain, sa, sb, ta, tb, self.cost(a) - new_a, self.cost(b) - new_b)
+                length_gain = cost_a + cost_b - new_a - new_b
+                gain = -self.value_change(-length_gain, {a: ta, b: tb})
+                if better(-gain, -length_gain) and (
+                    best is None or (gain, length_gain) > (best[0], best[1])
+                ):
+                    gain_a = -self.value_change(new_a - cost_a, {a: ta})
+                    # a's change first, then b's: the two shares add up to the gain
+                    gain_b = cost_b - new_b if self.objective.weight == 0.0 else gain - gain_a
+                    best = (gain, length_gain, sa, sb, ta, tb, gain_a, gain_b)
         if best is None:
             return False
-        gain, sa, sb, ta, tb, gain_a, gain_b = best
+        gain, _, sa, sb, ta, tb, gain_a, gain_b = best
         payment = 0.5 * (gain_a - gain_b)  # a pays b this much; both then gain gain / 2
         self.tours[a], self.tours[b] = self.improve(a, ta), self.improve(b, tb)
         self.accounts[a].payments += payment
@@ -344,12 +465,17 @@ def city_market(D: np.ndarray, robots: list[str], tasks: list[str]) -> Market:
 
 
 def solve(market: Market, trade: bool = True) -> dict:
-    """Greedy awards in task order, then trading. Returns costs before and after."""
+    """Greedy awards in task order, then trading.
+
+    Returns:
+        The team objective after the awards (``greedy``) and after trading
+        (``market``), and the number of deals.
+    """
     by_task: dict[str, list[int]] = {}
     for i, s in enumerate(market.slots):
         by_task.setdefault(s.task, []).append(i)
     for slots in by_task.values():
         market.award(slots)
-    greedy = market.team_cost()
+    greedy = market.team_value()
     deals = market.trade() if trade else 0
-    return {"greedy": greedy, "market": market.team_cost(), "deals": deals}
+    return {"greedy": greedy, "market": market.team_value(), "deals": deals}

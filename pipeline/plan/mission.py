@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipeline.plan import schedule as sch
-from pipeline.plan.market import Market, Slot
+from pipeline.plan.market import Market, Objective, Slot
 
 log = logging.getLogger(__name__)
 
@@ -88,6 +88,8 @@ class MissionResult:
     legs: dict[str, list[tuple[np.ndarray, int | None]]] = field(default_factory=dict)
     greedy_cost: float = 0.0
     initial_market_cost: float = 0.0
+    greedy_value: float = 0.0  # the market's objective; the costs are distances
+    initial_market_value: float = 0.0
     makespan: float = 0.0
     travelled: dict[str, float] = field(default_factory=dict)
 
@@ -106,6 +108,8 @@ class Mission:
         speed: float = 0.5,
         dwell: float = 5.0,
         kinds: set[str] | None = None,
+        objective: str = "distance",
+        makespan_weight: float = 0.5,
     ):
         self.oracle = oracle
         self.speed, self.dwell = speed, dwell
@@ -122,7 +126,11 @@ class Mission:
         self.points = np.array(points)
         D = oracle.matrix(self.points)
         self.market = Market(
-            D=D, robots=list(robots), robot_node=list(range(len(robots))), slots=slots
+            D=D,
+            robots=list(robots),
+            robot_node=list(range(len(robots))),
+            slots=slots,
+            objective=Objective(objective, makespan_weight, visit_cost=dwell * speed),
         )
         if kinds is not None:
             self.market.kinds = set(kinds)
@@ -276,10 +284,11 @@ class Mission:
         for task in self.tasks:
             if task in self.revealed:
                 self._award(task)
-        self.result.greedy_cost = m.team_cost()
+        self.result.greedy_cost, self.result.greedy_value = m.team_cost(), m.team_value()
         self._snapshot("greedy")
         m.trade()
         self.result.initial_market_cost = m.team_cost()
+        self.result.initial_market_value = m.team_value()
         self._snapshot("initial")
         for _ in range(100):
             times = sch.repair_deadlocks(m, self.start_times, self.speed, self.dwell)

@@ -57,6 +57,20 @@ def test_cli_writes_tours_costs_references_and_log(tmp_path):
     assert any(e["kind"] == "award" for e in res["log"])
 
 
+def test_the_makespan_objective_and_its_reference(tmp_path):
+    inst = {**_instance(4, 12), "objective": "makespan", "speed": 0.5, "dwell": 4.0}
+    proc, out = _run(tmp_path, inst)
+    assert proc.returncode == 0, proc.stderr
+    res = json.loads(out.read_text())
+    assert res["objective"] == "makespan"
+    # the objective is the longest work in metres: driving plus 2 m per visit
+    work = {r: res["tour_costs"][r] + 2.0 * len(t) for r, t in res["tours"].items()}
+    assert res["objective_value"] == pytest.approx(max(work.values()))
+    assert res["makespan"] == pytest.approx(max(work.values()) / 0.5)
+    assert res["team_cost"] == pytest.approx(sum(res["tour_costs"].values()))
+    assert res["references"]["market_over_near_optimal"] <= 1.2
+
+
 def test_grid_metric_uses_paths_around_walls(tmp_path):
     grid = np.zeros((40, 40), np.uint8)
     grid[:30, 20] = 1
@@ -99,6 +113,10 @@ def test_a_task_no_robot_can_reach_is_an_error_naming_it(tmp_path):
         (lambda d: d["tasks"][1].update(position=[1]), "tasks[1].position"),
         (lambda d: d.update(metric="manhattan"), "metric"),
         (lambda d: d["tasks"][2].update(id="t0"), "ids are not unique"),
+        (lambda d: d.update(objective="time"), "objective"),
+        (lambda d: d.update(objective="weighted", makespan_weight=2), "makespan_weight"),
+        (lambda d: d.update(speed=0), "speed: expected a number > 0"),
+        (lambda d: d.update(dwell=-1), "dwell: expected a number >= 0"),
     ],
 )
 def test_malformed_instances_are_named(edit, message):

@@ -136,3 +136,20 @@ def test_relative_error_std_of_independent_robots():
     assert yaw_std == pytest.approx(math.sqrt(2) * 0.01, rel=0.05)
     # sqrt(2 * 0.05^2 + (1 m * 0.01 rad)^2 / 2) per axis, averaged over the two axes
     assert t_std == pytest.approx(math.sqrt(2 * 0.05**2 + 0.01**2 / 2), rel=0.05)
+
+
+def test_a_makespan_mission_ends_sooner_with_every_robot_working():
+    rng = np.random.default_rng(3)
+    tasks = _cities(rng, 10, 8.0, 20.0)
+    tasks += [TaskSpec("s0", "station", ((12.0, 12.0), (13.0, 12.0)))]
+    starts = np.array([[0.0, 0.0], [0.0, 0.6], [0.6, 0.0], [0.6, 0.6]])
+    robots = ["r0", "r1", "r2", "r3"]
+    res = {
+        name: Mission(Oracle(), robots, starts, tasks, {}, {}, objective=name).run()
+        for name in ("distance", "makespan")
+    }
+    assert {t.id for t in tasks} == set(res["makespan"].done)
+    assert res["makespan"].market.objective.visit_cost == pytest.approx(5.0 * 0.5)
+    assert min(res["makespan"].travelled.values()) > 0
+    assert min(res["distance"].travelled.values()) == 0  # someone stays at the start
+    assert res["makespan"].makespan < res["distance"].makespan
