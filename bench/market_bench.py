@@ -11,7 +11,7 @@ import numpy as np
 
 from pipeline.plan import market as mk
 from pipeline.plan import references
-from pipeline.plan.costs import euclidean_matrix
+from pipeline.vision.routes import euclidean_matrix
 
 SIZES = ((20, 4), (20, 8), (50, 4), (50, 8), (100, 4), (100, 8))
 SEEDS = range(5)

@@ -343,7 +343,8 @@ FILES = {
     ),
     "floorplan": (
         "R/map/global.ply, integrate.json (integrate)",
-        "R/floorplan/: floorplan.json, floorplan.svg, occupancy.npz, occupancy.png",
+        "R/floorplan/: floorplan.json, floorplan.svg, occupancy.npz, occupancy.png, "
+        "traversable.npz, traversable.png",
     ),
     "measure": (
         "R/map/global.ply (integrate), R/floorplan/floorplan.json (floorplan); --view: "
@@ -371,7 +372,8 @@ FILES = {
         "<robot>_odometry.txt, floorplan.geojson, export.json",
     ),
     "evaluate": (
-        "the stage's outputs and the ground truth (world, GT poses and depth)",
+        "the stage's outputs and the ground truth (world, GT poses and depth); floorplan: "
+        "also plan/plan.json and map/poses.json (routes between captures)",
         "R/metrics/<stage>.json (summary: the scorecard against targets:, casualties, runtimes)",
     ),
     "report": (

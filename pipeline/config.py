@@ -337,6 +337,10 @@ class FloorplanConfig:
     min_wall_length_m: float  #: shorter pieces dropped, m
     min_room_area_m2: float  #: smaller regions are not rooms, m^2
     close_unseen_gaps: bool  #: close wall-line gaps nothing was seen through, for rooms
+    obstacle_band_m: tuple[float, float]  #: traversability: obstacle heights, m
+    floor_tolerance_m: float  #: traversability: floor points' greatest height, m
+    obstacle_min_points: int  #: traversability: band points an obstacle cell needs
+    robot_radius_m: float  #: traversability: obstacles grow by this, m
 
 
 @dataclass(frozen=True)
@@ -650,6 +654,20 @@ def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
             ids = [v.get("id") or f"v{i:02d}" for i, v in enumerate(view["viewpoints"])]
             if len(set(ids)) < len(ids):
                 raise ConfigError(f"{source}: view.viewpoints: duplicate ids {ids}")
+    if "floorplan" in sections:
+        lo, hi = data["floorplan"]["obstacle_band_m"]
+        if not lo < hi:
+            raise ConfigError(
+                f"{source}: floorplan.obstacle_band_m: [{lo}, {hi}] must be an increasing range"
+            )
+    if {"floorplan", "world"} <= sections:
+        mine, gt = data["floorplan"]["robot_radius_m"], data["world"]["robot_radius"]
+        if mine != gt:
+            raise ConfigError(
+                f"{source}: floorplan.robot_radius_m: {mine} differs from world.robot_radius "
+                f"{gt}; the map's traversability grid and the GT occupancy grow obstacles by "
+                "the same robot"
+            )
     world = data["world"]
     if "world" in sections:
         ranges = ("room_width", "room_depth", "furniture_per_room", "posters_per_room")

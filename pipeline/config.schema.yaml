@@ -813,6 +813,28 @@ properties:
         type: boolean
         default: true
         description: "For the rooms, close what no camera looked at: the stretches of gaps between collinear wall faces that the map shows nothing behind or the wall's other face behind, the unseen ends of spaces the cameras stood in, and unseen room corners; false: only doors close."
+      obstacle_band_m:
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [0.05, 1.0]
+        description: "Traversability grid (traversable.npz): map points between these heights over the floor, m, are obstacles; up to above a desk's top, so routes keep out from under desks."
+      floor_tolerance_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.03
+        description: "Traversability grid: map points at most this far from the floor plane (above or below) are floor, and their cells free unless an obstacle is within the robot's radius (robot_radius_m), m."
+      obstacle_min_points:
+        type: integer
+        minimum: 1
+        default: 2
+        description: "Traversability grid: band points a cell needs to be an obstacle."
+      robot_radius_m:
+        type: number
+        minimum: 0
+        default: 0.2
+        description: "Traversability grid: the robot's radius its obstacles grow by, m; must equal world.robot_radius (the GT grid's), which this stage does not read."
 
   measure:
     type: object

@@ -13,7 +13,9 @@ Every stage imports this module instead of re-deriving a camera matrix.
   ``((W - 1) / 2, (H - 1) / 2)``.
 * Depth maps: float32 z-depth along the camera axis, metres, invalid = 0.
 * Occupancy grids: ``grid[iy, ix]``, cell centre at
-  ``origin + (ix + 0.5, iy + 0.5) * resolution``.
+  ``origin + (ix + 0.5, iy + 0.5) * resolution``; 0 is free (`FREE`), 1 occupied
+  (`OCCUPIED`), and a map's grid marks what it has not seen 2 (`UNKNOWN`). A
+  planner (`pipeline.vision.routes.GridCosts`) drives on free cells only.
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ import math
 
 import cv2
 import numpy as np
+
+FREE, OCCUPIED, UNKNOWN = 0, 1, 2  #: occupancy grid cells
 
 _MITSUBA_FROM_OPENCV = np.diag([-1.0, -1.0, 1.0, 1.0])
 
@@ -392,3 +396,19 @@ def on_occupied(cells: np.ndarray, grid: np.ndarray) -> np.ndarray:
     hit = ~inside
     hit[inside] = grid[iy[inside], ix[inside]] != 0
     return hit
+
+
+def grid_values(occupancy: dict, xy, outside: int) -> np.ndarray:
+    """An occupancy grid's value in the cell of each world point ``(N, 2)``.
+
+    ``occupancy``: ``grid``, ``origin``, ``resolution`` (`pipeline.io.read_occupancy`);
+    points off the grid get ``outside``.
+    """
+    grid = occupancy["grid"]
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    ij = world_to_grid(xy, occupancy["origin"], occupancy["resolution"])
+    h, w = grid.shape
+    inside = (ij[:, 0] >= 0) & (ij[:, 1] >= 0) & (ij[:, 0] < w) & (ij[:, 1] < h)
+    out = np.full(len(ij), outside, dtype=np.int64)
+    out[inside] = grid[ij[inside, 1], ij[inside, 0]]
+    return out

@@ -58,6 +58,11 @@ def test_shipped_configs_validate():
         (lambda d: d.pop("run"), "<top level>"),
         (lambda d: d["plan"].update(objective="time"), "plan.objective"),
         (lambda d: d["plan"].update(makespan_weight=1.5), "plan.makespan_weight"),
+        (
+            lambda d: d.update(floorplan={"obstacle_band_m": [1.0, 0.5]}),
+            "floorplan.obstacle_band_m",
+        ),
+        (lambda d: d.update(floorplan={"robot_radius_m": 0.3}), "floorplan.robot_radius_m"),
     ],
 )
 def test_schema_errors_name_the_key(edit, key):

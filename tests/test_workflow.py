@@ -213,6 +213,11 @@ def test_the_estimators_never_open_ground_truth(tiny_workflow, tmp_path):
             _without_timings(read_json(before / name)), _without_timings(read_json(run / name))
         )
         assert diff == [], (name, diff[:5])
+    with (
+        np.load(before / "floorplan/traversable.npz") as x,
+        np.load(run / "floorplan/traversable.npz") as y,
+    ):
+        assert all(np.array_equal(x[k], y[k]) for k in x.files)
 
 
 def _storage_paths_off(value, local):

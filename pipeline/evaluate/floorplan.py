@@ -10,6 +10,9 @@
 - Rooms: each GT room is matched to the estimated room it overlaps most
   (greedily, best pair first, one to one); IoU per GT room (0 when unmatched),
   and their mean.
+- Traversability (`traversable_metrics`): the map's grid of where a robot may drive
+  against the GT occupancy (obstacles grown by the robot radius), and routes
+  planned on it between each robot's captures, checked against the GT.
 """
 
 from __future__ import annotations
@@ -17,12 +20,16 @@ from __future__ import annotations
 import numpy as np
 from shapely.geometry import Polygon
 
+from pipeline import conventions as cv
 from pipeline.config import Config
-from pipeline.io import read_json
+from pipeline.evaluate.plan import route_collisions
+from pipeline.io import read_json, read_occupancy
+from pipeline.vision.routes import GridCosts, string_pull
 
 STEP = 0.02
 DOOR_TOLERANCE_M = 0.5
 TOLERANCES_M = (0.05, 0.10, 0.20)
+ROUTE_END_M = 0.1  # a route's ends left out of its check: half the robot's default radius
 
 
 def sample_segments(segments, step: float = STEP) -> tuple[np.ndarray, np.ndarray]:
@@ -147,6 +154,96 @@ def height_metrics(heights: dict | None, world: dict) -> dict:
     return out
 
 
+def _length(path: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+
+
+def capture_legs(plan: dict, views: dict) -> dict[str, list[tuple[str, str]]]:
+    """Per robot, the consecutive pairs of its captures that are in the map."""
+    legs = {}
+    for robot, tour in plan["tours"].items():
+        seen = [v for v in tour if v in views]
+        legs[robot] = list(zip(seen[:-1], seen[1:], strict=True))
+    return legs
+
+
+def _trimmed(path: np.ndarray, end_m: float) -> np.ndarray:
+    """The polyline less its first and last ``end_m`` metres (empty if it is shorter)."""
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    total = cum[-1]
+    if total <= 2 * end_m:
+        return np.empty((0, 2))
+    keep = path[(cum > end_m) & (cum < total - end_m)]
+    ends = [np.interp(d, cum, path[:, k]) for d in (end_m, total - end_m) for k in (0, 1)]
+    return np.vstack([ends[:2], keep, ends[2:]])
+
+
+def traversable_metrics(drive: dict, gt: dict, plan: dict, views: dict) -> dict:
+    """The map's traversability grid against the GT occupancy, and routes planned on it.
+
+    ``known_free_share``: GT free cells the map calls free; ``false_free_share``: of
+    the map's free cells, those the GT calls occupied (each GT cell judged by the map
+    cell holding its centre: the two grids' lattices may be offset by up to half a
+    cell). Routes: for every two consecutive captures of a robot (at their positions
+    in the map), a shortest path on the map's free cells (`GridCosts`, string-pulled
+    as the planner does), checked against the GT (`route_collisions`). The first and
+    last `ROUTE_END_M` of a route are left out of that check (``collision_free``):
+    there the route starts at the capture's estimated position, and a pose error of a
+    few cm puts a camera that stood at the edge of the GT's grown obstacles on them;
+    ``collision_free_whole`` checks the routes whole. ``length_over_gt``: a route's
+    length over that of the same planner's route on the GT grid, over the
+    ``compared`` routes the GT planner also finds (its ends on GT-free cells).
+    """
+    g = gt["grid"]
+    iy, ix = np.nonzero(np.ones_like(g, bool))
+    centres = cv.grid_to_world(np.stack([ix, iy], 1), gt["origin"], gt["resolution"])
+    est = cv.grid_values(drive, centres, outside=cv.UNKNOWN)
+    gt_free = g[iy, ix] == 0
+    est_free = est == cv.FREE
+    cell_m2 = gt["resolution"] ** 2
+    on_map = GridCosts(drive["grid"], drive["origin"], drive["resolution"])
+    on_gt = GridCosts(gt["grid"], gt["origin"], gt["resolution"])
+    paths, inner, planned, ratios, legs = {}, {}, 0, [], 0
+    for robot, pairs in capture_legs(plan, views).items():
+        for a, b in pairs:
+            legs += 1
+            pa, pb = (np.asarray(views[v])[:2, 3] for v in (a, b))
+            try:
+                path = string_pull(np.vstack([pa, on_map.path(pa, pb), pb]), on_map)
+            except ValueError:  # an end on no free cell, or no way through free cells
+                continue
+            planned += 1
+            paths.setdefault(robot, []).append(path.tolist())
+            inner.setdefault(robot, []).append(_trimmed(path, ROUTE_END_M).tolist())
+            try:  # the same planner on the GT grid: the route a robot knowing all would take
+                best = _length(string_pull(np.vstack([pa, on_gt.path(pa, pb), pb]), on_gt))
+            except ValueError:
+                continue
+            if best > 0:
+                ratios.append(_length(path) / best)
+    checked, whole = route_collisions(inner, gt), route_collisions(paths, gt)
+    return {
+        "known_free_share": float((est_free & gt_free).sum() / max(1, gt_free.sum())),
+        "false_free_share": float((est_free & ~gt_free).sum() / max(1, est_free.sum())),
+        "false_free_m2": float((est_free & ~gt_free).sum() * cell_m2),
+        "unknown_share_of_gt_free": float(
+            ((est == cv.UNKNOWN) & gt_free).sum() / max(1, gt_free.sum())
+        ),
+        "routes": {
+            "legs": legs,
+            "planned": planned,
+            "collision_free": checked["legs"] - checked["legs_colliding"],
+            "colliding_m": checked["colliding_m"],
+            "collisions": checked["collisions"],
+            "collision_free_whole": whole["legs"] - whole["legs_colliding"],
+            "colliding_m_whole": whole["colliding_m"],
+            "compared": len(ratios),
+            "length_over_gt_median": float(np.median(ratios)) if ratios else None,
+        },
+    }
+
+
 def floorplan_metrics(cfg: Config) -> dict:
     """Wall and room metrics of the floorplan stage."""
     est = read_json(cfg.floorplan_dir / "floorplan.json")
@@ -170,6 +267,15 @@ def floorplan_metrics(cfg: Config) -> dict:
         "walls": walls,
         "doors": door_metrics(est["doors"], gt["doors"]),
         "rooms": rooms,
+        "traversable": {
+            **traversable_metrics(
+                read_occupancy(cfg.floorplan_dir / "traversable.npz"),
+                read_occupancy(cfg.world_dir / "occupancy.npz"),
+                read_json(cfg.plan_dir / "plan.json"),
+                read_json(cfg.map_dir / "poses.json")["views"],
+            ),
+            "grid": str(cfg.floorplan_dir / "traversable.npz"),
+        },
         "floorplan": str(cfg.floorplan_dir / "floorplan.json"),
         "svg": str(cfg.floorplan_dir / "floorplan.svg"),
     }

@@ -11,6 +11,9 @@ point's ``station``, for the sight lines through gaps in the walls), the cameras
   extraction found (dominant orientation, bands, the map's heights, counts);
 - ``floorplan.svg``: the plan as vector graphics;
 - ``occupancy.npz`` and ``occupancy.png``: the band's points per raster cell.
+- ``traversable.npz`` and ``traversable.png``: where a robot may drive, from the
+  map's points (`pipeline.floorplan.traversable`: 0 free, 1 occupied, 2 unknown; an
+  occupancy grid as `pipeline.io.write_occupancy` writes, for `GridCosts`).
 
 How walls, doors and rooms are found: ``pipeline.floorplan.walls``; the height bands
 they are cut from: ``pipeline.floorplan.heights``.

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.config import Config
+from pipeline.floorplan import traversable as tv
 from pipeline.floorplan.heights import MIN_CEILING_M, bands, map_heights
 from pipeline.floorplan.walls import (
     combine_bands,
@@ -235,6 +236,16 @@ def run(cfg: Config) -> Path:
         centres = np.array([np.asarray(T)[:2, 3] for T in views.values()]).reshape(-1, 2)
         origins = sight_origins(cfg, integrate, views, station)
         plan = extract(points, normals, p, centres, origins)
+    stood = centres if integrate["status"] == "ok" else np.empty((0, 2))
+    drive, drive_origin = tv.traversable(
+        points,
+        stood,
+        p.resolution_m,
+        p.robot_radius_m,
+        p.obstacle_band_m,
+        p.floor_tolerance_m,
+        p.obstacle_min_points,
+    )
     plan = {"schema": 1, **plan}
     band_m = plan.get("band_m")  # None: no band was cut, the raster stays empty
     band = np.zeros(len(points), bool)
@@ -243,6 +254,8 @@ def run(cfg: Config) -> Path:
     grid, origin = occupancy(points[band, :2], p.resolution_m)
     with staged_outputs(cfg.floorplan_dir) as tmp:
         write_occupancy(tmp / "occupancy.npz", grid, origin, p.resolution_m)
+        write_occupancy(tmp / "traversable.npz", drive, drive_origin, p.resolution_m)
+        write_image(tmp / "traversable.png", tv.image(drive))
         img = (
             255
             - np.clip(

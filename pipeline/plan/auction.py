@@ -20,7 +20,7 @@ import numpy as np
 from pipeline.io import InputError, read_json_plain, read_occupancy, write_json
 from pipeline.plan import market as mk
 from pipeline.plan import references
-from pipeline.plan.costs import GridCosts, euclidean_matrix
+from pipeline.vision.routes import GridCosts, euclidean_matrix
 
 
 def _points(items: list, key: str, what: str, path: str) -> np.ndarray:

@@ -17,10 +17,10 @@ from pipeline.config import Config, ConfigError
 from pipeline.io import space_doors, space_kind
 from pipeline.plan import references
 from pipeline.plan import stations as st
-from pipeline.plan.costs import GridCosts
 from pipeline.plan.mission import Mission, MissionResult, Oracle, TaskSpec
 from pipeline.plan.mounts import error_bounds, viewpoint_record
 from pipeline.plan.odometry import OdometryNoise, dead_reckon, relative_error_std
+from pipeline.vision.routes import GridCosts
 
 log = logging.getLogger(__name__)
 

@@ -42,7 +42,7 @@ class Oracle:
 
     def matrix(self, points: np.ndarray) -> np.ndarray:
         """(N, N) costs between points."""
-        from pipeline.plan.costs import euclidean_matrix
+        from pipeline.vision.routes import euclidean_matrix
 
         return self.grid.matrix(points) if self.grid is not None else euclidean_matrix(points)
 
@@ -50,7 +50,7 @@ class Oracle:
         """Waypoints from a to b, both ends included."""
         if self.grid is None or np.allclose(a, b):
             return np.array([a, b], dtype=np.float64)
-        from pipeline.plan.costs import string_pull
+        from pipeline.vision.routes import string_pull
 
         mid = self.grid.path(a, b)
         full = np.vstack(

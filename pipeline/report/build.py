@@ -31,6 +31,7 @@ from pipeline.report.figures import (  # noqa: E402
     draw_top_view,
     draw_tours,
     draw_trajectories,
+    draw_traversable,
 )
 from pipeline.report.mapview import map_view_html  # noqa: E402
 
@@ -199,6 +200,8 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
             draw_trajectories(world, integrate, assets / "trajectories.png")
             draw_floorplan_overlay(world, floorplan, assets / "floorplan_overlay.png")
             shutil.copy(floorplan["svg"], assets / "floorplan.svg")
+            if "traversable" in floorplan:  # metrics from before the grid have none
+                draw_traversable(floorplan, cfg.world_dir, assets / "traversable.png")
         for v in views.get("views", []):  # the map's view beside the GT scene's
             (assets / "views").mkdir(exist_ok=True)
             shutil.copy(v["render"], assets / "views" / f"{v['id']}_render.png")

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 from pipeline import conventions as cv  # noqa: E402
 from pipeline.io import (  # noqa: E402
     read_json,
+    read_occupancy,
     read_ply_points,
 )
 from pipeline.vision.colour import depth_colours  # noqa: E402
@@ -370,6 +371,38 @@ def draw_floorplan_overlay(world: dict, floorplan: dict, path: Path) -> None:
         ax.plot([x1, x2], [y1, y2], color="#d32f2f", lw=1.6, zorder=6)
     for x1, y1, x2, y2 in est["doors"]:
         ax.plot([x1, x2], [y1, y2], color="#ef6c00", lw=2.5, ls="--", zorder=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def draw_traversable(floorplan: dict, world_dir: Path, path: Path) -> None:
+    """The map's traversability grid over the GT occupancy, cell by cell of the GT grid.
+
+    Green: free in both; red: the map says free, the GT occupied; light grey: GT free,
+    the map does not know or calls it occupied; dark: GT occupied.
+    """
+    gt = read_occupancy(world_dir / "occupancy.npz")
+    drive = read_occupancy(floorplan["traversable"]["grid"])
+    g = gt["grid"]
+    iy, ix = np.nonzero(np.ones_like(g, bool))
+    xy = cv.grid_to_world(np.stack([ix, iy], 1), gt["origin"], gt["resolution"])
+    free = cv.grid_values(drive, xy, outside=cv.UNKNOWN) == cv.FREE
+    img = np.empty(g.shape + (3,), np.uint8)
+    gt_free = (g == 0)[iy, ix]
+    colours = np.where(
+        gt_free[:, None],
+        np.where(free[:, None], [[129, 199, 132]], [[225, 225, 225]]),
+        np.where(free[:, None], [[229, 57, 53]], [[66, 66, 66]]),
+    )
+    img[iy, ix] = colours
+    h, w = g.shape
+    x0, y0 = gt["origin"]
+    r = gt["resolution"]
+    fig, ax = plt.subplots(figsize=(max(4.0, w * r / 1.5), max(3.0, h * r / 1.5)))
+    ax.imshow(img, origin="lower", extent=(x0, x0 + w * r, y0, y0 + h * r), interpolation="nearest")
+    ax.set_aspect("equal")
+    ax.set_title("Where a robot may drive: the map's grid over the GT occupancy", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

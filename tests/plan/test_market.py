@@ -7,7 +7,7 @@ from pipeline.conventions import segment_cells
 from pipeline.evaluate.plan import route_collisions
 from pipeline.plan import market as mk
 from pipeline.plan import references
-from pipeline.plan.costs import GridCosts, euclidean_matrix
+from pipeline.vision.routes import GridCosts, euclidean_matrix
 
 
 def _instance(seed, n_robots=3, n_tasks=7, size=10.0):

@@ -192,10 +192,14 @@ rule evaluate_floorplan:
         svg=rules.floorplan.output.svg,
         gt=rules.world.output.floorplan,
         world=rules.world.output.world,
+        traversable=rules.floorplan.output.traversable,
+        occupancy=rules.world.output.occupancy,
+        tours=rules.plan.output.plan,
+        poses=rules.integrate.output.poses,
     output:
         metrics=f"{RESULTS}/metrics/floorplan.json",
     params:
-        folders=folders(world="input.gt:1", floorplan="input.plan:1", metrics="output.metrics:1"),
+        folders=folders(world="input.gt:1", floorplan="input.plan:1", plan="input.tours:1", map="input.poses:1", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_floorplan.log",
     benchmark:

@@ -9,6 +9,8 @@ rule floorplan:
         svg=f"{RESULTS}/floorplan/floorplan.svg",
         occupancy=f"{RESULTS}/floorplan/occupancy.npz",
         image=f"{RESULTS}/floorplan/occupancy.png",
+        traversable=f"{RESULTS}/floorplan/traversable.npz",
+        traversable_image=f"{RESULTS}/floorplan/traversable.png",
     params:
         folders=folders(map="input.info:1", floorplan="output.plan:1"),
     log:

@@ -9,6 +9,8 @@ rule report:
         map=rules.integrate.output.cloud,
         floorplan=rules.floorplan.output.svg,
         floorplan_json=rules.floorplan.output.plan,
+        traversable=rules.floorplan.output.traversable,
+        occupancy=rules.world.output.occupancy,
         left=station_files(rules.render.output.left),
         right=station_files(rules.render.output.right),
         left_gt=station_files(rules.render.output.left_depth_gt),

@@ -20,7 +20,8 @@ class GridCosts:
     """Shortest-path travel costs between floor points on an occupancy grid.
 
     Args:
-        grid: (H, W) uint8, 1 = occupied, indexed ``grid[iy, ix]``.
+        grid: (H, W) uint8, 0 = free and any other value blocked (occupied, or a map's
+            unknown), indexed ``grid[iy, ix]``.
         origin: (2,) world x-y of the grid's lower-left corner.
         resolution: cell size, metres.
     """
