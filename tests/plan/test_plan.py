@@ -279,3 +279,22 @@ def test_an_uneven_floor_tilts_the_gt_poses_and_the_priors_know_its_std(tiny_wor
         "tilt_max"
         not in read_json(tiny_cfg.plan_dir / "stations.json")["stations"][0]["prior_bounds"]
     )
+
+
+def test_a_finished_missions_plan_is_replanned_under_each_objective(tiny_world, tiny_cfg):
+    from bench.plan_objectives import replan
+
+    cfg = _auction_cfg(tiny_cfg)
+    plan.run(cfg)
+    rec = read_json(cfg.plan_dir / "plan.json")
+    world = read_json(cfg.world_dir / "world.json")
+    occupancy = read_occupancy(cfg.world_dir / "occupancy.npz")
+    rows = replan(cfg, world, occupancy, weights=(0.5, 0.9))
+    assert [(r["objective"], r["makespan_weight"]) for r in rows] == [
+        ("distance", None),
+        ("makespan", None),
+        ("weighted", 0.5),
+        ("weighted", 0.9),
+    ]
+    assert rows[0]["driven_m"] == rec["team_cost"] and rows[0]["makespan_s"] == rec["makespan"]
+    assert {r["stations_captured"] for r in rows} == {rec["coverage"]["captured"]}
