@@ -80,7 +80,8 @@ def objectives() -> list[dict]:
     cases = [(size, "exact", EXACT_SEEDS) for size in EXACT_SIZES]
     cases += [(size, "OR-Tools", SEEDS) for size in NEAR_SIZES]
     for (n_tasks, n_robots), reference, seeds in cases:
-        for name in mk.OBJECTIVES:
+        # distance against OR-Tools is `run`'s table, at 5 s
+        for name in mk.OBJECTIVES if reference == "exact" else mk.OBJECTIVES[1:]:
             objective = mk.Objective(name, WEIGHT, visit_cost=VISIT_COST)
             ratios, greedy, seconds, makespans = [], [], [], []
             for seed in seeds:

@@ -389,26 +389,24 @@ def segment_cells(a, b, origin, resolution: float) -> tuple[np.ndarray, np.ndarr
     return cells, lengths
 
 
-def on_occupied(cells: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """Whether each cell ``(ix, iy)`` is occupied or off the grid."""
+def cell_values(grid: np.ndarray, cells: np.ndarray, outside: int) -> np.ndarray:
+    """An occupancy grid's value at each cell ``(ix, iy)`` ``(N, 2)``; ``outside`` off it."""
     ix, iy = cells[:, 0], cells[:, 1]
     inside = (ix >= 0) & (iy >= 0) & (ix < grid.shape[1]) & (iy < grid.shape[0])
-    hit = ~inside
-    hit[inside] = grid[iy[inside], ix[inside]] != 0
-    return hit
-
-
-def grid_values(occupancy: dict, xy, outside: int) -> np.ndarray:
-    """An occupancy grid's value in the cell of each world point ``(N, 2)``.
-
-    ``occupancy``: ``grid``, ``origin``, ``resolution`` (`pipeline.io.read_occupancy`);
-    points off the grid get ``outside``.
-    """
-    grid = occupancy["grid"]
-    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-    ij = world_to_grid(xy, occupancy["origin"], occupancy["resolution"])
-    h, w = grid.shape
-    inside = (ij[:, 0] >= 0) & (ij[:, 1] >= 0) & (ij[:, 0] < w) & (ij[:, 1] < h)
-    out = np.full(len(ij), outside, dtype=np.int64)
-    out[inside] = grid[ij[inside, 1], ij[inside, 0]]
+    out = np.full(len(cells), outside, dtype=np.int64)
+    out[inside] = grid[iy[inside], ix[inside]]
     return out
+
+
+def resampled(source: dict, like: dict, outside: int) -> np.ndarray:
+    """``source``'s value at the centre of each cell of ``like``'s grid, shaped like it.
+
+    Both are occupancy grids as `pipeline.io.read_occupancy` gives them (``grid``,
+    ``origin``, ``resolution``); centres off ``source`` get ``outside``.
+    """
+    h, w = like["grid"].shape
+    iy, ix = np.mgrid[0:h, 0:w]
+    ij = np.stack([ix.ravel(), iy.ravel()], axis=1)
+    xy = grid_to_world(ij, like["origin"], like["resolution"])
+    cells = world_to_grid(xy, source["origin"], source["resolution"])
+    return cell_values(source["grid"], cells, outside).reshape(h, w)

@@ -195,11 +195,8 @@ def traversable_metrics(drive: dict, gt: dict, plan: dict, views: dict) -> dict:
     length over that of the same planner's route on the GT grid, over the
     ``compared`` routes the GT planner also finds (its ends on GT-free cells).
     """
-    g = gt["grid"]
-    iy, ix = np.nonzero(np.ones_like(g, bool))
-    centres = cv.grid_to_world(np.stack([ix, iy], 1), gt["origin"], gt["resolution"])
-    est = cv.grid_values(drive, centres, outside=cv.UNKNOWN)
-    gt_free = g[iy, ix] == 0
+    est = cv.resampled(drive, gt, outside=cv.UNKNOWN)
+    gt_free = gt["grid"] == cv.FREE
     est_free = est == cv.FREE
     cell_m2 = gt["resolution"] ** 2
     on_map = GridCosts(drive["grid"], drive["origin"], drive["resolution"])

@@ -42,7 +42,7 @@ def route_collisions(paths: dict[str, list], occupancy: dict) -> dict:
                 continue
             cells = np.vstack([c for c, _ in pieces])
             lengths = np.concatenate([m for _, m in pieces])
-            hit = cv.on_occupied(cells, grid)
+            hit = cv.cell_values(grid, cells, outside=cv.OCCUPIED) != cv.FREE
             if hit.any():
                 colliding += 1
                 colliding_m += float(lengths[hit].sum())

@@ -165,11 +165,10 @@ class Market:
 
     def team_value(self) -> float:
         """The objective of the current tours (the team cost, under distance)."""
-        if self.objective.weight == 0.0:
+        w = self.objective.weight
+        if w == 0.0:
             return self.team_cost()
-        return self.objective.value(
-            [self.cost(r) for r in self.robots], [len(self.tours[r]) for r in self.robots]
-        )
+        return (1.0 - w) * self.team_cost() + w * self._longest({})
 
     def _current_work(self, r: str) -> float:
         """Robot r's work on its current tour, remembered while tour, start and costs stay."""
@@ -345,12 +344,11 @@ class Market:
         labels = [self.slots[s].label for s in segment]
         if best is None:
             return False
-        if self.objective.weight == 0.0:
-            if best[1] >= saving - EPS:
-                return False
-        elif not better(best[1] - saving, best[2] - length_saving):
+        buyer, c, length_c, tour = best
+        # the bid below the reserve, or level with it and shorter (under distance the
+        # second holds only with the first)
+        if not (c < saving - EPS or (c <= saving + EPS and length_c < length_saving - EPS)):
             return False
-        buyer, c, _, tour = best
         self._record("offer", deal=kind, seller=seller, tasks=labels, reserve=saving)
         self._record("bid", deal=kind, robot=buyer, tasks=labels, price=c)
         price = 0.5 * (c + saving)

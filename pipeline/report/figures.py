@@ -384,19 +384,14 @@ def draw_traversable(floorplan: dict, world_dir: Path, path: Path) -> None:
     """
     gt = read_occupancy(world_dir / "occupancy.npz")
     drive = read_occupancy(floorplan["traversable"]["grid"])
-    g = gt["grid"]
-    iy, ix = np.nonzero(np.ones_like(g, bool))
-    xy = cv.grid_to_world(np.stack([ix, iy], 1), gt["origin"], gt["resolution"])
-    free = cv.grid_values(drive, xy, outside=cv.UNKNOWN) == cv.FREE
-    img = np.empty(g.shape + (3,), np.uint8)
-    gt_free = (g == 0)[iy, ix]
-    colours = np.where(
-        gt_free[:, None],
-        np.where(free[:, None], [[129, 199, 132]], [[225, 225, 225]]),
-        np.where(free[:, None], [[229, 57, 53]], [[66, 66, 66]]),
-    )
-    img[iy, ix] = colours
-    h, w = g.shape
+    free = (cv.resampled(drive, gt, outside=cv.UNKNOWN) == cv.FREE)[..., None]
+    gt_free = (gt["grid"] == cv.FREE)[..., None]
+    img = np.where(
+        gt_free,
+        np.where(free, [129, 199, 132], [225, 225, 225]),
+        np.where(free, [229, 57, 53], [66, 66, 66]),
+    ).astype(np.uint8)
+    h, w = gt["grid"].shape
     x0, y0 = gt["origin"]
     r = gt["resolution"]
     fig, ax = plt.subplots(figsize=(max(4.0, w * r / 1.5), max(3.0, h * r / 1.5)))
