@@ -209,6 +209,8 @@ class PlanConfig:
     objective: str  #: distance | makespan | weighted
     makespan_weight: float  #: weighted: weight of the longest work
     odometry: OdometryConfig  #: dead-reckoning noise
+    knowledge: str = "oracle"  #: oracle | outline: what the planner knows of the building
+    outline_error_m: float = 0.1  #: outline: std of each wall line's position error, m
 
 
 @dataclass(frozen=True)
@@ -713,6 +715,11 @@ def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
     if "plan" not in sections:
         return
     plan = data["plan"]
+    if plan["knowledge"] != "oracle" and plan["mode"] != "auction":
+        raise ConfigError(
+            f"{source}: plan.knowledge: {plan['knowledge']} plans the stations and routes, "
+            f"which needs plan.mode auction (manual stations are driven as listed)"
+        )
     if "failures" in sections:
         robots = {r["id"] for r in plan["robots"]} if plan["mode"] == "auction" else set()
         robots |= {s[side]["robot"] for s in plan["stations"] for side in ("left", "right")}

@@ -285,6 +285,16 @@ properties:
         maximum: 1
         default: 0.5
         description: "objective weighted: weight of the longest robot's work against the total distance."
+      knowledge:
+        type: string
+        enum: [oracle, outline]
+        default: oracle
+        description: "Auction mode: what the planner knows of the building. oracle: the GT walls and occupancy, furniture included; outline: the operator's approximate floor plan (spaces, doors and walls, no furniture, each wall line off by a seeded error of plan.outline_error_m), the robots mapping what they run into as they go."
+      outline_error_m:
+        type: number
+        minimum: 0
+        default: 0.1
+        description: "knowledge outline: standard deviation of each wall line's position error across it, metres."
       deals:
         type: array
         items: {type: string, enum: [single, swap, bundle]}

@@ -352,7 +352,8 @@ def segment_cells(a, b, origin, resolution: float) -> tuple[np.ndarray, np.ndarr
 
     Exact: the segment is cut where it crosses a grid line. Where it passes through
     a corner of four cells, the two it only touches are included too (length 0), as
-    a diagonal grid step may not cut a corner.
+    a diagonal grid step may not cut a corner. The cells come in the order the
+    segment meets them (a touched corner's two at the corner).
 
     Returns:
         ((N, 2) cell indices ``(ix, iy)``, (N,) metres of the segment in each).
@@ -386,6 +387,10 @@ def segment_cells(a, b, origin, resolution: float) -> tuple[np.ndarray, np.ndarr
         )
         cells = np.vstack([cells, touched])
         lengths = np.concatenate([lengths, np.zeros(len(touched))])
+        met = np.concatenate([t[:-1], corners, corners])  # where the segment meets each
+        touched_first = np.concatenate([np.ones(len(t) - 1), np.zeros(2 * len(corners))])
+        order = np.lexsort((touched_first, met))
+        cells, lengths = cells[order], lengths[order]
     return cells, lengths
 
 

@@ -58,6 +58,25 @@ def route_collisions(paths: dict[str, list], occupancy: dict) -> dict:
     }
 
 
+def _knowledge(rec: dict) -> dict:
+    """The planner's knowledge: mode, obstacles met, tasks that became unreachable."""
+    k = rec.get("knowledge") or {"mode": "oracle", "blocked": 0, "unreachable": []}
+    out = {
+        "mode": k["mode"],
+        "num_blocked": k.get("blocked", 0),
+        "cells_mapped": k.get("cells_mapped", 0),
+        "num_unreachable": len(k.get("unreachable", [])),
+        "unreachable": k.get("unreachable", []),
+        "num_stand_ins": rec.get("coverage", {}).get("stand_ins", 0),
+    }
+    if k.get("outline"):
+        out["outline_error_m"] = k["outline"]["error_m"]
+        shifts = [abs(s["shift_m"]) for s in k["outline"]["shifts"]]
+        out["outline_wall_error_median_m"] = float(np.median(shifts)) if shifts else None
+        out["outline_walls"] = [[*w["p0"], *w["p1"]] for w in k["outline"]["walls"]]
+    return out
+
+
 def plan_metrics(cfg: Config) -> dict:
     """Metrics of ``results/<run>/plan``."""
     rec = read_json(cfg.plan_dir / "plan.json")
@@ -91,6 +110,8 @@ def plan_metrics(cfg: Config) -> dict:
         "num_failures": sum(1 for e in events if e["kind"] == "failure"),
         "num_discoveries": sum(1 for e in events if e["kind"] == "discovery"),
         "wall_coverage": rec.get("coverage", {}).get("wall_share"),
+        # what the planner knew (plan.knowledge), and what the robots found it lacked
+        "knowledge": _knowledge(rec),
         "routes": (
             route_collisions(rec.get("paths", {}), read_occupancy(cfg.world_dir / "occupancy.npz"))
             if rec["mode"] == "auction"

@@ -15,9 +15,9 @@ import numpy as np
 from pipeline import conventions as cv
 from pipeline.config import Config, ConfigError
 from pipeline.io import space_doors, space_kind
-from pipeline.plan import references
+from pipeline.plan import outline, references
 from pipeline.plan import stations as st
-from pipeline.plan.mission import Mission, MissionResult, Oracle, TaskSpec
+from pipeline.plan.mission import SENSE_RANGE_M, Mission, MissionResult, Oracle, TaskSpec
 from pipeline.plan.mounts import error_bounds, viewpoint_record
 from pipeline.plan.odometry import OdometryNoise, dead_reckon, relative_error_std
 from pipeline.vision.routes import GridCosts
@@ -49,42 +49,71 @@ def _lattice(points: np.ndarray, spacing: float) -> np.ndarray:
     return points[order[first]]
 
 
-def generate_stations(cfg: Config, world: dict, costs: GridCosts) -> tuple[list[dict], float]:
-    """Stations that cover ``plan.coverage`` of the wall length; returns them and the share."""
-    pcfg = cfg.plan
-    faces = np.array([[*w["p0"], *w["p1"]] for w in world["walls"] if not w["jamb"]])
-    all_faces = np.array([[*w["p0"], *w["p1"]] for w in world["walls"]])
-    points, normals, lengths = st.wall_samples(faces, 0.25)
-    centres = _lattice(_free_cells(costs), pcfg.candidate_spacing)
-    cands = st.candidates(
-        centres,
-        _is_free(costs),
-        all_faces,
-        points,
-        normals,
-        pcfg.baseline,
-        pcfg.headings,
-        cfg.camera.hfov,
-        *pcfg.range,
-    )
-    chosen, share = st.greedy_cover(cands, lengths, pcfg.coverage, pcfg.max_stations)
-    stations = [
-        {
-            "id": f"s{i:02d}",
-            "left": c.left,
-            "right": c.right,
-            "target": c.target,
-            "wall_seen_m": float(lengths[c.seen].sum()),
-        }
-        for i, c in enumerate(chosen)
-    ]
-    log.info(
-        "stations: %d of %d candidates cover %.1f%% of the wall length",
-        len(chosen),
-        len(cands),
-        100 * share,
-    )
-    return stations, share
+class StationPlanner:
+    """Stations chosen to see ``plan.coverage`` of the walls' length, and their stand-ins.
+
+    ``walls``: wall faces laid out as world.json's (the building's, or the outline's).
+    `plan` picks the mission's stations; `replace` picks, on the map the robots have
+    made since, new ones to see what stations that became unreachable were to see.
+    """
+
+    def __init__(self, cfg: Config, walls: list[dict]):
+        self.cfg = cfg
+        self.faces = np.array([[*w["p0"], *w["p1"]] for w in walls if not w["jamb"]])
+        self.all_faces = np.array([[*w["p0"], *w["p1"]] for w in walls])
+        self.points, self.normals, self.lengths = st.wall_samples(self.faces, 0.25)
+        self.stations: dict[str, dict] = {}  # id -> record, with the samples it sees
+        self.lost: set[str] = set()
+
+    def _choose(self, costs: GridCosts, covered: np.ndarray, cap: int) -> tuple[list[dict], float]:
+        pcfg = self.cfg.plan
+        centres = _lattice(_free_cells(costs), pcfg.candidate_spacing)
+        cands = st.candidates(
+            centres,
+            _is_free(costs),
+            self.all_faces,
+            self.points,
+            self.normals,
+            pcfg.baseline,
+            pcfg.headings,
+            self.cfg.camera.hfov,
+            *pcfg.range,
+        )
+        chosen, share = st.greedy_cover(cands, self.lengths, pcfg.coverage, cap, covered)
+        new = []
+        for c in chosen:
+            sid = f"s{len(self.stations):02d}"
+            self.stations[sid] = {
+                "id": sid,
+                "left": c.left,
+                "right": c.right,
+                "target": c.target,
+                "wall_seen_m": float(self.lengths[c.seen].sum()),
+                "seen": c.seen,
+            }
+            new.append(self.stations[sid])
+        log.info(
+            "stations: %d of %d candidates, the walls %.1f%% covered",
+            len(chosen),
+            len(cands),
+            100 * share,
+        )
+        return new, share
+
+    def plan(self, costs: GridCosts) -> tuple[list[dict], float]:
+        """The mission's stations, and the share of the walls' length they see."""
+        covered = np.zeros(len(self.lengths), dtype=bool)
+        return self._choose(costs, covered, self.cfg.plan.max_stations)
+
+    def replace(self, lost: list[str], costs: GridCosts) -> list[TaskSpec]:
+        """Stations standing in for ``lost`` ones, chosen on ``costs``' map."""
+        self.lost |= set(lost)
+        kept = [s for sid, s in self.stations.items() if sid not in self.lost]
+        covered = np.zeros(len(self.lengths), dtype=bool)
+        for s in kept:
+            covered[s["seen"]] = True
+        new, _ = self._choose(costs, covered, self.cfg.plan.max_stations - len(kept))
+        return [TaskSpec(s["id"], "station", (s["left"][:2], s["right"][:2])) for s in new]
 
 
 def doorway_point(room: dict) -> tuple[float, float]:
@@ -201,6 +230,37 @@ def free_places(places: list, spacing: float | None, robots) -> list:
     return [p for p in places if all(math.dist(p, g) >= spacing - 1e-9 for g in given)]
 
 
+def known_map(cfg: Config, world: dict, occupancy: dict, starts: dict) -> tuple[dict, dict | None]:
+    """What the planner knows at the start: its walls and occupancy grid, and the outline.
+
+    ``oracle``: the building's own. ``outline``: the operator's outline
+    (`pipeline.plan.outline`), and around each robot's start, within the range it
+    senses (`SENSE_RANGE_M`), the building as the robot sees it there.
+
+    Returns:
+        (``{"walls", "grid"}``, the outline record or None).
+    """
+    pcfg = cfg.plan
+    if pcfg.knowledge == "oracle":
+        return {"walls": world["walls"], "grid": occupancy["grid"]}, None
+    if "robot_radius" not in world:
+        raise ConfigError(
+            f"{cfg.path}: plan.knowledge: outline needs the robot radius in world.json, which "
+            f"predates it: rerun the world stage"
+        )
+    plan_outline = outline.outline(world, pcfg.outline_error_m, pcfg.seed)
+    grid = outline.occupancy(plan_outline, occupancy, world["robot_radius"])
+    h, w = grid.shape
+    iy, ix = np.mgrid[0:h, 0:w]
+    centres = cv.grid_to_world(
+        np.stack([ix.ravel(), iy.ravel()], axis=1), occupancy["origin"], occupancy["resolution"]
+    ).reshape(h, w, 2)
+    for x, y, _ in starts.values():
+        seen = np.linalg.norm(centres - (x, y), axis=2) <= SENSE_RANGE_M
+        grid[seen] = occupancy["grid"][seen]
+    return {"walls": plan_outline["walls"], "grid": grid}, plan_outline
+
+
 def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     """Stations and plan records of an auctioned mission."""
     pcfg = cfg.plan
@@ -239,8 +299,11 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
                 f"{cfg.path}: failures.robots[{i}].robot: {f.robot!r} is not in plan.robots"
             )
     rng = np.random.default_rng(pcfg.seed)
-    # 1. Tasks: stereo stations and observation points.
-    stations, share = generate_stations(cfg, world, costs) if pcfg.generate_stations else ([], 0.0)
+    # 1. Tasks, on what the planner knows: stereo stations and observation points.
+    known, plan_outline = known_map(cfg, world, occupancy, starts)
+    costs = GridCosts(known["grid"], occupancy["origin"], float(occupancy["resolution"]))
+    planner = StationPlanner(cfg, known["walls"])
+    stations, share = planner.plan(costs) if pcfg.generate_stations else ([], 0.0)
     tasks = [TaskSpec(s["id"], "station", (s["left"][:2], s["right"][:2])) for s in stations]
     tasks += observation_points(cfg, world, costs, rng)
     if not tasks:
@@ -263,12 +326,14 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
         set(pcfg.deals),
         pcfg.objective,
         pcfg.makespan_weight,
+        world=None if plan_outline is None else occupancy,
+        replace=planner.replace if pcfg.generate_stations else None,
     )
     result = mission.run()
     m = result.market
     plan_seconds = time.perf_counter() - t0
     # 3. Odometry priors along the paths actually driven.
-    by_id = {s["id"]: s for s in stations}
+    by_id = planner.stations  # the mission's and their stand-ins
     yaws = {}
     for i, slot in enumerate(m.slots):
         if slot.side is not None:
@@ -277,7 +342,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     slot_index = {(s.task, s.side): i for i, s in enumerate(m.slots)}
     mount_bounds, mount_std = error_bounds(cfg, world)
     records = []
-    for s in stations:
+    for s in planner.stations.values():
         done = result.done.get(s["id"])
         if done is None:
             continue
@@ -329,16 +394,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
                 "id": t.id,
                 "kind": t.kind,
                 "points": [list(p) for p in t.points],
-                "appeared_at": next(
-                    (
-                        e["t"]
-                        for e in result.events
-                        if e["kind"] == "discovery" and t.id in e["tasks"]
-                    ),
-                    0.0,
-                )
-                if t.hidden_in
-                else 0.0,
+                "appeared_at": mission.appeared_at.get(t.id, 0.0),
                 "appeared": t.hidden_in is None or t.id in mission.revealed,
                 "holders": list(result.done[t.id]["robots"].values())
                 if t.id in result.done
@@ -346,7 +402,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
                 "done": t.id in result.done,
                 "done_at": result.done[t.id]["time"] if t.id in result.done else None,
             }
-            for t in tasks
+            for t in mission.tasks.values()
         ],
         "tours": {r: [e for e in _visit_order(result, r)] for r in ids},
         "team_cost": float(sum(result.travelled.values())),
@@ -369,7 +425,22 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
                 result.initial_market_value / near_value if near_value else None
             ),
         },
-        "coverage": {"wall_share": share, "stations": len(stations), "captured": len(records)},
+        "coverage": {
+            "wall_share": share,  # of the walls the stations were chosen on
+            "stations": len(stations),
+            "stand_ins": len(planner.stations) - len(stations),
+            "captured": len(records),
+        },
+        "knowledge": {
+            "mode": pcfg.knowledge,
+            # the walls the stations were chosen on: the outline's, or None (the building's)
+            "outline": plan_outline,
+            "blocked": sum(1 for e in result.events if e["kind"] == "blocked"),
+            "cells_mapped": sum(e["cells_mapped"] for e in result.events if e["kind"] == "blocked"),
+            "unreachable": [
+                {"task": t, "reason": why} for t, why in sorted(mission.unreachable.items())
+            ],
+        },
         "accounts": m.accounts_dict(result.travelled),
         "events": result.events,
         "snapshots": result.snapshots,

@@ -232,6 +232,8 @@ class Market:
                 delta = self.D[prev, seg_nodes[0]] + inner
                 if i < len(tour):
                     nxt = nodes[i + 1]
+                    if not np.isfinite(self.D[prev, nxt]):
+                        continue  # a leg no route drives (the mission drops its task)
                     delta += self.D[seg_nodes[-1], nxt] - self.D[prev, nxt]
                 if delta < best[0] - EPS:
                     best = (float(delta), tour[:i] + list(seg) + tour[i:])

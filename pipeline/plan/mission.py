@@ -2,12 +2,18 @@
 
 1. The executive awards the known tasks greedily and the robots trade.
 2. All tours run concurrently (`schedule`). The next event is the earliest of a
-   robot failure from the config, or a robot passing the doorway of a room
-   whose observation points are still hidden (paper §5).
+   robot failure from the config, a robot passing the doorway of a room whose
+   observation points are still hidden (paper §5), or, when the robots plan on
+   a map that is not the building's (``plan.knowledge: outline``), a robot's
+   route meeting an obstacle the map did not show.
 3. At an event every robot stops where it is: finished visits are booked, a
    failed robot's unfinished tasks go back to the executive and are
    re-auctioned among the survivors, newly seen tasks are auctioned, and the
-   robots renegotiate from their current positions.
+   robots renegotiate from their current positions. A robot that meets an
+   obstacle stops short of it and adds the occupied cells within
+   `SENSE_RANGE_M` of where it stands to the team's map; every route is then
+   planned again on that map, and a task it leaves no route to is dropped from
+   the tours and reported unreachable.
 4. Repeat until no event is left; the final schedule gives the makespan.
 """
 
@@ -18,10 +24,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pipeline import conventions as cv
 from pipeline.plan import schedule as sch
 from pipeline.plan.market import Market, Objective, Slot
+from pipeline.vision.routes import GridCosts, first_blocked
 
 log = logging.getLogger(__name__)
+
+SENSE_RANGE_M = 1.0  # a robot stopped by an obstacle maps the occupied cells this close
+MAX_EVENTS = 10_000
 
 
 @dataclass(frozen=True)
@@ -39,6 +50,7 @@ class Oracle:
 
     def __init__(self, grid_costs=None):
         self.grid = grid_costs
+        self._paths: dict[tuple, np.ndarray] = {}
 
     def matrix(self, points: np.ndarray) -> np.ndarray:
         """(N, N) costs between points."""
@@ -52,11 +64,14 @@ class Oracle:
             return np.array([a, b], dtype=np.float64)
         from pipeline.vision.routes import string_pull
 
-        mid = self.grid.path(a, b)
-        full = np.vstack(
-            [np.asarray(a, dtype=np.float64)[None], mid, np.asarray(b, dtype=np.float64)[None]]
-        )
-        return string_pull(full, self.grid)
+        key = (*map(float, a), *map(float, b))
+        if key not in self._paths:
+            mid = self.grid.path(a, b)
+            full = np.vstack(
+                [np.asarray(a, dtype=np.float64)[None], mid, np.asarray(b, dtype=np.float64)[None]]
+            )
+            self._paths[key] = string_pull(full, self.grid)
+        return self._paths[key].copy()
 
 
 def point_along(path: np.ndarray, fraction: float) -> np.ndarray:
@@ -110,8 +125,19 @@ class Mission:
         kinds: set[str] | None = None,
         objective: str = "distance",
         makespan_weight: float = 0.5,
+        world: dict | None = None,
+        replace=None,
     ):
+        """An event-driven mission.
+
+        ``world``: the building's occupancy grid (as `pipeline.io.read_occupancy` gives
+        it) when the robots plan on another (``oracle``'s grid): routes are driven in it.
+        ``replace``: ``(lost task ids, the map's GridCosts) -> [TaskSpec]``, new tasks
+        standing in for those that became unreachable, auctioned at once.
+        """
         self.oracle = oracle
+        self.world = world
+        self.replace = replace
         self.speed, self.dwell = speed, dwell
         self.doors = doors  # room -> its door openings, each [x0, y0, x1, y1]
         self.failures = dict(failures)
@@ -139,6 +165,8 @@ class Mission:
         self.start_times = {r: 0.0 for r in robots}
         self.result = MissionResult(self.market, self.points, travelled={r: 0.0 for r in robots})
         self.result.legs = {r: [] for r in robots}
+        self.unreachable: dict[str, str] = {}  # task -> why no robot can reach it
+        self.appeared_at: dict[str, float] = {t.id: 0.0 for t in tasks if t.hidden_in is None}
 
     # ------------------------------------------------------------ helpers
 
@@ -211,6 +239,110 @@ class Mission:
                         if best is None or t < best[0]:
                             best = (t, r, room)
         return best
+
+    def _next_block(self, times) -> tuple[float, str] | None:
+        """The first time a robot's route meets an obstacle of the building, and the robot."""
+        if self.world is None:
+            return None
+        best = None
+        w = self.world
+        for r in sorted(self.market.alive):
+            for depart, arrive, a, b, _ in self._legs(r, times):
+                if a == b:
+                    continue
+                path = self.oracle.path(self.points[a], self.points[b])
+                hit = first_blocked(path, w["grid"], w["origin"], w["resolution"])
+                if hit is None:
+                    continue
+                length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+                stop = max(0.0, hit - 0.25 * w["resolution"])  # short of it, on a free cell
+                t = depart + stop / length * (arrive - depart)
+                if best is None or t < best[0]:
+                    best = (t, r)
+                break  # its later legs are planned again once it is stopped
+        return best
+
+    def _sense(self, xy: np.ndarray) -> int:
+        """Add the building's occupied cells within `SENSE_RANGE_M` of ``xy`` to the map."""
+        w, grid = self.world, self.oracle.grid.grid
+        h, wd = grid.shape
+        iy, ix = np.mgrid[0:h, 0:wd]
+        centres = cv.grid_to_world(
+            np.stack([ix.ravel(), iy.ravel()], axis=1), w["origin"], w["resolution"]
+        ).reshape(h, wd, 2)
+        near = np.linalg.norm(centres - xy, axis=2) <= SENSE_RANGE_M
+        new = near & (w["grid"] != cv.FREE) & (grid == cv.FREE)
+        if new.any():
+            known = grid.copy()
+            known[new] = cv.OCCUPIED
+            self.oracle = Oracle(GridCosts(known, self.oracle.grid.origin, w["resolution"]))
+            self.market.D = self.oracle.matrix(self.points)
+        return int(new.sum())
+
+    def _add_tasks(self, specs: list[TaskSpec]) -> None:
+        """New tasks, known from now on, and their slots; then auctioned."""
+        m, pts = self.market, []
+        for t in specs:
+            self.tasks[t.id] = t
+            self.revealed.add(t.id)
+            self.appeared_at[t.id] = m.time
+            sides = (None,) if t.kind == "city" else ("left", "right")
+            for side, p in zip(sides, t.points, strict=True):
+                m.slots.append(Slot(t.id, side, len(self.points) + len(pts)))
+                pts.append(np.asarray(p, dtype=np.float64))
+        if pts:
+            self._add_points(np.array(pts))
+        for t in specs:
+            self._award(t.id)
+
+    def _drop_unreachable(self) -> list[str]:
+        """Take the tasks no route reaches any more out of the tours, and offer them again.
+
+        Returns the tasks taken out; those no robot took again are `unreachable`, and
+        ``replace``'s stand-ins for them are auctioned.
+        """
+        m = self.market
+        cut = []
+        for i, r in enumerate(m.robots):
+            if r in m.alive:
+                node = m.robot_node[i]
+                cut += [
+                    m.slots[s].task
+                    for s in m.tours[r]
+                    if not np.isfinite(m.D[node, m.slots[s].node])
+                ]
+        cut = sorted(set(cut))
+        for task in cut:
+            mine = set(self._slots_of(task))
+            for r in m.tours:
+                m.tours[r] = [s for s in m.tours[r] if s not in mine]
+            self._award(task)
+            if not any(s in tour for s in mine for tour in m.tours.values()):
+                on_obstacle = any(
+                    self.oracle.grid.cell_of(self.points[m.slots[s].node]) is None for s in mine
+                )
+                self.unreachable[task] = (
+                    "a viewpoint stands on an obstacle the robots found"
+                    if on_obstacle
+                    else "no route to it on the map the robots made"
+                )
+                m.log.append(
+                    {
+                        "t": m.time,
+                        "kind": "unreachable",
+                        "task": task,
+                        "reason": self.unreachable[task],
+                    }
+                )
+        lost = [t for t in cut if t in self.unreachable]
+        if lost and self.replace is not None:
+            specs = self.replace(lost, self.oracle.grid)
+            if specs:
+                m.log.append(
+                    {"t": m.time, "kind": "new tasks", "tasks": [t.id for t in specs], "for": lost}
+                )
+                self._add_tasks(specs)
+        return cut
 
     def _room_revealed(self, room: str) -> bool:
         return all(t.id in self.revealed for t in self.tasks.values() if t.hidden_in == room)
@@ -290,17 +422,25 @@ class Mission:
         self.result.initial_market_cost = m.team_cost()
         self.result.initial_market_value = m.team_value()
         self._snapshot("initial")
-        for _ in range(100):
+        for _ in range(MAX_EVENTS):
             times = sch.repair_deadlocks(m, self.start_times, self.speed, self.dwell)
             fail = min(((t, r) for r, t in self.failures.items() if r in m.alive), default=None)
             disc = self._next_discovery(times)
-            if fail is None and disc is None:
+            block = self._next_block(times)
+            kinds = [
+                (e[0], k, e)
+                for k, e in (("discovery", disc), ("failure", fail), ("block", block))
+                if e
+            ]
+            if not kinds:
                 break
-            if disc is not None and (fail is None or disc[0] < fail[0]):
-                t, robot, room = disc
+            _, kind, event = min(kinds, key=lambda k: k[0])
+            if kind == "discovery":
+                t, robot, room = event
                 self._stop_all(t, times)
                 new = [tid for tid, spec in self.tasks.items() if spec.hidden_in == room]
                 self.revealed.update(new)
+                self.appeared_at.update(dict.fromkeys(new, t))
                 self.result.events.append(
                     {"t": t, "kind": "discovery", "robot": robot, "room": room, "tasks": new}
                 )
@@ -310,8 +450,24 @@ class Mission:
                 self._snapshot(f"before renegotiation at t={t:.1f} s")
                 for tid in new:
                     self._award(tid)
+            elif kind == "block":
+                t, robot = event
+                self._stop_all(t, times)
+                at = self.points[m.robot_node[m.robots.index(robot)]]
+                learned = self._sense(at)
+                dropped = self._drop_unreachable()
+                record = {
+                    "t": t,
+                    "kind": "blocked",
+                    "robot": robot,
+                    "at": at.tolist(),
+                    "cells_mapped": learned,
+                    "tasks": dropped,
+                }
+                self.result.events.append(record)
+                m.log.append(record)
             else:
-                t, robot = fail
+                t, robot = event
                 if t > max(times.values(), default=0.0):
                     del self.failures[robot]  # fails after the mission is over
                     continue
@@ -327,7 +483,10 @@ class Mission:
                 for tid in orphaned:
                     self._award(tid)
             m.trade()
-            self._snapshot(f"after renegotiation at t={t:.1f} s")
+            if kind != "block":
+                self._snapshot(f"after renegotiation at t={t:.1f} s")
+        else:
+            raise RuntimeError(f"the mission did not end within {MAX_EVENTS} events")
         times = sch.repair_deadlocks(m, self.start_times, self.speed, self.dwell)
         self._stop_all(max(times.values(), default=m.time) + self.dwell, times)
         self.result.makespan = (

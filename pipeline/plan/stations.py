@@ -174,15 +174,21 @@ def candidates(
 
 
 def greedy_cover(
-    cands: list[StationCandidate], lengths: np.ndarray, fraction: float, max_stations: int
+    cands: list[StationCandidate],
+    lengths: np.ndarray,
+    fraction: float,
+    max_stations: int,
+    covered: np.ndarray | None = None,
 ) -> tuple[list[StationCandidate], float]:
     """Pick stations greedily by newly covered wall length.
 
+    ``covered``: the wall samples stations already chosen see (none if not given).
+
     Returns:
-        (chosen stations, covered share of the total wall length).
+        (chosen stations, covered share of the total wall length, theirs and ``covered``).
     """
     total = float(lengths.sum())
-    covered = np.zeros(len(lengths), dtype=bool)
+    covered = np.zeros(len(lengths), dtype=bool) if covered is None else covered.copy()
     chosen: list[StationCandidate] = []
     while covered @ lengths < fraction * total and len(chosen) < max_stations:
         gains = [float(lengths[c.seen][~covered[c.seen]].sum()) for c in cands]

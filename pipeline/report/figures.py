@@ -122,6 +122,27 @@ def draw_tours(world: dict, plan: dict, path: Path) -> None:
     fig, ax = _plan_axes(world, "robot paths (stars: tasks that appeared during the mission)")
     colours = _robot_colours(plan)
     _draw_tasks(ax, plan)
+    knowledge = plan.get("knowledge") or {}
+    for k, (x0, y0, x1, y1) in enumerate(knowledge.get("outline_walls", [])):
+        ax.plot(
+            [x0, x1],
+            [y0, y1],
+            color="tab:purple",
+            lw=1,
+            ls="--",
+            zorder=3,
+            label="the outline planned on" if k == 0 else None,
+        )
+    stops = [e["at"] for e in plan["events"] if e["kind"] == "blocked"]
+    if stops:
+        ax.scatter(
+            *np.array(stops).T,
+            marker="x",
+            s=40,
+            color="k",
+            zorder=7,
+            label=f"stopped by an obstacle ({len(stops)})",
+        )
     for r in plan["robots"]:
         col = colours[r["id"]]
         for leg in plan["paths"].get(r["id"], []):
@@ -182,6 +203,9 @@ def draw_deal_timeline(plan: dict, path: Path) -> None:
         if pts:
             ax.scatter(*np.array(pts).T, marker=marker, label=f"{kind} ({len(pts)})", alpha=0.8)
     for e in plan["events"]:
+        if e["kind"] == "blocked":  # many, and drawn on the paths: a thin line each
+            ax.axvline(e["t"], color="0.6", ls=":", lw=0.8)
+            continue
         ax.axvline(
             e["t"], color="tab:red" if e["kind"] == "failure" else "tab:green", ls="--", lw=1
         )

@@ -107,17 +107,16 @@ def string_pull(path: np.ndarray, costs: GridCosts) -> np.ndarray:
     """Shorten a grid path to the few waypoints a robot would drive between in straight lines.
 
     From each kept waypoint, jump to the farthest later one whose straight segment
-    stays on free cells (checked every half cell, so a segment may clip the corner
-    of an occupied cell: the plan evaluation measures it with `cv.segment_cells`).
+    crosses or touches only free cells (`cv.segment_cells`, exact), so the robot's
+    body, grown into the obstacles, never reaches one.
     """
     path = np.asarray(path, dtype=np.float64)
     if len(path) <= 2:
         return path
 
     def clear(a, b):
-        n = max(2, int(np.ceil(np.linalg.norm(b - a) / (0.5 * costs.resolution))) + 1)
-        pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
-        return all(costs.cell_of(p) is not None for p in pts)
+        cells, _ = cv.segment_cells(a, b, costs.origin, costs.resolution)
+        return bool((cv.cell_values(costs.grid, cells, outside=cv.OCCUPIED) == cv.FREE).all())
 
     out, i = [path[0]], 0
     while i < len(path) - 1:
@@ -127,6 +126,24 @@ def string_pull(path: np.ndarray, costs: GridCosts) -> np.ndarray:
         out.append(path[j])
         i = j
     return np.array(out)
+
+
+def first_blocked(path: np.ndarray, grid: np.ndarray, origin, resolution: float) -> float | None:
+    """How far along a polyline it first meets a cell of ``grid`` that is not free, or None.
+
+    Metres from the polyline's start to where it enters (or touches the corner of) the
+    first such cell, off the grid counting as occupied.
+    """
+    path = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    done = 0.0
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        cells, lengths = cv.segment_cells(a, b, np.asarray(origin), resolution)
+        hit = cv.cell_values(grid, cells, outside=cv.OCCUPIED) != cv.FREE
+        if hit.any():
+            k = int(np.argmax(hit))
+            return done + float(lengths[:k].sum())
+        done += float(np.linalg.norm(b - a))
+    return None
 
 
 def euclidean_matrix(points: np.ndarray) -> np.ndarray:

@@ -36,6 +36,7 @@ def world_record(layout: Layout, cfg: Config, materials: dict, num_triangles: in
         "ceiling_height": layout.ceiling_height,
         "door_height": layout.door_height,
         "wall_thickness": layout.wall_thickness,
+        "robot_radius": cfg.world.robot_radius,  # the occupancy grid's obstacles grown by it
         "texture_extent": cfg.world.texture_extent,
         **uneven,
         "entrance": {
