@@ -25,7 +25,7 @@ def replan(cfg: config_mod.Config, world: dict, occupancy: dict, weights=(0.5,))
     rows = []
     for name, w in settings:
         pcfg = dataclasses.replace(cfg.plan, objective=name, makespan_weight=w)
-        records, plan = auction_plan.plan(dataclasses.replace(cfg, plan=pcfg), world, occupancy)
+        records, plan, _ = auction_plan.plan(dataclasses.replace(cfg, plan=pcfg), world, occupancy)
         rows.append(
             {
                 "objective": name,

@@ -30,7 +30,11 @@ def _world(args, cfg):
 def _plan(args, cfg):
     from pipeline import plan
 
-    plan.run(cfg)
+    if args.round is not None and args.round < 0:
+        raise InputError(f"--round: expected 0 or more, got {args.round}")
+    if args.previous is not None and args.round in (None, 0):
+        raise InputError("--previous: the last round's folder, for --round 1 and later")
+    plan.run(cfg, args.round, None if args.previous is None else Path(args.previous))
 
 
 def _render(args, cfg):
@@ -457,6 +461,20 @@ def build_parser() -> argparse.ArgumentParser:
                 dest=f"folder_{kind}",
                 help=f"the {kind} folder (default: the run's, {_LAYOUT[kind]}; relative to "
                 "--workdir)",
+            )
+        if name == "plan":
+            p.add_argument(
+                "--round",
+                type=int,
+                metavar="K",
+                help="an exploration round (plan.explore): every station so far, and "
+                "mission.npz, where the next round sets off",
+            )
+            p.add_argument(
+                "--previous",
+                metavar="DIR",
+                help="--round 1 and later: the last round's folder, with its plan/, map/ "
+                "(integrate) and floorplan/ (relative to --workdir)",
             )
         if name == "dense":
             p.add_argument("--config", metavar="FILE", help="run config (YAML)")

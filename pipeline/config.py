@@ -52,6 +52,7 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "evaluate_floorplan": (),
     "evaluate_measure": ("measure",),
     "evaluate_view": (),
+    "evaluate_explore": (),
     "evaluate_summary": ("targets",),
     "report": (),
 }
@@ -174,6 +175,15 @@ class FailureConfig:
 
 
 @dataclass(frozen=True)
+class ExploreConfig:
+    """Exploration rounds: the map's gaps planned as new stations, round after round."""
+
+    rounds: int  #: most capture rounds; 1: the mission's own stations alone
+    min_gain: float  #: stop once a round adds less than this share of the walls seen
+    budget_m: float | None  #: stop once the team has driven this far, m (None: no budget)
+
+
+@dataclass(frozen=True)
 class OdometryConfig:
     """Dead-reckoning noise."""
 
@@ -211,6 +221,7 @@ class PlanConfig:
     odometry: OdometryConfig  #: dead-reckoning noise
     knowledge: str = "oracle"  #: oracle | outline: what the planner knows of the building
     outline_error_m: float = 0.1  #: outline: std of each wall line's position error, m
+    explore: ExploreConfig = ExploreConfig(1, 0.02, None)  #: exploration rounds
 
 
 @dataclass(frozen=True)
@@ -521,6 +532,11 @@ class Config:
         return self.folder("floorplan")
 
     @property
+    def rounds_dir(self) -> Path:
+        """An exploring mission's rounds (``results/<run>/rounds``, one folder per round)."""
+        return self.folder("rounds")
+
+    @property
     def renders_dir(self) -> Path:
         """One folder per station's render (``renders/<run>``)."""
         return self.folder("renders")
@@ -550,6 +566,7 @@ FOLDERS = (
     "pairs",
     "map",
     "floorplan",
+    "rounds",
     "export",
     "measure",
     "query",
@@ -715,6 +732,11 @@ def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
     if "plan" not in sections:
         return
     plan = data["plan"]
+    if plan["explore"]["rounds"] > 1 and plan["mode"] != "auction":
+        raise ConfigError(
+            f"{source}: plan.explore.rounds: exploration plans new stations, which needs "
+            f"plan.mode auction"
+        )
     if plan["knowledge"] != "oracle" and plan["mode"] != "auction":
         raise ConfigError(
             f"{source}: plan.knowledge: {plan['knowledge']} plans the stations and routes, "

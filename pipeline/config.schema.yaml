@@ -295,6 +295,19 @@ properties:
         minimum: 0
         default: 0.1
         description: "knowledge outline: standard deviation of each wall line's position error across it, metres."
+      explore:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "Exploration in rounds (auction mode): after each round's capture the map is integrated, the walls it has not seen are planned as new stations from where the robots stand, and auctioned."
+        properties:
+          rounds: {type: integer, minimum: 1, default: 1, description: "Most capture rounds; 1: the mission's own stations alone, no exploration."}
+          min_gain: {type: number, minimum: 0, maximum: 1, default: 0.02, description: "Stop once a round adds less than this share of the walls' length to what the map has seen."}
+          budget_m:
+            type: [number, "null"]
+            exclusiveMinimum: 0
+            default: null
+            description: "Stop once the team has driven this far, metres (null: no budget)."
       deals:
         type: array
         items: {type: string, enum: [single, swap, bundle]}

@@ -144,6 +144,13 @@ COLUMNS = (
     Column("map_f1", "map F1 at 10 cm", lambda m: m["integrate"].get("map_f1_10cm"), 0.85, True),
     Column("wall_f1", "wall F1 at 10 cm", lambda m: m["floorplan"].get("wall_f1_10cm"), 0.85, True),
     Column(
+        "wall_completeness",
+        "the building's walls in the map at 10 cm (share)",
+        lambda m: m.get("explore", {}).get("wall_completeness_10cm"),
+        None,
+        True,
+    ),
+    Column(
         "rooms_found",
         "rooms found (share)",
         lambda m: rooms_found(m["floorplan"]),
@@ -175,6 +182,9 @@ def mission_row(results_dir: Path) -> dict:
         if not path.is_file():
             raise InputError(f"{path}: not found (the mission has not finished)")
         metrics[stage] = read_json(path)
+    explore = results_dir / "metrics" / "explore.json"  # absent from runs before it existed
+    if explore.is_file():
+        metrics["explore"] = read_json(explore)
     values = {}
     for c in COLUMNS:
         v = c.read(metrics)

@@ -507,6 +507,34 @@ def test_a_planning_only_mission_runs_to_its_report(tmp_path):
         assert (report / src).is_file(), src
 
 
+def test_an_exploring_mission_plans_each_round_from_the_last_rounds_map(tmp_path):
+    """configs/tiny_explore.yaml: round 0 on the outline, then round 1's stations for the walls
+    round 0's map missed, rendered once planned; the mission's plan is the last round's."""
+    config = REPO / "configs" / "tiny_explore.yaml"
+    proc = _snakemake(tmp_path, config)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    run = tmp_path / "results" / "tiny_explore"
+    r0 = read_json(run / "rounds" / "0" / "plan" / "stations.json")["stations"]
+    r1 = read_json(run / "rounds" / "1" / "plan" / "stations.json")["stations"]
+    final = read_json(run / "plan" / "stations.json")["stations"]
+    assert r1[: len(r0)] == r0 and final == r1
+    new = [s["id"] for s in r1[len(r0) :]]
+    assert new and all(i.startswith("e1s") for i in new)
+    for s in final:  # every station rendered, from the plan of the round that planned it
+        assert (tmp_path / "renders" / "tiny_explore" / s["id"] / "left.png").is_file()
+    assert (run / "rounds" / "0" / "map" / "global.ply").is_file()
+    assert not (run / "rounds" / "1" / "map").exists()  # the last round's map is the mission's
+    explore = read_json(run / "metrics" / "explore.json")
+    assert explore["num_rounds"] == 2 and explore["stop"] == "plan.explore.rounds: 2 rounds done"
+    first, last = explore["rounds"]
+    assert last["driven_m"] > first["driven_m"]
+    assert last["wall_completeness_10cm"] > first["wall_completeness_10cm"] + 0.05
+    assert read_json(run / "metrics" / "plan.json")["routes"]["collision_free"]
+    html = (tmp_path / "reports" / "tiny_explore" / "index.html").read_text()
+    assert 'id="explore"' in html and "assets/explore.png" in html
+    assert _planned_jobs(tmp_path, config) == {}  # the rounds stand as they are
+
+
 def test_the_workflow_lints_clean():
     """`snakemake --lint` finds nothing but the missing conda/container directives (the
     workflow installs into one venv, `make setup`)."""

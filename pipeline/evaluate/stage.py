@@ -21,6 +21,7 @@ STAGES = (
     "floorplan",
     "measure",
     "view",
+    "explore",
     "summary",
 )
 
@@ -47,6 +48,8 @@ def run(cfg: Config, stage: str) -> Path:
         from pipeline.evaluate.measure import measure_metrics as compute
     elif stage == "view":
         from pipeline.evaluate.view import view_metrics as compute
+    elif stage == "explore":
+        from pipeline.evaluate.explore import explore_metrics as compute
     elif stage == "summary":
         from pipeline.evaluate.summary import summary_metrics as compute
     else:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -26,6 +27,7 @@ log = logging.getLogger(__name__)
 
 ODOMETRY_DRAWS = 256
 DOORWAY_OFFSET = 0.6  # a hidden room's known observation point stands this far out of its door
+ROUND_MIN_WALL_M = 0.5  # an exploration round's station must see this much wall not seen
 
 
 def _free_cells(costs: GridCosts) -> np.ndarray:
@@ -57,8 +59,9 @@ class StationPlanner:
     made since, new ones to see what stations that became unreachable were to see.
     """
 
-    def __init__(self, cfg: Config, walls: list[dict]):
+    def __init__(self, cfg: Config, walls: list[dict], prefix: str = ""):
         self.cfg = cfg
+        self.prefix = prefix  # of the station ids: a later round's ("e1": e1s00, ...)
         self.faces = np.array([[*w["p0"], *w["p1"]] for w in walls if not w["jamb"]])
         self.all_faces = np.array([[*w["p0"], *w["p1"]] for w in walls])
         self.points, self.normals, self.lengths = st.wall_samples(self.faces, 0.25)
@@ -67,6 +70,8 @@ class StationPlanner:
 
     def _choose(self, costs: GridCosts, covered: np.ndarray, cap: int) -> tuple[list[dict], float]:
         pcfg = self.cfg.plan
+        # a later round looks for every wall not seen, a station for at least ROUND_MIN_WALL_M
+        fraction, least = (pcfg.coverage, 0.0) if not self.prefix else (1.0, ROUND_MIN_WALL_M)
         centres = _lattice(_free_cells(costs), pcfg.candidate_spacing)
         cands = st.candidates(
             centres,
@@ -79,10 +84,10 @@ class StationPlanner:
             self.cfg.camera.hfov,
             *pcfg.range,
         )
-        chosen, share = st.greedy_cover(cands, self.lengths, pcfg.coverage, cap, covered)
+        chosen, share = st.greedy_cover(cands, self.lengths, fraction, cap, covered, least)
         new = []
         for c in chosen:
-            sid = f"s{len(self.stations):02d}"
+            sid = f"{self.prefix}s{len(self.stations):02d}"
             self.stations[sid] = {
                 "id": sid,
                 "left": c.left,
@@ -100,16 +105,19 @@ class StationPlanner:
         )
         return new, share
 
-    def plan(self, costs: GridCosts) -> tuple[list[dict], float]:
-        """The mission's stations, and the share of the walls' length they see."""
-        covered = np.zeros(len(self.lengths), dtype=bool)
-        return self._choose(costs, covered, self.cfg.plan.max_stations)
+    def plan(self, costs: GridCosts, seen: np.ndarray | None = None) -> tuple[list[dict], float]:
+        """The mission's stations, and the share of the walls' length seen with them.
+
+        ``seen``: the wall samples already seen (a later round's: by the map).
+        """
+        self.seen = np.zeros(len(self.lengths), dtype=bool) if seen is None else seen
+        return self._choose(costs, self.seen, self.cfg.plan.max_stations)
 
     def replace(self, lost: list[str], costs: GridCosts) -> list[TaskSpec]:
         """Stations standing in for ``lost`` ones, chosen on ``costs``' map."""
         self.lost |= set(lost)
         kept = [s for sid, s in self.stations.items() if sid not in self.lost]
-        covered = np.zeros(len(self.lengths), dtype=bool)
+        covered = self.seen.copy()
         for s in kept:
             covered[s["seen"]] = True
         new, _ = self._choose(costs, covered, self.cfg.plan.max_stations - len(kept))
@@ -165,8 +173,13 @@ def observation_points(
     return tasks
 
 
-def priors(cfg: Config, result: MissionResult, starts: dict, yaws: dict, rng) -> tuple[dict, dict]:
+def priors(
+    cfg: Config, result: MissionResult, starts: dict, yaws: dict, rng, start_beliefs=None
+) -> tuple[dict, dict, dict]:
     """Dead reckoning along the legs driven: believed poses and each robot's odometer log.
+
+    ``start_beliefs``: per robot, its (draws, 3) believed start poses (a later round's);
+    None: every robot knows its start.
 
     Returns:
         ``{(robot, slot): (draws, 3)}`` believed poses at every reached slot, and per
@@ -174,18 +187,30 @@ def priors(cfg: Config, result: MissionResult, starts: dict, yaws: dict, rng) ->
         ``"s03"`` and ``"left"``, ``"c01"`` and None; both None for a leg cut short by
         a stop or spent waiting for a partner) with the distance and the turn
         the robot's own odometer counted: what the integrate stage may know of the
-        motion between two viewpoints.
+        motion between two viewpoints; and per robot where it ended, its true pose
+        and its (draws, 3) believed ones.
     """
     o = cfg.plan.odometry
     noise = OdometryNoise(
         o.trans_std, math.radians(o.yaw_std_per_m_deg), math.radians(o.yaw_std_per_rad_deg)
     )
-    out, log_ = {}, {}
+    out, log_, ends = {}, {}, {}
     slots = result.market.slots
     for r in result.market.robots:
         legs = result.legs[r]
+        start = (start_beliefs or {}).get(r)
         beliefs = dead_reckon(
-            starts[r], [(path, yaws.get(slot)) for path, slot in legs], noise, rng, ODOMETRY_DRAWS
+            starts[r],
+            [(path, yaws.get(slot)) for path, slot in legs],
+            noise,
+            rng,
+            ODOMETRY_DRAWS,
+            start,
+        )
+        ends[r] = (
+            (beliefs[-1].pose, beliefs[-1].ends)
+            if beliefs
+            else (np.array(starts[r], dtype=float), start if start is not None else None)
         )
         log_[r] = []
         for (_, slot), b in zip(legs, beliefs, strict=True):
@@ -199,7 +224,7 @@ def priors(cfg: Config, result: MissionResult, starts: dict, yaws: dict, rng) ->
                     "turned_rad": b.turned,
                 }
             )
-    return out, log_
+    return out, log_, ends
 
 
 def room_openings(world: dict, reach: float) -> dict[str, list[np.ndarray]]:
@@ -261,11 +286,23 @@ def known_map(cfg: Config, world: dict, occupancy: dict, starts: dict) -> tuple[
     return {"walls": plan_outline["walls"], "grid": grid}, plan_outline
 
 
-def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
-    """Stations and plan records of an auctioned mission."""
+@dataclass
+class RoundStart:
+    """Where an exploration round sets off: the last round's end (`pipeline.plan.explore`)."""
+
+    index: int  #: the round, 1 for the first after the mission's own
+    time: float  #: the mission clock, s
+    poses: dict[str, tuple[float, float, float]]  #: the robots still alive: true poses
+    beliefs: dict[str, np.ndarray | None]  #: their (draws, 3) believed poses
+    known: np.ndarray  #: the team's map on the occupancy grid's cells
+    walls: list[dict]  #: the walls the stations are to see
+    seen: object  #: callable (wall sample points (S, 2)) -> (S,) bool, seen by the map
+    sensed: np.ndarray  #: the building's occupied cells the robots met in earlier rounds
+
+
+def _starts(cfg: Config, world: dict, costs: GridCosts) -> dict:
+    """Each robot's start pose ``(x, y, yaw)``, given or at the entrance."""
     pcfg = cfg.plan
-    t0 = time.perf_counter()
-    costs = GridCosts(occupancy["grid"], occupancy["origin"], float(occupancy["resolution"]))
     if not pcfg.robots:
         raise ConfigError(f"{cfg.path}: plan.robots: auction mode needs at least one robot")
     starts = {}
@@ -298,36 +335,70 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
             raise ConfigError(
                 f"{cfg.path}: failures.robots[{i}].robot: {f.robot!r} is not in plan.robots"
             )
-    rng = np.random.default_rng(pcfg.seed)
+    return starts
+
+
+def plan(
+    cfg: Config, world: dict, occupancy: dict, start: RoundStart | None = None
+) -> tuple[list[dict], dict, dict] | None:
+    """Stations, plan record and end state of an auctioned mission, or of a later round.
+
+    A round (``start``) plans stations on its map for the walls the map has not seen,
+    from where the robots stand; None when it finds none to add. The end state: the
+    robots' true and believed poses, the team's map, the clock (`RoundStart`'s).
+    """
+    pcfg = cfg.plan
+    t0 = time.perf_counter()
+    if start is None:
+        costs = GridCosts(occupancy["grid"], occupancy["origin"], float(occupancy["resolution"]))
+        starts = _starts(cfg, world, costs)
+        known, plan_outline = known_map(cfg, world, occupancy, starts)
+        rng = np.random.default_rng(pcfg.seed)
+        failures = {f.robot: f.time for f in cfg.failures.robots}
+    else:
+        starts = start.poses
+        known, plan_outline = {"walls": start.walls, "grid": start.known}, None
+        rng = np.random.default_rng([pcfg.seed, start.index])
+        # a robot due to fail while the last round's map was made fails as this one starts
+        failures = {
+            f.robot: max(f.time, start.time) for f in cfg.failures.robots if f.robot in starts
+        }
+    ids = list(starts)
     # 1. Tasks, on what the planner knows: stereo stations and observation points.
-    known, plan_outline = known_map(cfg, world, occupancy, starts)
     costs = GridCosts(known["grid"], occupancy["origin"], float(occupancy["resolution"]))
-    planner = StationPlanner(cfg, known["walls"])
-    stations, share = planner.plan(costs) if pcfg.generate_stations else ([], 0.0)
+    planner = StationPlanner(cfg, known["walls"], "" if start is None else f"e{start.index}")
+    seen = None if start is None else start.seen(planner.points)
+    stations, share = planner.plan(costs, seen) if pcfg.generate_stations else ([], 0.0)
     tasks = [TaskSpec(s["id"], "station", (s["left"][:2], s["right"][:2])) for s in stations]
-    tasks += observation_points(cfg, world, costs, rng)
-    if not tasks:
-        raise ConfigError(
-            f"{cfg.path}: plan: auction mode produced no tasks (no stations, no cities)"
-        )
+    if start is None:
+        tasks += observation_points(cfg, world, costs, rng)
+        if not tasks:
+            raise ConfigError(
+                f"{cfg.path}: plan: auction mode produced no tasks (no stations, no cities)"
+            )
+    elif not tasks:
+        return None
     # 2. The mission: market, schedule, failures, discoveries.
     # a robot "reaches a doorway" when it comes this close to the opening
     reach = DOORWAY_OFFSET + 0.1
-    doors = room_openings(world, reach)
+    doors = room_openings(world, reach) if start is None else {}
     mission = Mission(
         Oracle(costs),
         ids,
         np.array([starts[r][:2] for r in ids]),
         tasks,
         doors,
-        {f.robot: f.time for f in cfg.failures.robots},
+        failures,
         pcfg.speed,
         pcfg.dwell,
         set(pcfg.deals),
         pcfg.objective,
         pcfg.makespan_weight,
-        world=None if plan_outline is None else occupancy,
+        # the robots drive in the building wherever the planner's map is not the GT's
+        world=None if pcfg.knowledge == "oracle" and start is None else occupancy,
         replace=planner.replace if pcfg.generate_stations else None,
+        start_time=0.0 if start is None else start.time,
+        sensed=None if start is None else start.sensed,
     )
     result = mission.run()
     m = result.market
@@ -338,7 +409,9 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
     for i, slot in enumerate(m.slots):
         if slot.side is not None:
             yaws[i] = by_id[slot.task][slot.side][2]
-    beliefs, odometer = priors(cfg, result, starts, yaws, rng)
+    beliefs, odometer, ends = priors(
+        cfg, result, starts, yaws, rng, None if start is None else start.beliefs
+    )
     slot_index = {(s.task, s.side): i for i, s in enumerate(m.slots)}
     mount_bounds, mount_std = error_bounds(cfg, world)
     records = []
@@ -384,7 +457,7 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
             if m.objective.weight == 0.0
             else references.near_optimal(D, len(ids), time_limit_s=2.0, objective=m.objective)
         )
-    failed_at = {f.robot: f.time for f in cfg.failures.robots if f.robot not in m.alive}
+    failed_at = {r: t for r, t in failures.items() if r not in m.alive}
     plan_rec = {
         "mode": "auction",
         "metric": "grid",
@@ -449,7 +522,14 @@ def plan(cfg: Config, world: dict, occupancy: dict) -> tuple[list[dict], dict]:
         "plan_seconds": plan_seconds,
         "log": m.log,
     }
-    return records, plan_rec
+    end = {
+        "time": result.makespan,
+        "poses": {r: ends[r][0] for r in ids if r in m.alive},
+        "beliefs": {r: ends[r][1] for r in ids if r in m.alive},
+        "known": mission.oracle.grid.grid,
+        "sensed": mission.sensed,
+    }
+    return records, plan_rec, end
 
 
 def _visit_order(result: MissionResult, robot: str) -> list[str]:

@@ -127,6 +127,8 @@ class Mission:
         makespan_weight: float = 0.5,
         world: dict | None = None,
         replace=None,
+        start_time: float = 0.0,
+        sensed: np.ndarray | None = None,
     ):
         """An event-driven mission.
 
@@ -134,7 +136,10 @@ class Mission:
         it) when the robots plan on another (``oracle``'s grid): routes are driven in it.
         ``replace``: ``(lost task ids, the map's GridCosts) -> [TaskSpec]``, new tasks
         standing in for those that became unreachable, auctioned at once.
+        ``start_time``: the mission clock when the robots set off (a later round's).
+        ``sensed``: the building's occupied cells the robots found before (earlier rounds).
         """
+        self.t0 = start_time
         self.oracle = oracle
         self.world = world
         self.replace = replace
@@ -162,11 +167,18 @@ class Mission:
             self.market.kinds = set(kinds)
         self.revealed = {t.id for t in tasks if t.hidden_in is None}
         self.hidden_rooms = {t.hidden_in for t in tasks if t.hidden_in is not None}
-        self.start_times = {r: 0.0 for r in robots}
+        self.start_times = {r: start_time for r in robots}
+        self.market.time = start_time
         self.result = MissionResult(self.market, self.points, travelled={r: 0.0 for r in robots})
         self.result.legs = {r: [] for r in robots}
         self.unreachable: dict[str, str] = {}  # task -> why no robot can reach it
-        self.appeared_at: dict[str, float] = {t.id: 0.0 for t in tasks if t.hidden_in is None}
+        # the building's occupied cells the robots found (met on a route, sensed there)
+        if world is None:
+            self.sensed = None
+        else:
+            shape = world["grid"].shape
+            self.sensed = np.zeros(shape, dtype=bool) if sensed is None else sensed.copy()
+        self.appeared_at = {t.id: start_time for t in tasks if t.hidden_in is None}
 
     # ------------------------------------------------------------ helpers
 
@@ -255,6 +267,8 @@ class Mission:
                 if hit is None:
                     continue
                 length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+                if length <= 0.0:
+                    continue
                 stop = max(0.0, hit - 0.25 * w["resolution"])  # short of it, on a free cell
                 t = depart + stop / length * (arrive - depart)
                 if best is None or t < best[0]:
@@ -272,6 +286,7 @@ class Mission:
         ).reshape(h, wd, 2)
         near = np.linalg.norm(centres - xy, axis=2) <= SENSE_RANGE_M
         new = near & (w["grid"] != cv.FREE) & (grid == cv.FREE)
+        self.sensed |= new
         if new.any():
             known = grid.copy()
             known[new] = cv.OCCUPIED
@@ -416,6 +431,9 @@ class Mission:
         for task in self.tasks:
             if task in self.revealed:
                 self._award(task)
+        held = {m.slots[s].task for tour in m.tours.values() for s in tour}
+        for task in sorted(self.revealed - held):  # no robot can reach it from the start
+            self.unreachable[task] = "no route to it on the map the robots made"
         self.result.greedy_cost, self.result.greedy_value = m.team_cost(), m.team_value()
         self._snapshot("greedy")
         m.trade()
@@ -490,7 +508,8 @@ class Mission:
         times = sch.repair_deadlocks(m, self.start_times, self.speed, self.dwell)
         self._stop_all(max(times.values(), default=m.time) + self.dwell, times)
         self.result.makespan = (
-            max((d["time"] for d in self.result.done.values()), default=0.0) + self.dwell
+            max((d["time"] for d in self.result.done.values()), default=self.t0 - self.dwell)
+            + self.dwell
         )
         return self.result
 

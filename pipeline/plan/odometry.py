@@ -51,6 +51,7 @@ class LegBelief:
     """
 
     ends: np.ndarray  #: (draws, 3) believed (x, y, yaw) at the end of the leg
+    pose: np.ndarray  #: (3,) the true pose there
     distance: float  #: metres the odometer counted over the leg (draw 0)
     turned: float  #: radians the robot believes it turned over the leg, in absolute value
 
@@ -61,6 +62,7 @@ def dead_reckon(
     noise: OdometryNoise,
     rng: np.random.Generator,
     draws: int = 256,
+    belief: np.ndarray | None = None,
 ) -> list[LegBelief]:
     """Believed poses at the end of each leg, for ``draws`` noise realisations.
 
@@ -71,12 +73,14 @@ def dead_reckon(
         noise: noise model.
         rng: seeded generator.
         draws: number of realisations; draw 0 is the one reported as the belief.
+        belief: (draws, 3) believed start poses, where the robot does not know its start
+            exactly (a later round's: the last round's believed end); None: ``start``.
 
     Returns:
         Per leg, its believed end poses and draw 0's odometer readings.
     """
     true_pose = np.array(start, dtype=np.float64)
-    belief = np.tile(true_pose, (draws, 1))
+    belief = np.tile(true_pose, (draws, 1)) if belief is None else np.array(belief, dtype=float)
     out = []
     distance = turned = 0.0
 
@@ -108,7 +112,7 @@ def dead_reckon(
             turn(final_yaw)
         ends = belief.copy()
         ends[:, 2] = cv.wrap_angle(ends[:, 2])
-        out.append(LegBelief(ends, distance, turned))
+        out.append(LegBelief(ends, true_pose.copy(), distance, turned))
         distance = turned = 0.0
     return out
 

@@ -142,15 +142,45 @@ def _plan_record(stations: list[dict]) -> dict:
     }
 
 
-def run(cfg: Config) -> dict[str, Path]:
-    """Plan the mission and write ``stations.json`` and ``plan.json``."""
+def run(
+    cfg: Config, round_index: int | None = None, previous: Path | None = None
+) -> dict[str, Path]:
+    """Plan the mission and write ``stations.json`` and ``plan.json``.
+
+    ``round_index``: an exploration round's plan (`pipeline.plan.explore`), every station
+    so far and ``mission.npz``; ``previous``: the last round's folder (plan/, map/,
+    floorplan/), for rounds after the first.
+
+    Raises:
+        ConfigError: rounds without ``plan.explore.rounds`` > 1, or a round after the first
+            without ``previous``.
+    """
     world_dir = cfg.world_dir
     world = read_json(world_dir / "world.json")  # the world stage must have run
     occupancy = read_occupancy(world_dir / "occupancy.npz")  # the world stage's
-    if cfg.plan.mode == "auction":
+    state = None
+    if round_index is not None:
+        from pipeline.plan import auction_plan, explore
+
+        if cfg.plan.explore.rounds < 2:
+            raise ConfigError(
+                f"{cfg.path}: plan.explore.rounds: {cfg.plan.explore.rounds}; --round plans an "
+                f"exploration round, which needs 2 or more"
+            )
+        if round_index == 0:
+            stations, plan_rec, end = auction_plan.plan(cfg, world, occupancy)
+            plan_rec["explore"] = explore.first_round(plan_rec, stations, cfg)
+            state = explore.state_arrays(end)
+        elif previous is None:
+            raise ConfigError(f"--round {round_index}: needs --previous, the last round's folder")
+        else:
+            stations, plan_rec, state = explore.plan_round(
+                cfg, world, occupancy, Path(previous), round_index
+            )
+    elif cfg.plan.mode == "auction":
         from pipeline.plan import auction_plan
 
-        stations, plan_rec = auction_plan.plan(cfg, world, occupancy)
+        stations, plan_rec, _ = auction_plan.plan(cfg, world, occupancy)
     else:
         stations = manual_stations(cfg, world, occupancy)
         if not stations:
@@ -167,5 +197,7 @@ def run(cfg: Config) -> dict[str, Path]:
     with staged_outputs(cfg.plan_dir) as tmp:
         write_stations(tmp, camera, stations)
         write_json(tmp / "plan.json", plan_rec)
+        if state is not None:
+            np.savez_compressed(tmp / "mission.npz", **state)
     log.info("plan: %d stations (%s mode)", len(stations), cfg.plan.mode)
     return {"stations": cfg.plan_dir / "stations.json", "plan": cfg.plan_dir / "plan.json"}

@@ -179,10 +179,12 @@ def greedy_cover(
     fraction: float,
     max_stations: int,
     covered: np.ndarray | None = None,
+    min_gain: float = 0.0,
 ) -> tuple[list[StationCandidate], float]:
     """Pick stations greedily by newly covered wall length.
 
     ``covered``: the wall samples stations already chosen see (none if not given).
+    ``min_gain``: the least new wall length, metres, a station must see to be picked.
 
     Returns:
         (chosen stations, covered share of the total wall length, theirs and ``covered``).
@@ -193,7 +195,7 @@ def greedy_cover(
     while covered @ lengths < fraction * total and len(chosen) < max_stations:
         gains = [float(lengths[c.seen][~covered[c.seen]].sum()) for c in cands]
         best = int(np.argmax(gains)) if gains else -1
-        if best < 0 or gains[best] <= 1e-9:
+        if best < 0 or gains[best] <= max(min_gain, 1e-9):
             break
         chosen.append(cands[best])
         covered[cands[best].seen] = True

@@ -26,6 +26,7 @@ from pipeline.report.figures import (  # noqa: E402
     draw_deal_timeline,
     draw_dense_error,
     draw_depth_error,
+    draw_exploration,
     draw_floorplan_overlay,
     draw_snapshot,
     draw_top_view,
@@ -130,6 +131,9 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
     floorplan = _metrics(cfg, "floorplan")
     measure = _metrics(cfg, "measure")
     views = _metrics(cfg, "view")
+    # absent from a metrics folder evaluated before the exploration's metrics existed
+    explore_path = cfg.metrics_dir / "explore.json"
+    explore = read_json(explore_path) if explore_path.is_file() else None
     out_dir = cfg.report_dir
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, undefined=jinja2.StrictUndefined
@@ -142,6 +146,8 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
         draw_top_view(world, render["stations"], render["camera"], assets / "topview.png")
         shutil.copy(world["preview"], assets / "world_preview.png")
         draw_tours(world, plan, assets / "tours.png")
+        if explore and explore.get("status") == "ok":
+            draw_exploration(explore, assets / "explore.png")
         draw_deal_timeline(plan, assets / "deals.png")
         renegotiation = []
         snaps = plan["snapshots"]
@@ -243,6 +249,7 @@ def run(cfg: Config, effective: str | Path | None = None) -> Path:
             floorplan=floorplan,
             measure=measure,
             view=views,
+            explore=explore,
             benchmarks=summary["benchmarks"],
             metrics_dir=str(cfg.metrics_dir),
         )

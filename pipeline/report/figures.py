@@ -168,6 +168,34 @@ def draw_tours(world: dict, plan: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def draw_exploration(explore: dict, path: Path) -> None:
+    """The map's wall completeness and the floor plan's wall F1 against distance, by round."""
+    rounds = explore["rounds"]
+    d = [r["driven_m"] for r in rounds]
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    ax.plot(d, [r["wall_completeness_10cm"] for r in rounds], "-o", label="wall completeness")
+    f1 = [(x, r["wall_f1_10cm"]) for x, r in zip(d, rounds, strict=True) if r["wall_f1_10cm"]]
+    if f1:
+        ax.plot(*zip(*f1, strict=True), "-s", label="floor plan wall F1")
+    for x, r in zip(d, rounds, strict=True):
+        ax.annotate(
+            f"round {r['round']}",
+            (x, r["wall_completeness_10cm"]),
+            fontsize=7,
+            xytext=(3, -10),
+            textcoords="offset points",
+        )
+    ax.set_xlabel("distance driven by the team (m)")
+    ax.set_ylabel("at 10 cm")
+    ax.set_ylim(0, 1)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_title(f"exploration on {explore['knowledge']}: {explore['num_rounds']} round(s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100, metadata={"Software": None})
+    plt.close(fig)
+
+
 def draw_snapshot(world: dict, plan: dict, snap: dict, path: Path) -> None:
     """Planned tours at one moment, as straight lines from each robot through its tasks."""
     fig, ax = _plan_axes(world, snap["label"])

@@ -19,7 +19,7 @@ from pipeline.plan.mission import Mission, Oracle, TaskSpec
 from pipeline.vision.routes import GridCosts, first_blocked, string_pull
 from pipeline.world import groundtruth
 from pipeline.world.layout import generate
-from tests.plan.test_plan import _auction_cfg, tiny_world  # noqa: F401 (a fixture)
+from tests.plan.test_plan import _auction_cfg
 
 LAYOUTS = [("corridor", 4, 6), ("branched", 5, 2), ("hall", 4, 5)]
 
@@ -151,7 +151,7 @@ def test_a_task_on_an_obstacle_is_reported_unreachable_and_a_stand_in_is_auction
 
 
 def test_an_outline_mission_on_the_tiny_world_drives_clear_and_accounts_for_every_task(
-    tiny_world,  # noqa: F811
+    tiny_world,
     tiny_cfg,
 ):
     cfg = _auction_cfg(tiny_cfg, knowledge="outline", outline_error_m=0.1)

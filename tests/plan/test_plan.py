@@ -14,13 +14,6 @@ from pipeline.config import ConfigError, FailureConfig, MountErrorConfig, RobotC
 from pipeline.io import read_json, read_occupancy, read_stations
 
 
-@pytest.fixture
-def tiny_world(tiny_run, tiny_cfg, tmp_path, monkeypatch):
-    shutil.copytree(tiny_run / tiny_cfg.world_dir, tmp_path / tiny_cfg.world_dir)
-    monkeypatch.chdir(tmp_path)
-    return tmp_path
-
-
 def _auction_cfg(cfg, failures=(), **plan_changes):
     robots = (RobotConfig("r0", 0.5, 1.0), RobotConfig("r1", 3.0, 1.0), RobotConfig("r2", 2.0, 0.6))
     pcfg = dataclasses.replace(cfg.plan, mode="auction", robots=robots, **plan_changes)

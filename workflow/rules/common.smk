@@ -109,12 +109,46 @@ def write_stage_config(stage, path, log):
         f.write(f"{path}: sha1 {hashlib.sha1(text.encode()).hexdigest()}\n")
 
 
+#: The missions that explore in rounds (plan.explore.rounds > 1; workflow/rules/explore.smk).
+EXPLORING = [run for run, cfg in MISSIONS.items() if cfg["plan"]["explore"]["rounds"] > 1]
+
+
+def station_ids(stations_file):
+    """The station ids of a plan checkpoint's stations.json."""
+    # the file's own open() retrieves it first under a storage plugin
+    with stations_file.open() as f:
+        return [s["id"] for s in json.load(f)["stations"]]
+
+
 def planned_stations(wildcards):
     """Station ids, known once the plan checkpoint has run (the run's plan's source's)."""
-    # the file's own open() retrieves it first under a storage plugin
-    plan_run = SOURCES[wildcards.run]["plan"]
-    with checkpoints.plan.get(run=plan_run).output.stations.open() as f:
-        return [s["id"] for s in json.load(f)["stations"]]
+    if wildcards.run in EXPLORING:
+        return station_ids(checkpoints.explore_plan.get(run=wildcards.run).output.stations)
+    return station_ids(checkpoints.plan.get(run=SOURCES[wildcards.run]["plan"]).output.stations)
+
+
+def station_round(station):
+    """The exploration round that planned a station: ``e<k>s<nn>`` in round k, else 0."""
+    m = re.fullmatch(r"e(\d+)s\d+", station)
+    return int(m.group(1)) if m else 0
+
+
+def station_plan(pattern):
+    """Input function: the plan's file ``pattern`` that holds the station.
+
+    An exploring mission's station is in the plan of the round that planned it (its
+    final plan is made from the renders that station leads to).
+    """
+
+    def files(wildcards):
+        path = declared(pattern)
+        if wildcards.run in EXPLORING:
+            name = os.path.basename(str(path))
+            return f"results/{wildcards.run}/rounds/{station_round(wildcards.station)}/plan/{name}"
+        return expand(path, run=wildcards.run)
+
+    files.pattern = pattern  # what the rule reads (share.smk's graph of the jobs)
+    return files
 
 
 def declared(path):
@@ -142,7 +176,7 @@ def station_files(pattern):
     return files
 
 
-STAGES = ["world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan", "measure", "view"]
+STAGES = ["world", "plan", "render", "calibrate", "sparse", "dense", "integrate", "floorplan", "measure", "view", "explore"]
 PER_STATION = ["render", "calibrate", "compare_calibrate", "sparse", "dense", "compare_dense"]
 
 
@@ -150,7 +184,11 @@ def benchmark_files(wildcards):
     """Every job's benchmark file (the report's runtime table)."""
     stations = planned_stations(wildcards)
     bench = BENCH.format(run=wildcards.run)
-    files = [f"{bench}/{s}.tsv" for s in STAGES if s not in PER_STATION]
+    files = [f"{bench}/{s}.tsv" for s in STAGES if s not in PER_STATION and s != "explore"]
+    if wildcards.run in EXPLORING:  # every round's plan, and its map and floor plan but the last's
+        last = explored_rounds(wildcards.run)
+        files += [f"{bench}/rounds/{k}/plan.tsv" for k in range(last + 1)]
+        files += [f"{bench}/rounds/{k}/{s}.tsv" for k in range(last) for s in ("integrate", "floorplan")]
     files += [f"{bench}/{s}.tsv" for s in ("viewpoints", "render_views")]
     files += [f"{bench}/{s}/{station}.tsv" for s in PER_STATION for station in stations]
     return files + [f"{bench}/evaluate_{s}.tsv" for s in STAGES]
@@ -160,8 +198,13 @@ def benchmark_files(wildcards):
 
 #: Each run's own rules, never shared: they name the run (its stage configs, its metrics
 #: with the run and the paths of its figures, its report) or read every job's benchmark.
+#: An exploring mission's rounds and its plan are its own too: its later rounds depend on
+#: its maps, so on every stage's config (share.smk keeps only its world shared).
 def own_rule(name):
-    return name in ("stage_config", "report") or name.startswith("evaluate_")
+    return (
+        name in ("stage_config", "report", "plan_round", "integrate_round", "floorplan_round", "explore_plan")
+        or name.startswith("evaluate_")
+    )
 
 
 def plain_path(path):
@@ -186,7 +229,11 @@ def read_pattern(item):
 
 def rule_reads():
     """Per rule: the rules whose outputs its inputs are (the stage configs aside)."""
-    made_by = {plain_path(o): r.name for r in workflow.rules for o in r.output}
+    made_by = {}
+    for r in workflow.rules:  # a file an own rule makes too (explore_plan's) is the other's
+        for o in r.output:
+            if not own_rule(r.name) or plain_path(o) not in made_by:
+                made_by[plain_path(o)] = r.name
     reads = {}
     for r in workflow.rules:
         if own_rule(r.name) or r.name == "all" or not r.output:
@@ -214,7 +261,7 @@ def copy_from(rule_name):
     return inputs
 
 
-def copy_outputs(input, output, log, source):
+def copy_outputs(input, output, log, source, note="shared: copied from run"):
     """Copy a shared job's outputs (files or folders) from the run that made them."""
     for name, dst in output.items():
         src = input[name]
@@ -224,4 +271,66 @@ def copy_outputs(input, output, log, source):
         else:
             shutil.copyfile(src, dst)
     with open(log, "w") as f:
-        f.write(f"shared: copied from run {source}\n")
+        f.write(f"{note} {source}\n")
+
+
+# ---- an exploring mission's rounds (explore.smk)
+
+ROUND = f"{RESULTS}/rounds/{{round}}"
+
+
+def explored_rounds(run):
+    """The round that ended the exploration (planning each one up to it)."""
+    k = 0
+    while True:
+        with checkpoints.plan_round.get(run=run, round=k).output.plan.open() as f:
+            if json.load(f)["explore"]["done"]:
+                return k
+        k += 1
+
+
+def previous_round(wildcards):
+    """Round k-1's plan, map and floor plan, for round k > 0."""
+    k = int(wildcards.round)
+    if k == 0:
+        return {}
+    prev = f"results/{wildcards.run}/rounds/{k - 1}"
+    return {
+        "previous_plan": f"{prev}/plan/plan.json",
+        "previous_stations": f"{prev}/plan/stations.json",
+        "previous_stations_gt": f"{prev}/plan/stations_gt.json",
+        "previous_state": f"{prev}/plan/mission.npz",
+        "previous_map": f"{prev}/map/integrate.json",
+        "previous_cloud": f"{prev}/map/global.ply",
+        "previous_floorplan": f"{prev}/floorplan/traversable.npz",
+    }
+
+
+def round_station_files(pattern):
+    """Input function: ``pattern`` (with ``{station}``) for every station of the round's plan."""
+
+    def files(wildcards):
+        stations = station_ids(
+            checkpoints.plan_round.get(run=wildcards.run, round=wildcards.round).output.stations
+        )
+        return expand(declared(pattern), run=wildcards.run, station=stations)
+
+    files.pattern = pattern
+    return files
+
+
+def last_round_plan(wildcards):
+    """The plan of the round that ended the exploration."""
+    out = checkpoints.plan_round.get(run=wildcards.run, round=explored_rounds(wildcards.run)).output
+    return {"stations": out.stations, "stations_gt": out.stations_gt, "plan": out.plan}
+
+
+def explore_round_maps(wildcards):
+    """The maps and floor plans of an exploring mission's rounds before its last mapped one."""
+    if wildcards.run not in EXPLORING:
+        return []
+    with checkpoints.explore_plan.get(run=wildcards.run).output.plan.open() as f:
+        rounds = json.load(f)["explore"]["rounds"]
+    mapped = [r["round"] for r in rounds if r["stations"] or r["round"] == 0][:-1]
+    names = ("map/integrate.json", "map/global.ply", "floorplan/floorplan.json")
+    return [f"results/{wildcards.run}/rounds/{k}/{name}" for k in mapped for name in names]

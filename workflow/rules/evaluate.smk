@@ -265,6 +265,34 @@ rule evaluate_view:
         "colony evaluate --config {input.config} {params.folders} --stage view > {log} 2>&1"
 
 
+# Round by round (one round for a mission that does not explore): how much of the
+# building's walls the map holds, the floor plan's wall F1, distance and time.
+rule evaluate_explore:
+    input:
+        config=stage_config("evaluate_explore"),
+        plan=rules.plan.output.plan,
+        world=rules.world.output.world,
+        gt=rules.world.output.floorplan,
+        info=rules.integrate.output.info,
+        cloud=rules.integrate.output.cloud,
+        floorplan=rules.floorplan.output.plan,
+        rounds=explore_round_maps,
+    output:
+        metrics=f"{RESULTS}/metrics/explore.json",
+    params:
+        folders=folders(world="input.world:1", plan="input.plan:1", map="input.info:1", floorplan="input.floorplan:1", rounds="input.rounds:3", metrics="output.metrics:1"),
+    log:
+        f"{LOGS}/evaluate_explore.log",
+    benchmark:
+        f"{BENCH}/evaluate_explore.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "colony evaluate --config {input.config} {params.folders} --stage explore > {log} 2>&1"
+
+
 # The scorecard against the run's targets, the casualties and the jobs' runtimes.
 rule evaluate_summary:
     input:

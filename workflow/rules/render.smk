@@ -4,8 +4,8 @@ rule render:
         world=rules.world.output.world,
         parts=rules.world.output.parts,
         textures=rules.world.output.textures,
-        stations=rules.plan.output.stations,
-        stations_gt=rules.plan.output.stations_gt,
+        stations=station_plan(rules.plan.output.stations),
+        stations_gt=station_plan(rules.plan.output.stations_gt),
     output:
         left=f"{RENDERS}/{{station}}/left.png",
         right=f"{RENDERS}/{{station}}/right.png",

@@ -5,6 +5,8 @@
 if len(MISSIONS) > 1:
     READS = rule_reads()
     SOURCES = colony_study.sources(MISSIONS, READS)
+    for _run in EXPLORING:  # its stations come from its maps: only its world may be shared
+        SOURCES[_run] = {name: src if name == "world" else _run for name, src in SOURCES[_run].items()}
 else:  # a mission: every job its own
     READS = {}
     SOURCES = {run: {r.name: run for r in workflow.rules} for run in MISSIONS}

@@ -1,0 +1,45 @@
+# The default mission explored on the operator's outline (plan.knowledge: outline): the
+# building's spaces, doors and walls, no furniture, each wall line 0.1 m off. Round 0's
+# stations are chosen to see the outline's walls; the robots map the furniture they meet
+# and the market re-plans round it; after each round the map is integrated and the walls
+# it has not seen become the next round's stations (plan.explore), until a round adds
+# less than 2 % of the walls or the third round is done. All else as configs/default.yaml.
+run: explore
+world:
+  seed: 2026
+  num_rooms: 4
+  room_width: [4.5, 6.0]
+  room_depth: [4.5, 6.0]
+  posters_per_room: [4, 8]
+camera:
+  width: 640
+  height: 480
+  hfov_deg: 60
+render:
+  # 16 samples per pixel denoised by OIDN: a quarter of the path tracing of 64 plain
+  # samples, and nearer the converged image (docs/config.md, render.denoiser)
+  spp: 16
+  denoiser: oidn
+  # one indirect bounce fewer than the schema's 4: a fifth less time rendering, every score
+  # within a few thousandths (docs/config.md, render.max_depth)
+  max_depth: 3
+plan:
+  mode: auction
+  seed: 0
+  baseline: 1.0
+  coverage: 0.9
+  robots:
+    - {id: r0, x: 0.5, y: 0.6}
+    - {id: r1, x: 0.5, y: 1.4}
+    - {id: r2, x: 10.0, y: 0.6}
+    - {id: r3, x: 10.0, y: 1.4}
+  knowledge: outline
+  explore: {rounds: 3}
+# no left-right check (a second match, right to left) in the dense stage nor in the
+# calibration's refinement: SGBM's uniqueness and speckle filters, the edge and the hole-rim
+# checks drop nearly all it drops, for 37-42 % of the matching time (docs/config.md,
+# dense.lr_max_diff)
+calibrate:
+  refine_stereo: {lr_max_diff: null}
+dense:
+  lr_max_diff: null

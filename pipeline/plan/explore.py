@@ -1,0 +1,262 @@
+"""Exploration in rounds (``plan.explore``): the map's gaps as new stations.
+
+Round 0 is the mission as planned on what the planner knows (`plan.knowledge`).
+After each round's capture the workflow integrates every station so far into a
+map and cuts its floor plan; the next round then reads that map:
+
+- which of the walls the planner knows (the outline's, or the GT's under
+  ``oracle``) the map has seen: a wall sample is seen where map points stand
+  within `seen_tolerance` of it across the floor, between `SEEN_BAND_M`;
+- where a robot may drive: the team's map at the end of the last round (what the
+  planner knew, and the obstacles the robots met), with the map's traversability
+  grid over it (its free and occupied cells; the obstacles met stay);
+
+and plans stations for the walls not seen (`auction_plan.StationPlanner`), which
+are auctioned to the robots where they stand (the simulator routes each from where
+it truly is; its dead reckoning, so its stations' priors, goes on from its believed
+pose of the last round's end). The rounds stop at ``plan.explore.rounds``, once the
+team has driven ``budget_m``, once a round added less than ``min_gain`` of the
+walls' length to what the map has seen, or when no station sees a wall not seen.
+
+Each round's plan folder holds every station so far (its ``stations.json`` is the
+last round's with the new ones after them), the plan record of the whole mission
+so far with an ``explore`` block (a line per round), and ``mission.npz``: where the
+next round sets off (true and believed poses, the team's map).
+"""
+
+from __future__ import annotations
+
+import copy
+import logging
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from pipeline import conventions as cv
+from pipeline.config import Config
+from pipeline.io import InputError, read_json, read_occupancy, read_ply_points, read_stations
+from pipeline.plan import outline
+from pipeline.plan.auction_plan import ODOMETRY_DRAWS, RoundStart
+
+log = logging.getLogger(__name__)
+
+SEEN_BAND_M = (0.2, 2.0)  # heights of the map points that show a wall
+SEEN_TOLERANCE_M = 0.15  # a wall sample is seen with map points this near, plus the outline's error
+ROBOT_CLEARANCE_CELLS = 1.5  # the cells a robot stands on are free, whatever the map says
+
+
+def seen_tolerance(cfg: Config) -> float:
+    """How near a wall sample map points must be to show it, metres."""
+    pcfg = cfg.plan
+    return SEEN_TOLERANCE_M + (3.0 * pcfg.outline_error_m if pcfg.knowledge == "outline" else 0.0)
+
+
+def known_walls(cfg: Config, world: dict) -> list[dict]:
+    """The walls the planner knows: the outline's, or the building's under ``oracle``."""
+    pcfg = cfg.plan
+    if pcfg.knowledge == "outline":
+        return outline.outline(world, pcfg.outline_error_m, pcfg.seed)["walls"]
+    return world["walls"]
+
+
+def map_points(round_dir: Path) -> np.ndarray:
+    """The integrated map's points in `SEEN_BAND_M` ((N, 3); none if its integration failed)."""
+    info = read_json(round_dir / "map" / "integrate.json")
+    if info.get("status") == "failed":
+        return np.empty((0, 3))
+    pts, _ = read_ply_points(round_dir / "map" / "global.ply", colours=False)
+    lo, hi = SEEN_BAND_M
+    return pts[(pts[:, 2] >= lo) & (pts[:, 2] <= hi)]
+
+
+def seen_by(points: np.ndarray, tolerance: float):
+    """A callable: which of the (S, 2) wall samples the map ``points`` show."""
+    tree = cKDTree(points[:, :2]) if len(points) else None
+
+    def seen(samples: np.ndarray) -> np.ndarray:
+        if tree is None:
+            return np.zeros(len(samples), dtype=bool)
+        return np.isfinite(tree.query(samples, distance_upper_bound=tolerance)[0])
+
+    return seen
+
+
+def round_start(cfg: Config, world: dict, occupancy: dict, previous: Path, index: int):
+    """Where round ``index`` sets off, from the last round's folder (plan/, map/, floorplan/)."""
+    state = np.load(previous / "plan" / "mission.npz")
+    rec = read_json(previous / "plan" / "plan.json")
+    sensed = state["sensed"]
+    integrated = read_json(previous / "map" / "integrate.json").get("status") != "failed"
+    if cfg.plan.knowledge == "oracle":  # the planner knows the building; the map adds nothing
+        known = occupancy["grid"].copy()
+    else:
+        known = state["known"].copy()
+        if integrated:  # a failed map's floor plan is made of nothing
+            trav = cv.resampled(
+                read_occupancy(previous / "floorplan" / "traversable.npz"),
+                occupancy,
+                outside=cv.UNKNOWN,
+            )
+            known[trav == cv.FREE] = cv.FREE
+            known[trav == cv.OCCUPIED] = cv.OCCUPIED
+        res = float(occupancy["resolution"])
+        h, w = known.shape
+        iy, ix = np.mgrid[0:h, 0:w]
+        centres = cv.grid_to_world(np.stack([ix.ravel(), iy.ravel()], 1), occupancy["origin"], res)
+        centres = centres.reshape(h, w, 2)
+        for pose in state["poses"]:  # where a robot stands is free, whatever the map's points say
+            known[np.linalg.norm(centres - pose[:2], axis=2) <= ROBOT_CLEARANCE_CELLS * res] = 0
+        known[sensed] = cv.OCCUPIED  # what the robots met stays
+    robots = [str(r) for r in state["robots"]]
+    return RoundStart(
+        index=index,
+        time=float(rec["makespan"]),
+        poses={r: tuple(map(float, p)) for r, p in zip(robots, state["poses"], strict=True)},
+        beliefs=dict(zip(robots, state["beliefs"], strict=True)),
+        known=known,
+        walls=known_walls(cfg, world),
+        seen=seen_by(map_points(previous), seen_tolerance(cfg)),
+        sensed=sensed,
+    )
+
+
+def seen_share(cfg: Config, world: dict, start: RoundStart) -> float:
+    """Share of the known walls' length the map shows."""
+    from pipeline.plan.stations import wall_samples
+
+    faces = np.array([[*w["p0"], *w["p1"]] for w in start.walls if not w["jamb"]])
+    points, _, lengths = wall_samples(faces, 0.25)
+    return float(lengths[start.seen(points)].sum() / lengths.sum())
+
+
+def stop_reason(cfg: Config, rec: dict, share: float) -> str | None:
+    """Why the exploration ends before round ``len(rounds)``, or None."""
+    e = cfg.plan.explore
+    rounds = rec["explore"]["rounds"]
+    if e.budget_m is not None and rec["team_cost"] >= e.budget_m:
+        return f"plan.explore.budget_m: {rec['team_cost']:.1f} m driven of {e.budget_m:g}"
+    before = rounds[-1]["wall_seen_share_before"]
+    if before is not None and share - before < e.min_gain:
+        return (
+            f"plan.explore.min_gain: the last round added {share - before:.3f} of the walls "
+            f"seen, less than {e.min_gain:g}"
+        )
+    return None
+
+
+def state_arrays(end: dict) -> dict[str, np.ndarray]:
+    """``mission.npz``'s arrays from an auction plan's end state."""
+    robots = sorted(end["poses"])
+    draws = [end["beliefs"][r] for r in robots]
+    poses = [end["poses"][r] for r in robots]
+    return {
+        "robots": np.array(robots, dtype=str),
+        "poses": np.array(poses, dtype=float).reshape(-1, 3),
+        "beliefs": np.array(
+            [
+                d if d is not None else np.tile(p, (ODOMETRY_DRAWS, 1))
+                for d, p in zip(draws, poses, strict=True)
+            ]
+        ).reshape(len(robots), ODOMETRY_DRAWS, 3),
+        "known": end["known"],
+        "sensed": end["sensed"]
+        if end["sensed"] is not None
+        else np.zeros(end["known"].shape, dtype=bool),
+    }
+
+
+def first_round(rec: dict, stations: list[dict], cfg: Config) -> dict:
+    """Round 0's ``explore`` block."""
+    return {
+        "rounds": [
+            {
+                "round": 0,
+                "stations": [s["id"] for s in stations],
+                "wall_seen_share_before": None,
+                "driven_m": rec["team_cost"],
+                "time_s": rec["makespan"],
+            }
+        ],
+        "done": cfg.plan.explore.rounds == 1,
+        "stop": "plan.explore.rounds: 1" if cfg.plan.explore.rounds == 1 else None,
+    }
+
+
+def merged(
+    cfg: Config, prev: dict, rec: dict | None, stations: list[dict], share: float, stop: str | None
+) -> dict:
+    """The plan record of the mission so far: the last round's, this round's after it.
+
+    The last round ``plan.explore.rounds`` allows ends the exploration (``done``).
+    """
+    out = copy.deepcopy(prev)
+    entry = {
+        "round": len(prev["explore"]["rounds"]),
+        "stations": [s["id"] for s in stations],
+        "wall_seen_share_before": share,
+    }
+    if rec is not None:
+        alive = {r["id"]: r for r in rec["robots"]}
+        for r in out["robots"]:
+            if r["id"] in alive and alive[r["id"]]["failed_at"] is not None:
+                r["failed_at"] = alive[r["id"]]["failed_at"]
+        out["tasks"] += rec["tasks"]
+        for key in ("tours", "paths", "odometry"):
+            for r, items in rec[key].items():
+                out[key].setdefault(r, []).extend(items)
+        for r, d in rec["travelled"].items():
+            out["travelled"][r] = out["travelled"].get(r, 0.0) + d
+        out["team_cost"] = float(sum(out["travelled"].values()))
+        out["makespan"] = max(prev["makespan"], rec["makespan"])
+        for key in ("events", "snapshots", "log"):
+            out[key] += rec[key]
+        out["plan_seconds"] += rec["plan_seconds"]
+        k, new = out["knowledge"], rec["knowledge"]
+        k["blocked"] += new["blocked"]
+        k["cells_mapped"] += new["cells_mapped"]
+        k["unreachable"] += new["unreachable"]
+        for key in ("stations", "stand_ins", "captured"):
+            out["coverage"][key] += rec["coverage"][key]
+        for r, books in rec["accounts"].items():
+            mine = out["accounts"].setdefault(r, dict.fromkeys(books, 0.0))
+            for key, value in books.items():
+                mine[key] += value
+    entry |= {"driven_m": out["team_cost"], "time_s": out["makespan"]}
+    out["explore"]["rounds"].append(entry)
+    if stop is None and len(out["explore"]["rounds"]) >= cfg.plan.explore.rounds:
+        stop = f"plan.explore.rounds: {cfg.plan.explore.rounds} rounds done"
+    out["explore"]["done"] = stop is not None
+    out["explore"]["stop"] = stop
+    return out
+
+
+def plan_round(cfg: Config, world: dict, occupancy: dict, previous: Path, index: int):
+    """Round ``index``: (every station so far, the mission's plan record, its end state)."""
+    from pipeline.plan import auction_plan
+
+    prev = read_json(previous / "plan" / "plan.json")
+    if prev.get("explore", {}).get("done"):
+        raise InputError(
+            f"{previous / 'plan' / 'plan.json'}: the exploration ended there "
+            f"({prev['explore']['stop']}): no round follows it"
+        )
+    stations = read_stations(previous / "plan", truth=True)["stations"]
+    state = dict(np.load(previous / "plan" / "mission.npz"))
+    start = round_start(cfg, world, occupancy, previous, index)
+    share = seen_share(cfg, world, start)
+    stop = stop_reason(cfg, prev, share) or (None if start.poses else "no robot is left")
+    planned = None if stop else auction_plan.plan(cfg, world, occupancy, start)
+    if stop is None and planned is None:
+        stop = "no station sees a wall the map has not seen"
+    if planned is None:
+        log.info("round %d: none (%s); the map sees %.1f%% of the walls", index, stop, 100 * share)
+        return stations, merged(cfg, prev, None, [], share, stop), state
+    records, rec, end = planned
+    log.info(
+        "round %d: %d stations for the walls not seen (the map sees %.1f%% of them)",
+        index,
+        len(records),
+        100 * share,
+    )
+    return stations + records, merged(cfg, prev, rec, records, share, None), state_arrays(end)

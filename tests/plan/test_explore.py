@@ -1,0 +1,125 @@
+"""Exploration rounds (plan.explore): the walls a round's map has not seen become the next
+round's stations, planned from where the robots stand."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from pipeline import conventions as cv
+from pipeline import plan
+from pipeline.config import ConfigError, ExploreConfig
+from pipeline.evaluate.explore import wall_completeness, wall_surface
+from pipeline.io import (
+    read_json,
+    read_occupancy,
+    read_stations,
+    write_json,
+    write_occupancy,
+    write_ply,
+)
+from tests.plan.test_plan import _auction_cfg
+
+
+def _cfg(tiny_cfg, **explore):
+    cfg = _auction_cfg(tiny_cfg, knowledge="outline", coverage=0.5)
+    e = dataclasses.replace(cfg.plan.explore, **{"rounds": 3, **explore})
+    return dataclasses.replace(cfg, plan=dataclasses.replace(cfg.plan, explore=e))
+
+
+def _round(cfg, work, k):
+    """Plan round k into results/<run>/rounds/<k>/plan."""
+    rounds = work / "results" / cfg.run / "rounds"
+    plan.run(cfg.with_folders(plan=rounds / str(k) / "plan"), k, rounds / str(k - 1) if k else None)
+    return rounds / str(k)
+
+
+def _map(cfg, round_dir, keep):
+    """A made-up map of a round: points on the GT walls that ``keep`` (x, y) -> bool passes,
+    and a traversability grid knowing the GT floor there."""
+    world = read_json(cfg.world_dir / "world.json")
+    pts = wall_surface(world)
+    pts = pts[keep(pts[:, :2])]
+    (round_dir / "map").mkdir(parents=True, exist_ok=True)
+    write_ply(round_dir / "map" / "global.ply", pts)
+    write_json(round_dir / "map" / "integrate.json", {"status": "ok", "reason": None})
+    occ = read_occupancy(cfg.world_dir / "occupancy.npz")
+    h, w = occ["grid"].shape
+    iy, ix = np.mgrid[0:h, 0:w]
+    xy = cv.grid_to_world(np.stack([ix.ravel(), iy.ravel()], 1), occ["origin"], occ["resolution"])
+    grid = np.where(keep(xy).reshape(h, w), occ["grid"], cv.UNKNOWN).astype(np.uint8)
+    (round_dir / "floorplan").mkdir(parents=True, exist_ok=True)
+    write_occupancy(
+        round_dir / "floorplan" / "traversable.npz", grid, occ["origin"], occ["resolution"]
+    )
+    return pts
+
+
+def test_a_round_plans_stations_for_the_walls_its_map_has_not_seen(tiny_world, tiny_cfg):
+    cfg = _cfg(tiny_cfg)
+    r0 = _round(cfg, tiny_world, 0)
+    rec0 = read_json(r0 / "plan" / "plan.json")
+    assert rec0["explore"]["rounds"][0]["stations"] and not rec0["explore"]["done"]
+    first = read_stations(r0 / "plan", truth=True)["stations"]
+    _map(cfg, r0, lambda xy: xy[:, 1] < 0)  # the map holds the walls south of y = 0
+    r1 = _round(cfg, tiny_world, 1)
+    rec1 = read_json(r1 / "plan" / "plan.json")
+    after = read_stations(r1 / "plan", truth=True)["stations"]
+    assert after[: len(first)] == first  # round 0's stations as they were
+    new = after[len(first) :]
+    assert new and all(s["id"].startswith("e1s") for s in new)
+    # they look north, at the walls the map has not seen
+    assert np.mean([s["target"][1] > 0 for s in new]) >= 0.75
+    entry = rec1["explore"]["rounds"][1]
+    assert entry["stations"] == [s["id"] for s in new]
+    assert 0.0 < entry["wall_seen_share_before"] < 0.8
+    assert rec1["team_cost"] > rec0["team_cost"] and rec1["makespan"] > rec0["makespan"]
+    # the robots set off where they stood, at the round's start
+    for r in ("r0", "r1"):
+        assert rec1["paths"][r][len(rec0["paths"][r])][0] == pytest.approx(rec0["paths"][r][-1][-1])
+    assert min(s["capture_time"] for s in new) > rec0["makespan"]
+    # every task of the mission so far is done or reported unreachable
+    lost = {u["task"] for u in rec1["knowledge"]["unreachable"]}
+    assert {t["id"] for t in rec1["tasks"] if not t["done"]} == lost
+    # a map that shows every wall ends the exploration
+    _map(cfg, r1, lambda xy: np.ones(len(xy), dtype=bool))
+    r2 = _round(cfg, tiny_world, 2)
+    rec2 = read_json(r2 / "plan" / "plan.json")
+    assert rec2["explore"]["done"] and rec2["explore"]["rounds"][2]["stations"] == []
+    assert rec2["explore"]["stop"] == "no station sees a wall the map has not seen"
+    assert read_stations(r2 / "plan")["stations"] == read_stations(r1 / "plan")["stations"]
+    with pytest.raises(Exception, match="the exploration ended there"):
+        _round(cfg, tiny_world, 3)
+
+
+def test_the_rounds_stop_at_their_budget_and_their_count(tiny_world, tiny_cfg):
+    cfg = _cfg(tiny_cfg, budget_m=1.0)
+    r0 = _round(cfg, tiny_world, 0)
+    _map(cfg, r0, lambda xy: xy[:, 1] < 0)
+    rec = read_json(_round(cfg, tiny_world, 1) / "plan" / "plan.json")
+    assert rec["explore"]["done"] and rec["explore"]["stop"].startswith("plan.explore.budget_m")
+    cfg = _cfg(tiny_cfg, rounds=2)
+    r0 = _round(cfg, tiny_world, 0)
+    _map(cfg, r0, lambda xy: xy[:, 1] < 0)
+    rec = read_json(_round(cfg, tiny_world, 1) / "plan" / "plan.json")
+    assert rec["explore"]["done"] and rec["explore"]["stop"] == "plan.explore.rounds: 2 rounds done"
+    assert rec["explore"]["rounds"][1]["stations"]  # the last round still captures
+
+
+def test_rounds_need_the_exploration_and_the_last_rounds_folder(tiny_world, tiny_cfg):
+    with pytest.raises(ConfigError, match="plan.explore.rounds: 1; --round"):
+        plan.run(_auction_cfg(tiny_cfg), 0)
+    with pytest.raises(ConfigError, match="--round 1: needs --previous"):
+        plan.run(_cfg(tiny_cfg), 1)
+    assert ExploreConfig(1, 0.02, None) == _auction_cfg(tiny_cfg).plan.explore
+
+
+def test_wall_completeness_counts_the_building_walls_the_map_holds():
+    world = {"walls": [{"p0": [0, 0], "p1": [2, 0], "height": 2.8}]}
+    surface = wall_surface(world)
+    assert len(surface) == 20 * 18 and surface[:, 2].min() > 0.2 and surface[:, 2].max() < 2.0
+    half = surface[surface[:, 0] < 1.0] + [0, 0.05, 0]  # 5 cm off the wall
+    assert wall_completeness(half, surface) == pytest.approx(0.5)
+    assert wall_completeness(half + [0, 0.1, 0], surface) == 0.0
+    assert json.dumps(wall_completeness(np.empty((0, 3)), surface)) == "0.0"
