@@ -547,6 +547,100 @@ def draw_parameters(table: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def exploration(results: Path, rows: list[dict]) -> dict[str, list[dict]]:
+    """Per building, each variant's rounds (``metrics/explore.json``) and final scores.
+
+    ``over_oracle``: its wall completeness and distance over those of the building's one
+    variant planned on the GT in one round (None where the building has not one).
+    """
+    out: dict[str, list[dict]] = {}
+    for r in rows:
+        path = results / r["run"] / "metrics" / "explore.json"
+        if r["status"] != "ok" or not path.is_file():
+            continue
+        e = read_json(path)
+        if e.get("status") != "ok":
+            continue
+        out.setdefault(r["building"], []).append(
+            {
+                "run": r["run"],
+                "setting": r["setting"],
+                "knowledge": e["knowledge"],
+                "rounds": e["rounds"],
+                "stop": e.get("stop"),
+                **{k: e[k] for k in ("wall_completeness_10cm", "wall_f1_10cm", "driven_m")},
+            }
+        )
+    for variants in out.values():
+        oracle = [v for v in variants if v["knowledge"] == "oracle" and len(v["rounds"]) == 1]
+        ref = oracle[0] if len(oracle) == 1 else None
+        for v in variants:
+            v["over_oracle"] = (
+                None
+                if ref is None
+                else {
+                    k: (v[k] / ref[k] if v[k] is not None and ref[k] else None)
+                    for k in ("wall_completeness_10cm", "driven_m")
+                }
+            )
+    return out
+
+
+def draw_exploration(curves: dict[str, list[dict]], path: Path) -> None:
+    """Per building, each variant's wall completeness against the distance, round by round."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(curves), figsize=(5 * len(curves), 3.4), squeeze=False)
+    for ax, (building, variants) in zip(axes[0], curves.items(), strict=True):
+        for v in variants:
+            d = [r["driven_m"] for r in v["rounds"]]
+            c = [r["wall_completeness_10cm"] for r in v["rounds"]]
+            ax.plot(d, c, "-o", ms=4, label=f"{v['setting']} ({v['knowledge']})")
+        ax.set_title(building, fontsize=9)
+        ax.set_xlabel("distance driven by the team (m)")
+        ax.set_ylabel("the building's walls in the map")
+        ax.set_ylim(0, 1)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def exploration_html(curves: dict[str, list[dict]]) -> str:
+    """The page's section on the exploration: the figure and the final scores."""
+    if not curves:
+        return ""
+
+    def ratio(v, key):
+        r = (v["over_oracle"] or {}).get(key)
+        return "–" if r is None else f"{r:.2f}"
+
+    body = "".join(
+        f"<tr><th>{escape(b)}</th><td style='text-align:left'>{escape(v['setting'])}</td>"
+        f"<td style='text-align:left'>{escape(v['knowledge'])}</td><td>{len(v['rounds'])}</td>"
+        f"<td>{v['wall_completeness_10cm']:.3f}</td><td>{ratio(v, 'wall_completeness_10cm')}</td>"
+        f"<td>{'–' if v['wall_f1_10cm'] is None else format(v['wall_f1_10cm'], '.3f')}</td>"
+        f"<td>{v['driven_m']:.1f}</td><td>{ratio(v, 'driven_m')}</td>"
+        f"<td style='text-align:left'>{escape(v['stop'] or '')}</td></tr>"
+        for b, variants in curves.items()
+        for v in variants
+    )
+    return (
+        "<h2>The building in the map, against the distance driven</h2>"
+        "<p>Each variant's rounds (<code>metrics/explore.json</code>): the share of the "
+        "building's GT walls within 10 cm of a map point, over the whole building; "
+        '"/ oracle": over the building\'s variant planned on the GT in one round.</p>'
+        '<p><img src="exploration.png" alt="wall completeness against distance"></p>'
+        "<table><tr><th>building</th><th>variant</th><th>knowledge</th><th>rounds</th>"
+        "<th>walls in the map</th><th>/ oracle</th><th>wall F1</th><th>driven (m)</th>"
+        f"<th>/ oracle</th><th>ended by</th></tr>{body}</table>"
+    )
+
+
 PAGE = """<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>colony study — {name}</title>
 <style>body {{ font-family: system-ui, sans-serif; margin: 1.5em auto; max-width: 1200px; }}
@@ -561,6 +655,7 @@ metrics files ({metrics}). A red cell misses its evaluation target.</p>
 <p>{cost}</p>
 {jobs}
 {params}
+{exploration}
 <h2>Best setting per score</h2>
 <p>The setting with the best median over its buildings; a setting with a building
 without a value is left out of that score.</p>
@@ -580,8 +675,8 @@ def _td(c, v) -> str:
     return f"<td{cls}>{_fmt(c, v)}</td>"
 
 
-def html(record: dict, rows: list[dict], params: dict, best: dict, cost: dict) -> str:
-    """The study's page."""
+def html(record: dict, rows: list[dict], params: dict, best: dict, cost: dict, curves=None) -> str:
+    """The study's page (``curves``: `exploration`'s)."""
     heads = "".join(f"<th>{escape(c.label)}</th>" for c in study_columns())
     sections = []
     for param, table in params.items():
@@ -659,6 +754,7 @@ def html(record: dict, rows: list[dict], params: dict, best: dict, cost: dict) -
         ),
         jobs=f"<table><tr><th>rule</th><th>jobs run</th><th>jobs copied</th></tr>{jobs}</table>",
         params="".join(sections),
+        exploration=exploration_html(curves or {}),
         best=f"<table><tr><th>score</th><th>setting</th><th>its keys → median</th></tr>"
         f"{best_rows}</table>",
         variants=f"<table><tr><th>variant</th><th>building</th><th>settings</th>{heads}</tr>"
@@ -684,6 +780,7 @@ def write_report(record_path: Path) -> Path:
     params = by_parameter(rows, record["params"])
     best = best_settings(rows)
     cost = job_seconds(results, record)
+    curves = exploration(results, rows)
     name = record["study"]
     write_json(
         results / name / "metrics" / "study.json",
@@ -694,13 +791,16 @@ def write_report(record_path: Path) -> Path:
             "by_parameter": params,
             "best": best,
             "cost": cost,
+            "exploration": curves,
         },
     )
     report_dir = results.parent / "reports" / name
     with staged_outputs(report_dir, replace_dir=True) as tmp:
         for param, table in params.items():
             draw_parameters(table, tmp / _figure_name(param))
-        (tmp / "index.html").write_text(html(record, rows, params, best, cost))
+        if curves:
+            draw_exploration(curves, tmp / "exploration.png")
+        (tmp / "index.html").write_text(html(record, rows, params, best, cost, curves))
     log.info("study %s: %s", name, report_dir / "index.html")
     return report_dir / "index.html"
 

@@ -10,7 +10,7 @@ import yaml
 
 from pipeline import config as config_mod
 from pipeline import study
-from pipeline.io import read_json
+from pipeline.io import read_json, write_json
 
 from .conftest import REPO, TINY
 
@@ -194,6 +194,11 @@ def test_a_study_runs_its_variants_in_one_workflow_sharing_what_agrees(auction_s
     assert "param_failures.robots.png" in html
     assert (page.parent / "param_failures.robots.png").stat().st_size > 0
     assert escape(json.dumps([{"robot": "r2", "time": 20.0}])) in html  # the setting's value
+    # each variant's map against the whole building, one round each (neither explores)
+    (building,) = metrics["exploration"].values()
+    assert [len(v["rounds"]) for v in building] == [1, 1]
+    assert all(0 < v["wall_completeness_10cm"] <= 1 and v["over_oracle"] is None for v in building)
+    assert "exploration.png" in html and (page.parent / "exploration.png").stat().st_size > 0
 
 
 def test_the_study_is_up_to_date_once_run(auction_study):
@@ -236,3 +241,36 @@ def test_a_study_of_a_later_stage_shares_the_earlier_stages_jobs(tmp_path):
     assert stats["world"] == stats["share_world"] == stats["plan"] == stats["share_plan"] == "1"
     assert stats["evaluate_world"] == stats["evaluate_plan"] == "2"
     assert "share_evaluate_world" not in stats
+
+
+def test_exploring_variants_are_scored_over_the_oracle_planned_one(tmp_path):
+    def variant(run, knowledge, rounds):
+        (tmp_path / run / "metrics").mkdir(parents=True)
+        rows = [
+            {"round": k, "driven_m": d, "wall_completeness_10cm": c}
+            for k, (d, c) in enumerate(rounds)
+        ]
+        write_json(
+            tmp_path / run / "metrics" / "explore.json",
+            {
+                "status": "ok",
+                "knowledge": knowledge,
+                "rounds": rows,
+                "stop": None,
+                "wall_completeness_10cm": rows[-1]["wall_completeness_10cm"],
+                "wall_f1_10cm": 0.9,
+                "driven_m": rows[-1]["driven_m"],
+            },
+        )
+        return {"run": run, "status": "ok", "building": "b", "setting": run}
+
+    rows = [
+        variant("oracle", "oracle", [(100.0, 0.8)]),
+        variant("explore", "outline", [(120.0, 0.6), (150.0, 0.76)]),
+    ]
+    curves = study.exploration(tmp_path, rows)
+    explore = next(v for v in curves["b"] if v["setting"] == "explore")
+    assert explore["over_oracle"]["wall_completeness_10cm"] == pytest.approx(0.95)
+    assert explore["over_oracle"]["driven_m"] == pytest.approx(1.5)
+    study.draw_exploration(curves, tmp_path / "e.png")
+    assert "/ oracle" in study.exploration_html(curves)
