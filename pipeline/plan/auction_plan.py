@@ -296,7 +296,7 @@ class RoundStart:
     beliefs: dict[str, np.ndarray | None]  #: their (draws, 3) believed poses
     known: np.ndarray  #: the team's map on the occupancy grid's cells
     walls: list[dict]  #: the walls the stations are to see
-    seen: object  #: callable (wall sample points (S, 2)) -> (S,) bool, seen by the map
+    seen: object  #: callable (wall samples (S, 2), their normals (S, 2)) -> (S,) bool
     sensed: np.ndarray  #: the building's occupied cells the robots met in earlier rounds
 
 
@@ -367,7 +367,7 @@ def plan(
     # 1. Tasks, on what the planner knows: stereo stations and observation points.
     costs = GridCosts(known["grid"], occupancy["origin"], float(occupancy["resolution"]))
     planner = StationPlanner(cfg, known["walls"], "" if start is None else f"e{start.index}")
-    seen = None if start is None else start.seen(planner.points)
+    seen = None if start is None else start.seen(planner.points, planner.normals)
     stations, share = planner.plan(costs, seen) if pcfg.generate_stations else ([], 0.0)
     tasks = [TaskSpec(s["id"], "station", (s["left"][:2], s["right"][:2])) for s in stations]
     if start is None:

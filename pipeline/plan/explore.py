@@ -5,8 +5,10 @@ After each round's capture the workflow integrates every station so far into a
 map and cuts its floor plan; the next round then reads that map:
 
 - which of the walls the planner knows (the outline's, or the GT's under
-  ``oracle``) the map has seen: a wall sample is seen where map points stand
-  within `seen_tolerance` of it across the floor, between `SEEN_BAND_M`;
+  ``oracle``) the map has seen: a wall sample is seen where at least
+  `SEEN_MIN_POINTS` map points between `SEEN_BAND_M` up, facing the way the wall
+  does (their normals within `SEEN_NORMAL_DEG`), stand within `seen_tolerance` of
+  it across the wall and `SEEN_ALONG_M` along it;
 - where a robot may drive: the team's map at the end of the last round (what the
   planner knew, and the obstacles the robots met), with the map's traversability
   grid over it (its free and occupied cells; the obstacles met stay);
@@ -35,21 +37,24 @@ from scipy.spatial import cKDTree
 
 from pipeline import conventions as cv
 from pipeline.config import Config
-from pipeline.io import InputError, read_json, read_occupancy, read_ply_points, read_stations
+from pipeline.io import InputError, read_json, read_occupancy, read_ply_vertices, read_stations
 from pipeline.plan import outline
 from pipeline.plan.auction_plan import ODOMETRY_DRAWS, RoundStart
 
 log = logging.getLogger(__name__)
 
 SEEN_BAND_M = (0.2, 2.0)  # heights of the map points that show a wall
-SEEN_TOLERANCE_M = 0.15  # a wall sample is seen with map points this near, plus the outline's error
+SEEN_TOLERANCE_M = 0.15  # across the wall, plus twice the outline's error
+SEEN_ALONG_M = 0.125  # along the wall: half the samples' spacing
+SEEN_NORMAL_DEG = 45.0
+SEEN_MIN_POINTS = 20
 ROBOT_CLEARANCE_CELLS = 1.5  # the cells a robot stands on are free, whatever the map says
 
 
 def seen_tolerance(cfg: Config) -> float:
     """How near a wall sample map points must be to show it, metres."""
     pcfg = cfg.plan
-    return SEEN_TOLERANCE_M + (3.0 * pcfg.outline_error_m if pcfg.knowledge == "outline" else 0.0)
+    return SEEN_TOLERANCE_M + (2.0 * pcfg.outline_error_m if pcfg.knowledge == "outline" else 0.0)
 
 
 def known_walls(cfg: Config, world: dict) -> list[dict]:
@@ -60,24 +65,47 @@ def known_walls(cfg: Config, world: dict) -> list[dict]:
     return world["walls"]
 
 
-def map_points(round_dir: Path) -> np.ndarray:
-    """The integrated map's points in `SEEN_BAND_M` ((N, 3); none if its integration failed)."""
+def map_points(round_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    """The integrated map's points in `SEEN_BAND_M` and their normals, (N, 3) each.
+
+    None where its integration failed.
+    """
     info = read_json(round_dir / "map" / "integrate.json")
     if info.get("status") == "failed":
-        return np.empty((0, 3))
-    pts, _ = read_ply_points(round_dir / "map" / "global.ply", colours=False)
+        return np.empty((0, 3)), np.empty((0, 3))
+    v = read_ply_vertices(round_dir / "map" / "global.ply")
+    pts = np.stack([v["x"], v["y"], v["z"]], axis=1).astype(float)
+    normals = np.stack([v["nx"], v["ny"], v["nz"]], axis=1).astype(float)
     lo, hi = SEEN_BAND_M
-    return pts[(pts[:, 2] >= lo) & (pts[:, 2] <= hi)]
+    keep = (pts[:, 2] >= lo) & (pts[:, 2] <= hi)
+    return pts[keep], normals[keep]
 
 
-def seen_by(points: np.ndarray, tolerance: float):
-    """A callable: which of the (S, 2) wall samples the map ``points`` show."""
+def seen_by(points: np.ndarray, normals: np.ndarray, tolerance: float):
+    """A callable: which wall samples the map's ``points`` (with their ``normals``) show.
+
+    It takes the (S, 2) samples and their (S, 2) inward normals, returns (S,) bool.
+    """
     tree = cKDTree(points[:, :2]) if len(points) else None
+    cos = np.cos(np.radians(SEEN_NORMAL_DEG))
 
-    def seen(samples: np.ndarray) -> np.ndarray:
+    def seen(samples: np.ndarray, inward: np.ndarray) -> np.ndarray:
+        out = np.zeros(len(samples), dtype=bool)
         if tree is None:
-            return np.zeros(len(samples), dtype=bool)
-        return np.isfinite(tree.query(samples, distance_upper_bound=tolerance)[0])
+            return out
+        near = tree.query_ball_point(samples, np.hypot(tolerance, SEEN_ALONG_M))
+        for i, (p, n, idx) in enumerate(zip(samples, inward, near, strict=True)):
+            if len(idx) < SEEN_MIN_POINTS:
+                continue
+            d = points[idx, :2] - p
+            along = np.array([-n[1], n[0]])
+            ok = (
+                (np.abs(d @ along) <= SEEN_ALONG_M)
+                & (np.abs(d @ n) <= tolerance)
+                & (normals[idx, :2] @ n >= cos)
+            )
+            out[i] = int(ok.sum()) >= SEEN_MIN_POINTS
+        return out
 
     return seen
 
@@ -116,7 +144,7 @@ def round_start(cfg: Config, world: dict, occupancy: dict, previous: Path, index
         beliefs=dict(zip(robots, state["beliefs"], strict=True)),
         known=known,
         walls=known_walls(cfg, world),
-        seen=seen_by(map_points(previous), seen_tolerance(cfg)),
+        seen=seen_by(*map_points(previous), seen_tolerance(cfg)),
         sensed=sensed,
     )
 
@@ -126,8 +154,8 @@ def seen_share(cfg: Config, world: dict, start: RoundStart) -> float:
     from pipeline.plan.stations import wall_samples
 
     faces = np.array([[*w["p0"], *w["p1"]] for w in start.walls if not w["jamb"]])
-    points, _, lengths = wall_samples(faces, 0.25)
-    return float(lengths[start.seen(points)].sum() / lengths.sum())
+    points, normals, lengths = wall_samples(faces, 0.25)
+    return float(lengths[start.seen(points, normals)].sum() / lengths.sum())
 
 
 def stop_reason(cfg: Config, rec: dict, share: float) -> str | None:

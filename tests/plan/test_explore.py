@@ -39,10 +39,17 @@ def _map(cfg, round_dir, keep):
     """A made-up map of a round: points on the GT walls that ``keep`` (x, y) -> bool passes,
     and a traversability grid knowing the GT floor there."""
     world = read_json(cfg.world_dir / "world.json")
-    pts = wall_surface(world)
-    pts = pts[keep(pts[:, :2])]
+    pts, normals = [], []
+    for w in world["walls"]:  # each face's surface, its normal to the free side (its left)
+        face = wall_surface({"walls": [w]})
+        (x0, y0), (x1, y1) = w["p0"], w["p1"]
+        n = np.array([y0 - y1, x1 - x0, 0.0]) / np.hypot(x1 - x0, y1 - y0)
+        pts.append(face)
+        normals.append(np.tile(n, (len(face), 1)))
+    pts, normals = np.vstack(pts), np.vstack(normals)
+    mine = keep(pts[:, :2])
     (round_dir / "map").mkdir(parents=True, exist_ok=True)
-    write_ply(round_dir / "map" / "global.ply", pts)
+    write_ply(round_dir / "map" / "global.ply", pts[mine], normals=normals[mine])
     write_json(round_dir / "map" / "integrate.json", {"status": "ok", "reason": None})
     occ = read_occupancy(cfg.world_dir / "occupancy.npz")
     h, w = occ["grid"].shape
@@ -53,7 +60,7 @@ def _map(cfg, round_dir, keep):
     write_occupancy(
         round_dir / "floorplan" / "traversable.npz", grid, occ["origin"], occ["resolution"]
     )
-    return pts
+    return pts[mine]
 
 
 def test_a_round_plans_stations_for_the_walls_its_map_has_not_seen(tiny_world, tiny_cfg):
