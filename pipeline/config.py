@@ -219,7 +219,7 @@ class PlanConfig:
     objective: str  #: distance | makespan | weighted
     makespan_weight: float  #: weighted: weight of the longest work
     odometry: OdometryConfig  #: dead-reckoning noise
-    knowledge: str = "oracle"  #: oracle | outline: what the planner knows of the building
+    knowledge: str = "oracle"  #: oracle | outline | none: what the planner knows of the building
     outline_error_m: float = 0.1  #: outline: std of each wall line's position error, m
     explore: ExploreConfig = ExploreConfig(1, 0.02, None)  #: exploration rounds
 
@@ -741,6 +741,14 @@ def _check_ranges(data: dict, source: str, sections: frozenset[str]) -> None:
         raise ConfigError(
             f"{source}: plan.knowledge: {plan['knowledge']} plans the stations and routes, "
             f"which needs plan.mode auction (manual stations are driven as listed)"
+        )
+    if plan["knowledge"] == "none" and (
+        plan["cities"] or plan["hidden_rooms"] or plan["hidden_cities"]
+    ):
+        raise ConfigError(
+            f"{source}: plan.knowledge: none knows no rooms, so plan.cities, "
+            f"plan.hidden_rooms and plan.hidden_cities (observation points in them) must be "
+            f"0, [] and 0"
         )
     if "failures" in sections:
         robots = {r["id"] for r in plan["robots"]} if plan["mode"] == "auction" else set()

@@ -287,9 +287,9 @@ properties:
         description: "objective weighted: weight of the longest robot's work against the total distance."
       knowledge:
         type: string
-        enum: [oracle, outline]
+        enum: [oracle, outline, none]
         default: oracle
-        description: "Auction mode: what the planner knows of the building. oracle: the GT walls and occupancy, furniture included; outline: the operator's approximate floor plan (spaces, doors and walls, no furniture, each wall line off by a seeded error of plan.outline_error_m), the robots mapping what they run into as they go."
+        description: "Auction mode: what the planner knows of the building. oracle: the GT walls and occupancy, furniture included; outline: the operator's approximate floor plan (spaces, doors and walls, no furniture, each wall line off by a seeded error of plan.outline_error_m), the robots mapping what they run into as they go; none: only the building within 1 m of each robot's start, the stations looking across the frontier of what is mapped (explore in rounds to go further)."
       outline_error_m:
         type: number
         minimum: 0
@@ -302,7 +302,7 @@ properties:
         description: "Exploration in rounds (auction mode): after each round's capture the map is integrated, the walls it has not seen are planned as new stations from where the robots stand, and auctioned."
         properties:
           rounds: {type: integer, minimum: 1, default: 1, description: "Most capture rounds; 1: the mission's own stations alone, no exploration."}
-          min_gain: {type: number, minimum: 0, maximum: 1, default: 0.02, description: "Stop once a round adds less than this share of the walls' length to what the map has seen."}
+          min_gain: {type: number, minimum: 0, maximum: 1, default: 0.02, description: "Stop once a round adds less than this share of the walls' length to what the map has seen (knowledge none: less than this share of the free floor known after it)."}
           budget_m:
             type: [number, "null"]
             exclusiveMinimum: 0

@@ -116,14 +116,16 @@ def test_an_edit_of_one_section_reruns_only_the_stages_that_read_it(tiny_workflo
     override.write_text("floorplan:\n  min_points: 30\n")
     jobs = _planned_jobs(tiny_workflow, TINY, override)
     # the floor plan's config and the whole effective config (the report shows it); what
-    # reads the floor plan (the objects cut beside its walls, the exports); the summary's
-    # scorecard holds their scores
+    # reads the floor plan (the objects cut beside its walls, the exports, the last
+    # round's wall F1 in the exploration's scores); the summary's scorecard holds their
+    # scores
     assert jobs == {
         "stage_config": 2,
         "floorplan": 1,
         "measure": 1,
         "export": 1,
         "evaluate_floorplan": 1,
+        "evaluate_explore": 1,
         "evaluate_measure": 1,
         "evaluate_summary": 1,
         "report": 1,

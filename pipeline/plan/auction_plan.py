@@ -12,11 +12,12 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from pipeline import conventions as cv
 from pipeline.config import Config, ConfigError
 from pipeline.io import space_doors, space_kind
-from pipeline.plan import outline, references
+from pipeline.plan import frontier, outline, references
 from pipeline.plan import stations as st
 from pipeline.plan.mission import SENSE_RANGE_M, Mission, MissionResult, Oracle, TaskSpec
 from pipeline.plan.mounts import error_bounds, viewpoint_record
@@ -42,6 +43,17 @@ def _is_free(costs: GridCosts):
     return check
 
 
+def _reached(costs: GridCosts, at) -> GridCosts:
+    """``costs`` on the free cells a robot at one of ``at`` (N, 2) can drive to, alone."""
+    labels, _ = ndimage.label(costs.free)  # 4-connected: a diagonal step cuts no corner
+    at = np.asarray(at, dtype=float).reshape(-1, 2)
+    ij = cv.world_to_grid(at, costs.origin, costs.resolution)
+    h, w = costs.free.shape
+    ours = {int(labels[iy, ix]) for ix, iy in ij if 0 <= iy < h and 0 <= ix < w} - {0}
+    grid = np.where(np.isin(labels, list(ours)), cv.FREE, cv.OCCUPIED).astype(np.uint8)
+    return GridCosts(grid, costs.origin, costs.resolution)
+
+
 def _lattice(points: np.ndarray, spacing: float) -> np.ndarray:
     """One point per ``spacing``-sized square, the one nearest its centre."""
     keys = np.floor(points / spacing).astype(np.int64)
@@ -57,32 +69,58 @@ class StationPlanner:
     ``walls``: wall faces laid out as world.json's (the building's, or the outline's).
     `plan` picks the mission's stations; `replace` picks, on the map the robots have
     made since, new ones to see what stations that became unreachable were to see.
+    Under ``plan.knowledge: none`` the walls are the team's map's frontier
+    (`pipeline.plan.frontier`): a station sees a frontier sample where both views see
+    the point `frontier.LOOK_M` past it, across the unknown, with only the known
+    obstacles in the way; their views meet at the range band's far end (``plan.range``),
+    each view's first `frontier.CLEAR_M` is known free floor (`frontier.clear_view`),
+    and each sees `frontier.MIN_SEEN_M` of the frontier at least.
     """
 
     def __init__(self, cfg: Config, walls: list[dict], prefix: str = ""):
         self.cfg = cfg
         self.prefix = prefix  # of the station ids: a later round's ("e1": e1s00, ...)
+        self.frontier = cfg.plan.knowledge == "none"
         self.faces = np.array([[*w["p0"], *w["p1"]] for w in walls if not w["jamb"]])
         self.all_faces = np.array([[*w["p0"], *w["p1"]] for w in walls])
         self.points, self.normals, self.lengths = st.wall_samples(self.faces, 0.25)
+        # what a station is to see of each sample, and the faces in its way
+        self.looks, self.occluders = self.points, self.all_faces
+        if self.frontier:
+            self.looks = self.points - frontier.LOOK_M * self.normals
+            self.occluders = np.array(
+                [[*w["p0"], *w["p1"]] for w in walls if w["jamb"]], dtype=float
+            ).reshape(-1, 4)
         self.stations: dict[str, dict] = {}  # id -> record, with the samples it sees
         self.lost: set[str] = set()
+        self.at = None  # where the robots stand as the mission starts (frontier stations)
 
     def _choose(self, costs: GridCosts, covered: np.ndarray, cap: int) -> tuple[list[dict], float]:
         pcfg = self.cfg.plan
-        # a later round looks for every wall not seen, a station for at least ROUND_MIN_WALL_M
-        fraction, least = (pcfg.coverage, 0.0) if not self.prefix else (1.0, ROUND_MIN_WALL_M)
-        centres = _lattice(_free_cells(costs), pcfg.candidate_spacing)
+        # a later round (and the frontier) looks for every wall not seen, a station for at
+        # least ROUND_MIN_WALL_M
+        later = bool(self.prefix) or self.frontier
+        fraction, least = (1.0, ROUND_MIN_WALL_M) if later else (pcfg.coverage, 0.0)
+        aim = 0.0
+        if self.frontier:  # nearly parallel views, across open space
+            least, aim = frontier.MIN_SEEN_M, pcfg.range[1]
+        spacing = frontier.SPACING_M if self.frontier else pcfg.candidate_spacing
+        if self.frontier and self.at is not None:
+            costs = _reached(costs, self.at)
+        centres = _lattice(_free_cells(costs), spacing)
         cands = st.candidates(
             centres,
             _is_free(costs),
             self.all_faces,
-            self.points,
+            self.looks,
             self.normals,
             pcfg.baseline,
             pcfg.headings,
             self.cfg.camera.hfov,
             *pcfg.range,
+            aim,
+            self.occluders,
+            frontier.clear_view(costs, self.cfg.camera.hfov) if self.frontier else None,
         )
         chosen, share = st.greedy_cover(cands, self.lengths, fraction, cap, covered, least)
         new = []
@@ -105,11 +143,16 @@ class StationPlanner:
         )
         return new, share
 
-    def plan(self, costs: GridCosts, seen: np.ndarray | None = None) -> tuple[list[dict], float]:
+    def plan(
+        self, costs: GridCosts, seen: np.ndarray | None = None, at=None
+    ) -> tuple[list[dict], float]:
         """The mission's stations, and the share of the walls' length seen with them.
 
-        ``seen``: the wall samples already seen (a later round's: by the map).
+        ``seen``: the wall samples already seen (a later round's: by the map). ``at``:
+        where the robots stand, (N, 2); a frontier station stands where they can drive
+        to from there (the map's floor seen through a doorway it shows shut is not).
         """
+        self.at = at
         self.seen = np.zeros(len(self.lengths), dtype=bool) if seen is None else seen
         return self._choose(costs, self.seen, self.cfg.plan.max_stations)
 
@@ -260,7 +303,8 @@ def known_map(cfg: Config, world: dict, occupancy: dict, starts: dict) -> tuple[
 
     ``oracle``: the building's own. ``outline``: the operator's outline
     (`pipeline.plan.outline`), and around each robot's start, within the range it
-    senses (`SENSE_RANGE_M`), the building as the robot sees it there.
+    senses (`SENSE_RANGE_M`), the building as the robot sees it there. ``none``: that
+    alone, the rest unknown; the walls are its frontier's (`pipeline.plan.frontier`).
 
     Returns:
         (``{"walls", "grid"}``, the outline record or None).
@@ -270,9 +314,15 @@ def known_map(cfg: Config, world: dict, occupancy: dict, starts: dict) -> tuple[
         return {"walls": world["walls"], "grid": occupancy["grid"]}, None
     if "robot_radius" not in world:
         raise ConfigError(
-            f"{cfg.path}: plan.knowledge: outline needs the robot radius in world.json, which "
-            f"predates it: rerun the world stage"
+            f"{cfg.path}: plan.knowledge: {pcfg.knowledge} needs the robot radius in "
+            f"world.json, which predates it: rerun the world stage"
         )
+    if pcfg.knowledge == "none":
+        grid = frontier.start_grid(occupancy, starts.values(), SENSE_RANGE_M)
+        at = [s[:2] for s in starts.values()]
+        res, grown = float(occupancy["resolution"]), world["robot_radius"]
+        walls = frontier.faces(grid, occupancy["origin"], res, at, grown)
+        return {"walls": walls, "grid": grid}, None
     plan_outline = outline.outline(world, pcfg.outline_error_m, pcfg.seed)
     grid = outline.occupancy(plan_outline, occupancy, world["robot_radius"])
     h, w = grid.shape
@@ -368,10 +418,12 @@ def plan(
     costs = GridCosts(known["grid"], occupancy["origin"], float(occupancy["resolution"]))
     planner = StationPlanner(cfg, known["walls"], "" if start is None else f"e{start.index}")
     seen = None if start is None else start.seen(planner.points, planner.normals)
-    stations, share = planner.plan(costs, seen) if pcfg.generate_stations else ([], 0.0)
+    at = [starts[r][:2] for r in ids]
+    stations, share = planner.plan(costs, seen, at) if pcfg.generate_stations else ([], 0.0)
     tasks = [TaskSpec(s["id"], "station", (s["left"][:2], s["right"][:2])) for s in stations]
     if start is None:
-        tasks += observation_points(cfg, world, costs, rng)
+        if pcfg.knowledge != "none":  # observation points stand in rooms the planner knows
+            tasks += observation_points(cfg, world, costs, rng)
         if not tasks:
             raise ConfigError(
                 f"{cfg.path}: plan: auction mode produced no tasks (no stations, no cities)"
@@ -381,7 +433,7 @@ def plan(
     # 2. The mission: market, schedule, failures, discoveries.
     # a robot "reaches a doorway" when it comes this close to the opening
     reach = DOORWAY_OFFSET + 0.1
-    doors = room_openings(world, reach) if start is None else {}
+    doors = room_openings(world, reach) if start is None and pcfg.knowledge != "none" else {}
     mission = Mission(
         Oracle(costs),
         ids,
@@ -506,6 +558,7 @@ def plan(
         },
         "knowledge": {
             "mode": pcfg.knowledge,
+            "free_m2_at_start": frontier.free_area(known["grid"], float(occupancy["resolution"])),
             # the walls the stations were chosen on: the outline's, or None (the building's)
             "outline": plan_outline,
             "blocked": sum(1 for e in result.events if e["kind"] == "blocked"),

@@ -5,20 +5,23 @@ After each round's capture the workflow integrates every station so far into a
 map and cuts its floor plan; the next round then reads that map:
 
 - which of the walls the planner knows (the outline's, or the GT's under
-  ``oracle``) the map has seen: a wall sample is seen where at least
+  ``oracle``; under ``none`` the frontier of the team's map, `pipeline.plan.frontier`,
+  which no map has seen) the map has seen: a wall sample is seen where at least
   `SEEN_MIN_POINTS` map points between `SEEN_BAND_M` up, facing the way the wall
   does (their normals within `SEEN_NORMAL_DEG`), stand within `seen_tolerance` of
   it across the wall and `SEEN_ALONG_M` along it;
 - where a robot may drive: the team's map at the end of the last round (what the
   planner knew, and the obstacles the robots met), with the map's traversability
-  grid over it (its free and occupied cells; the obstacles met stay);
+  grid over it (its free and occupied cells; the obstacles met stay; under ``none``
+  its floor filled in on the frontier's cells, `frontier.fill_floor`);
 
 and plans stations for the walls not seen (`auction_plan.StationPlanner`), which
 are auctioned to the robots where they stand (the simulator routes each from where
 it truly is; its dead reckoning, so its stations' priors, goes on from its believed
 pose of the last round's end). The rounds stop at ``plan.explore.rounds``, once the
 team has driven ``budget_m``, once a round added less than ``min_gain`` of the
-walls' length to what the map has seen, or when no station sees a wall not seen.
+walls' length to what the map has seen (under ``none``: of the free floor the team
+knows after it), or when no station sees a wall not seen.
 
 Each round's plan folder holds every station so far (its ``stations.json`` is the
 last round's with the new ones after them), the plan record of the whole mission
@@ -38,7 +41,7 @@ from scipy.spatial import cKDTree
 from pipeline import conventions as cv
 from pipeline.config import Config
 from pipeline.io import InputError, read_json, read_occupancy, read_ply_vertices, read_stations
-from pipeline.plan import outline
+from pipeline.plan import frontier, outline
 from pipeline.plan.auction_plan import ODOMETRY_DRAWS, RoundStart
 
 log = logging.getLogger(__name__)
@@ -57,12 +60,27 @@ def seen_tolerance(cfg: Config) -> float:
     return SEEN_TOLERANCE_M + (2.0 * pcfg.outline_error_m if pcfg.knowledge == "outline" else 0.0)
 
 
-def known_walls(cfg: Config, world: dict) -> list[dict]:
-    """The walls the planner knows: the outline's, or the building's under ``oracle``."""
+def known_walls(
+    cfg: Config, world: dict, known: np.ndarray, occupancy: dict, at: np.ndarray
+) -> list[dict]:
+    """The walls the stations are to see.
+
+    The outline's, the building's under ``oracle``, or the frontier of the team's map
+    ``known`` (of the free floor reached from ``at``, where the robots stand) under
+    ``none``.
+    """
     pcfg = cfg.plan
     if pcfg.knowledge == "outline":
         return outline.outline(world, pcfg.outline_error_m, pcfg.seed)["walls"]
+    if pcfg.knowledge == "none":
+        res = float(occupancy["resolution"])
+        return frontier.faces(known, occupancy["origin"], res, at, world.get("robot_radius", 0.0))
     return world["walls"]
+
+
+def _unseen(samples: np.ndarray, inward: np.ndarray) -> np.ndarray:
+    """The frontier's samples: none is seen, or it would not be frontier."""
+    return np.zeros(len(samples), dtype=bool)
 
 
 def map_points(round_dir: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -136,6 +154,8 @@ def round_start(cfg: Config, world: dict, occupancy: dict, previous: Path, index
         for pose in state["poses"]:  # where a robot stands is free, whatever the map's points say
             known[np.linalg.norm(centres - pose[:2], axis=2) <= ROBOT_CLEARANCE_CELLS * res] = 0
         known[sensed] = cv.OCCUPIED  # what the robots met stays
+        if integrated and cfg.plan.knowledge == "none":  # the far floor's sparse points
+            known = frontier.fill_floor(known, trav == cv.FREE, res)
     robots = [str(r) for r in state["robots"]]
     return RoundStart(
         index=index,
@@ -143,32 +163,45 @@ def round_start(cfg: Config, world: dict, occupancy: dict, previous: Path, index
         poses={r: tuple(map(float, p)) for r, p in zip(robots, state["poses"], strict=True)},
         beliefs=dict(zip(robots, state["beliefs"], strict=True)),
         known=known,
-        walls=known_walls(cfg, world),
-        seen=seen_by(*map_points(previous), seen_tolerance(cfg)),
+        walls=known_walls(cfg, world, known, occupancy, state["poses"][:, :2]),
+        seen=_unseen
+        if cfg.plan.knowledge == "none"
+        else seen_by(*map_points(previous), seen_tolerance(cfg)),
         sensed=sensed,
     )
 
 
-def seen_share(cfg: Config, world: dict, start: RoundStart) -> float:
-    """Share of the known walls' length the map shows."""
+def seen_share(cfg: Config, world: dict, start: RoundStart) -> float | None:
+    """Share of the known walls' length the map shows; None for the frontier's."""
     from pipeline.plan.stations import wall_samples
 
+    if cfg.plan.knowledge == "none":
+        return None
     faces = np.array([[*w["p0"], *w["p1"]] for w in start.walls if not w["jamb"]])
     points, normals, lengths = wall_samples(faces, 0.25)
     return float(lengths[start.seen(points, normals)].sum() / lengths.sum())
 
 
-def stop_reason(cfg: Config, rec: dict, share: float) -> str | None:
-    """Why the exploration ends before round ``len(rounds)``, or None."""
+def stop_reason(cfg: Config, rec: dict, share: float | None, free_m2: float) -> str | None:
+    """Why the exploration ends before round ``len(rounds)``, or None.
+
+    ``share``: of the known walls the map shows now (`seen_share`); ``free_m2``: the
+    free floor the team knows now.
+    """
     e = cfg.plan.explore
-    rounds = rec["explore"]["rounds"]
+    last = rec["explore"]["rounds"][-1]
     if e.budget_m is not None and rec["team_cost"] >= e.budget_m:
         return f"plan.explore.budget_m: {rec['team_cost']:.1f} m driven of {e.budget_m:g}"
-    before = rounds[-1]["wall_seen_share_before"]
-    if before is not None and share - before < e.min_gain:
+    if cfg.plan.knowledge == "none":  # the share of the free floor known now it added
+        before, what = last.get("free_m2_before"), "of the free floor known"
+        gain = None if before is None or not free_m2 else 1.0 - before / free_m2
+    else:
+        before, what = last["wall_seen_share_before"], "of the walls seen"
+        gain = None if before is None else share - before
+    if gain is not None and gain < e.min_gain:
         return (
-            f"plan.explore.min_gain: the last round added {share - before:.3f} of the walls "
-            f"seen, less than {e.min_gain:g}"
+            f"plan.explore.min_gain: the last round added {gain:.3f} {what}, "
+            f"less than {e.min_gain:g}"
         )
     return None
 
@@ -202,6 +235,7 @@ def first_round(rec: dict, stations: list[dict], cfg: Config) -> dict:
                 "round": 0,
                 "stations": [s["id"] for s in stations],
                 "wall_seen_share_before": None,
+                "free_m2_before": rec["knowledge"]["free_m2_at_start"],
                 "driven_m": rec["team_cost"],
                 "time_s": rec["makespan"],
             }
@@ -212,9 +246,17 @@ def first_round(rec: dict, stations: list[dict], cfg: Config) -> dict:
 
 
 def merged(
-    cfg: Config, prev: dict, rec: dict | None, stations: list[dict], share: float, stop: str | None
+    cfg: Config,
+    prev: dict,
+    rec: dict | None,
+    stations: list[dict],
+    known: tuple[float | None, float],
+    stop: str | None,
 ) -> dict:
     """The plan record of the mission so far: the last round's, this round's after it.
+
+    ``known``: at this round's start, the share of the known walls the map shows (None
+    for the frontier's) and the free floor the team knows, m².
 
     The last round ``plan.explore.rounds`` allows ends the exploration (``done``).
     """
@@ -222,7 +264,8 @@ def merged(
     entry = {
         "round": len(prev["explore"]["rounds"]),
         "stations": [s["id"] for s in stations],
-        "wall_seen_share_before": share,
+        "wall_seen_share_before": known[0],
+        "free_m2_before": known[1],
     }
     if rec is not None:
         alive = {r["id"]: r for r in rec["robots"]}
@@ -273,18 +316,22 @@ def plan_round(cfg: Config, world: dict, occupancy: dict, previous: Path, index:
     state = dict(np.load(previous / "plan" / "mission.npz"))
     start = round_start(cfg, world, occupancy, previous, index)
     share = seen_share(cfg, world, start)
-    stop = stop_reason(cfg, prev, share) or (None if start.poses else "no robot is left")
+    free_m2 = frontier.free_area(start.known, float(occupancy["resolution"]))
+    stop = stop_reason(cfg, prev, share, free_m2) or (None if start.poses else "no robot is left")
     planned = None if stop else auction_plan.plan(cfg, world, occupancy, start)
     if stop is None and planned is None:
-        stop = "no station sees a wall the map has not seen"
-    if planned is None:
-        log.info("round %d: none (%s); the map sees %.1f%% of the walls", index, stop, 100 * share)
-        return stations, merged(cfg, prev, None, [], share, stop), state
-    records, rec, end = planned
-    log.info(
-        "round %d: %d stations for the walls not seen (the map sees %.1f%% of them)",
-        index,
-        len(records),
-        100 * share,
+        stop = (
+            "no station sees the frontier"
+            if cfg.plan.knowledge == "none"
+            else "no station sees a wall the map has not seen"
+        )
+    known = (share, free_m2)
+    shown = f"{free_m2:.1f} m² of free floor known" + (
+        "" if share is None else f", the map sees {100 * share:.1f}% of the walls"
     )
-    return stations + records, merged(cfg, prev, rec, records, share, None), state_arrays(end)
+    if planned is None:
+        log.info("round %d: none (%s); %s", index, stop, shown)
+        return stations, merged(cfg, prev, None, [], known, stop), state
+    records, rec, end = planned
+    log.info("round %d: %d stations for what the map has not seen (%s)", index, len(records), shown)
+    return stations + records, merged(cfg, prev, rec, records, known, None), state_arrays(end)

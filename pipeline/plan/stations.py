@@ -22,6 +22,7 @@ import numpy as np
 
 MAX_INCIDENCE_DEG = 70.0  # a wall seen more obliquely than this is not counted as covered
 FOV_MARGIN = 0.9  # use this share of the half field of view
+BLOCK_PAIRS = 4_000_000  # sight line-face pairs tested at once
 
 
 @dataclass(frozen=True)
@@ -44,8 +45,8 @@ def wall_samples(walls: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndar
     Returns:
         (points (S, 2), normals (S, 2), lengths (S,)).
     """
-    pts, nrm, lens = [], [], []
-    for x1, y1, x2, y2 in np.asarray(walls, dtype=np.float64):
+    pts, nrm, lens = [np.empty((0, 2))], [np.empty((0, 2))], [np.empty(0)]
+    for x1, y1, x2, y2 in np.asarray(walls, dtype=np.float64).reshape(-1, 4):
         d = np.array([x2 - x1, y2 - y1])
         length = float(np.hypot(*d))
         if length < 1e-9:
@@ -97,7 +98,10 @@ def visible(
     if len(ci):
         # stop 1 cm short of the wall the sample lies on, so it does not block itself
         end = points[si] - 0.01 * rel[ci, si] / dist[ci, si, None]
-        ok[ci, si] = ~_blocked(cams[ci, :2], end, walls)
+        step = max(1, BLOCK_PAIRS // max(1, len(walls)))  # sight lines x faces at a time
+        for i in range(0, len(ci), step):
+            c, s = ci[i : i + step], si[i : i + step]
+            ok[c, s] = ~_blocked(cams[c, :2], end[i : i + step], walls)
     return ok
 
 
@@ -125,6 +129,9 @@ def candidates(
     hfov: float,
     min_range: float,
     max_range: float,
+    aim: float = 0.0,
+    occluders: np.ndarray | None = None,
+    clear_view=None,
 ) -> list[StationCandidate]:
     """Stations standing at the lattice points ``free_xy`` with ``headings`` directions each.
 
@@ -139,13 +146,27 @@ def candidates(
         hfov: horizontal field of view, radians.
         min_range: nearest wall distance counted, metres.
         max_range: farthest wall distance counted, metres.
+        aim: where the two views meet at the least, metres ahead: a wall point nearer
+            than that straight ahead that no occluder stands before (a frontier's) moves
+            the target out along the heading.
+        occluders: (O, 4) the faces that block sight lines to the samples (``walls``
+            if not given).
+        clear_view: callable ``(x, y, yaw)`` -> bool, whether a view is clear enough
+            to stand at (none if not given: any).
     """
+    occluders = walls if occluders is None else occluders
     lefts, rights, targets = [], [], []
     for c in np.asarray(free_xy, dtype=np.float64):
         for k in range(headings):
             theta = 2 * math.pi * k / headings
             target = _first_hit(c, theta, walls)
-            if target is None or not (min_range <= np.linalg.norm(target - c) <= max_range):
+            if target is None:
+                continue
+            ahead = float(np.linalg.norm(target - c))
+            if ahead < aim and _first_hit(c, theta, occluders, far=ahead + 1e-6) is None:
+                # a frontier, no obstacle, straight ahead: look on across it
+                target, ahead = c + aim * np.array([math.cos(theta), math.sin(theta)]), aim
+            if not (min_range <= ahead <= max_range):
                 continue
             right_dir = np.array([math.sin(theta), -math.cos(theta)])
             pl, pr = c - right_dir * baseline / 2, c + right_dir * baseline / 2
@@ -153,13 +174,15 @@ def candidates(
                 continue
             yl = math.atan2(*(target - pl)[::-1])
             yr = math.atan2(*(target - pr)[::-1])
+            if clear_view and not (clear_view((*pl, yl)) and clear_view((*pr, yr))):
+                continue
             lefts.append((*pl, yl))
             rights.append((*pr, yr))
             targets.append(tuple(target))
     if not lefts:
         return []
-    vis_l = visible(np.array(lefts), points, normals, walls, hfov, min_range, max_range)
-    vis_r = visible(np.array(rights), points, normals, walls, hfov, min_range, max_range)
+    vis_l = visible(np.array(lefts), points, normals, occluders, hfov, min_range, max_range)
+    vis_r = visible(np.array(rights), points, normals, occluders, hfov, min_range, max_range)
     both = vis_l & vis_r
     return [
         StationCandidate(
