@@ -327,10 +327,13 @@ class Mission:
                     if not np.isfinite(m.D[node, m.slots[s].node])
                 ]
         cut = sorted(set(cut))
+        # out of every tour first: a slot inserted beside another unreachable one costs a
+        # finite detour on a route that is not there
+        gone = {s for task in cut for s in self._slots_of(task)}
+        for r in m.tours:
+            m.tours[r] = [s for s in m.tours[r] if s not in gone]
         for task in cut:
             mine = set(self._slots_of(task))
-            for r in m.tours:
-                m.tours[r] = [s for s in m.tours[r] if s not in mine]
             self._award(task)
             if not any(s in tour for s in mine for tour in m.tours.values()):
                 on_obstacle = any(

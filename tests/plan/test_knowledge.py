@@ -128,6 +128,17 @@ def test_a_robot_that_meets_an_obstacle_maps_it_and_drives_round_it():
     assert res.travelled["r0"] > 2 * np.hypot(1.8, 1.5)
 
 
+def test_tasks_a_found_wall_cuts_off_together_are_all_reported_unreachable():
+    known, world = _room_with_a_hidden_block()
+    world["grid"][1:29, 28:33] = cv.OCCUPIED  # the block closes the room's east half off
+    tasks = [TaskSpec("c0", "city", ((4.5, 1.0),)), TaskSpec("c1", "city", ((4.5, 2.0),))]
+    costs = GridCosts(known, np.zeros(2), 0.1)
+    m = Mission(Oracle(costs), ["r0"], np.array([[1.0, 2.0]]), tasks, {}, {}, world=world)
+    res = m.run()  # a tour of the two, each a finite detour from the other: never awarded
+    assert not res.done
+    assert m.unreachable == dict.fromkeys(("c0", "c1"), "no route to it on the map the robots made")
+
+
 def test_a_task_on_an_obstacle_is_reported_unreachable_and_a_stand_in_is_auctioned():
     known, world = _room_with_a_hidden_block()
     tasks = [TaskSpec("c0", "city", ((3.0, 2.0),))]  # inside the block
