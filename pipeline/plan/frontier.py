@@ -52,10 +52,10 @@ def coarse(known: np.ndarray, resolution: float, grown_m: float = 0.0) -> tuple[
 
     ``known``'s obstacles are grown by ``grown_m`` (the robot's radius, for routes): a
     coarse cell is occupied where it holds an obstacle's core (the occupied cells
-    eroded by that much again, which gives back the obstacle; unknown space may be
-    obstacle too, so a wall cut off by it keeps its core), free where at least half
-    its fine cells are free or grown, unknown otherwise. A doorway whose floor the map
-    saw stays open between its jambs.
+    eroded by that much again, which gives back the obstacle), free where at least half
+    its fine cells are free or grown and some are free, unknown otherwise: a doorway
+    stays open between its jambs (unknown where the map saw no floor in it: frontier),
+    and a wall the known area cuts off, too thin there to erode, is not floor.
     """
     f = max(1, int(round(CELL_M / resolution)))
     occupied = known == cv.OCCUPIED
@@ -64,8 +64,7 @@ def coarse(known: np.ndarray, resolution: float, grown_m: float = 0.0) -> tuple[
         r = int(np.ceil(grown_m / resolution))
         yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
         disk = xx**2 + yy**2 <= (grown_m / resolution) ** 2
-        maybe = occupied | (known == cv.UNKNOWN)
-        core = ndimage.binary_erosion(maybe, disk, border_value=1) & occupied
+        core = ndimage.binary_erosion(occupied, disk, border_value=1)
     h, w = known.shape
     H, W = -(-h // f) * f, -(-w // f) * f
 
@@ -75,7 +74,9 @@ def coarse(known: np.ndarray, resolution: float, grown_m: float = 0.0) -> tuple[
         return out.reshape(H // f, f, W // f, f)
 
     grid = np.full((H // f, W // f), cv.UNKNOWN, np.uint8)
-    grid[blocks((known == cv.FREE) | (occupied & ~core)).mean(axis=(1, 3)) >= 0.5] = cv.FREE
+    free = blocks(known == cv.FREE)
+    roomy = blocks((known == cv.FREE) | (occupied & ~core)).mean(axis=(1, 3)) >= 0.5
+    grid[roomy & free.any(axis=(1, 3))] = cv.FREE
     grid[blocks(core).any(axis=(1, 3))] = cv.OCCUPIED
     return grid, f
 
