@@ -403,6 +403,14 @@ def cell_values(grid: np.ndarray, cells: np.ndarray, outside: int) -> np.ndarray
     return out
 
 
+def cell_centres(shape, origin: np.ndarray, resolution: float) -> np.ndarray:
+    """World x-y of the centre of every cell of a grid of ``shape`` (H, W): (H, W, 2)."""
+    h, w = shape
+    iy, ix = np.mgrid[0:h, 0:w]
+    ij = np.stack([ix.ravel(), iy.ravel()], axis=1)
+    return grid_to_world(ij, origin, resolution).reshape(h, w, 2)
+
+
 def resampled(source: dict, like: dict, outside: int) -> np.ndarray:
     """``source``'s value at the centre of each cell of ``like``'s grid, shaped like it.
 
@@ -410,8 +418,6 @@ def resampled(source: dict, like: dict, outside: int) -> np.ndarray:
     ``origin``, ``resolution``); centres off ``source`` get ``outside``.
     """
     h, w = like["grid"].shape
-    iy, ix = np.mgrid[0:h, 0:w]
-    ij = np.stack([ix.ravel(), iy.ravel()], axis=1)
-    xy = grid_to_world(ij, like["origin"], like["resolution"])
+    xy = cell_centres((h, w), like["origin"], like["resolution"]).reshape(-1, 2)
     cells = world_to_grid(xy, source["origin"], source["resolution"])
     return cell_values(source["grid"], cells, outside).reshape(h, w)

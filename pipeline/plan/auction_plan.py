@@ -324,15 +324,8 @@ def known_map(cfg: Config, world: dict, occupancy: dict, starts: dict) -> tuple[
         walls = frontier.faces(grid, occupancy["origin"], res, at, grown)
         return {"walls": walls, "grid": grid}, None
     plan_outline = outline.outline(world, pcfg.outline_error_m, pcfg.seed)
-    grid = outline.occupancy(plan_outline, occupancy, world["robot_radius"])
-    h, w = grid.shape
-    iy, ix = np.mgrid[0:h, 0:w]
-    centres = cv.grid_to_world(
-        np.stack([ix.ravel(), iy.ravel()], axis=1), occupancy["origin"], occupancy["resolution"]
-    ).reshape(h, w, 2)
-    for x, y, _ in starts.values():
-        seen = np.linalg.norm(centres - (x, y), axis=2) <= SENSE_RANGE_M
-        grid[seen] = occupancy["grid"][seen]
+    base = outline.occupancy(plan_outline, occupancy, world["robot_radius"])
+    grid = frontier.start_grid(occupancy, starts.values(), SENSE_RANGE_M, base)
     return {"walls": plan_outline["walls"], "grid": grid}, plan_outline
 
 

@@ -147,10 +147,7 @@ def round_start(cfg: Config, world: dict, occupancy: dict, previous: Path, index
             known[trav == cv.FREE] = cv.FREE
             known[trav == cv.OCCUPIED] = cv.OCCUPIED
         res = float(occupancy["resolution"])
-        h, w = known.shape
-        iy, ix = np.mgrid[0:h, 0:w]
-        centres = cv.grid_to_world(np.stack([ix.ravel(), iy.ravel()], 1), occupancy["origin"], res)
-        centres = centres.reshape(h, w, 2)
+        centres = cv.cell_centres(known.shape, occupancy["origin"], res)
         for pose in state["poses"]:  # where a robot stands is free, whatever the map's points say
             known[np.linalg.norm(centres - pose[:2], axis=2) <= ROBOT_CLEARANCE_CELLS * res] = 0
         known[sensed] = cv.OCCUPIED  # what the robots met stays

@@ -33,14 +33,14 @@ CLEAR_RAYS = 15  # across a field of view
 SPACING_M = 0.25  # a frontier station's candidates stand this far apart
 
 
-def start_grid(occupancy: dict, starts, radius: float) -> np.ndarray:
-    """The team's map at the start: the building within ``radius`` of each start, else unknown."""
-    grid = np.full(occupancy["grid"].shape, cv.UNKNOWN, np.uint8)
-    h, w = grid.shape
-    iy, ix = np.mgrid[0:h, 0:w]
-    centres = cv.grid_to_world(
-        np.stack([ix.ravel(), iy.ravel()], axis=1), occupancy["origin"], occupancy["resolution"]
-    ).reshape(h, w, 2)
+def start_grid(occupancy: dict, starts, radius: float, base=None) -> np.ndarray:
+    """The team's map at the start: the building within ``radius`` of each start.
+
+    Elsewhere ``base`` (what the planner knew beforehand, the outline's grid), or unknown.
+    """
+    shape = occupancy["grid"].shape
+    grid = np.full(shape, cv.UNKNOWN, np.uint8) if base is None else base.copy()
+    centres = cv.cell_centres(shape, occupancy["origin"], occupancy["resolution"])
     for x, y, *_ in starts:
         near = np.linalg.norm(centres - (x, y), axis=2) <= radius
         grid[near] = occupancy["grid"][near]

@@ -279,11 +279,7 @@ class Mission:
     def _sense(self, xy: np.ndarray) -> int:
         """Add the building's occupied cells within `SENSE_RANGE_M` of ``xy`` to the map."""
         w, grid = self.world, self.oracle.grid.grid
-        h, wd = grid.shape
-        iy, ix = np.mgrid[0:h, 0:wd]
-        centres = cv.grid_to_world(
-            np.stack([ix.ravel(), iy.ravel()], axis=1), w["origin"], w["resolution"]
-        ).reshape(h, wd, 2)
+        centres = cv.cell_centres(grid.shape, w["origin"], w["resolution"])
         near = np.linalg.norm(centres - xy, axis=2) <= SENSE_RANGE_M
         new = near & (w["grid"] != cv.FREE) & (grid == cv.FREE)
         self.sensed |= new

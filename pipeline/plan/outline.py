@@ -84,9 +84,6 @@ def occupancy(plan: dict, like: dict, robot_radius: float) -> np.ndarray:
                 parts.append(box(x0 - reach, y0, x1 + reach, y1))
     free = shapely.union_all(parts).buffer(-robot_radius, join_style="mitre")
     h, w = like["grid"].shape
-    iy, ix = np.mgrid[0:h, 0:w]
-    xy = cv.grid_to_world(
-        np.stack([ix.ravel(), iy.ravel()], axis=1), like["origin"], like["resolution"]
-    )
+    xy = cv.cell_centres((h, w), like["origin"], like["resolution"]).reshape(-1, 2)
     inside = shapely.contains_xy(free, xy[:, 0], xy[:, 1]).reshape(h, w)
     return np.where(inside, cv.FREE, cv.OCCUPIED).astype(np.uint8)
