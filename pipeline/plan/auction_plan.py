@@ -29,6 +29,7 @@ log = logging.getLogger(__name__)
 ODOMETRY_DRAWS = 256
 DOORWAY_OFFSET = 0.6  # a hidden room's known observation point stands this far out of its door
 ROUND_MIN_WALL_M = 0.5  # an exploration round's station must see this much wall not seen
+REPEAT_M = 0.1  # a station whose two viewpoints are this near an earlier one's repeats it
 
 
 def _free_cells(costs: GridCosts) -> np.ndarray:
@@ -94,6 +95,7 @@ class StationPlanner:
         self.stations: dict[str, dict] = {}  # id -> record, with the samples it sees
         self.lost: set[str] = set()
         self.at = None  # where the robots stand as the mission starts (frontier stations)
+        self.tried = np.empty((0, 2, 2))  # earlier rounds' stations: (left, right) x-y
 
     def _choose(self, costs: GridCosts, covered: np.ndarray, cap: int) -> tuple[list[dict], float]:
         pcfg = self.cfg.plan
@@ -122,6 +124,7 @@ class StationPlanner:
             self.occluders,
             frontier.clear_view(costs, self.cfg.camera.hfov) if self.frontier else None,
         )
+        cands = [c for c in cands if not self._repeats(c)]
         chosen, share = st.greedy_cover(cands, self.lengths, fraction, cap, covered, least)
         new = []
         for c in chosen:
@@ -143,16 +146,31 @@ class StationPlanner:
         )
         return new, share
 
+    def _repeats(self, c: st.StationCandidate) -> bool:
+        """Whether ``c`` stands where an earlier round's station stood, left and right.
+
+        It would capture the same two images again: what they did not show, they will
+        not show now.
+        """
+        if not len(self.tried):
+            return False
+        here = np.array([c.left[:2], c.right[:2]])
+        return bool((np.linalg.norm(self.tried - here, axis=2).max(axis=1) <= REPEAT_M).any())
+
     def plan(
-        self, costs: GridCosts, seen: np.ndarray | None = None, at=None
+        self, costs: GridCosts, seen: np.ndarray | None = None, at=None, tried=None
     ) -> tuple[list[dict], float]:
         """The mission's stations, and the share of the walls' length seen with them.
 
         ``seen``: the wall samples already seen (a later round's: by the map). ``at``:
         where the robots stand, (N, 2); a frontier station stands where they can drive
         to from there (the map's floor seen through a doorway it shows shut is not).
+        ``tried``: (K, 2, 2) the left and right x-y of earlier rounds' stations, which no
+        station repeats (`REPEAT_M`).
         """
         self.at = at
+        if tried is not None:
+            self.tried = np.asarray(tried, dtype=float).reshape(-1, 2, 2)
         self.seen = np.zeros(len(self.lengths), dtype=bool) if seen is None else seen
         return self._choose(costs, self.seen, self.cfg.plan.max_stations)
 
@@ -341,6 +359,7 @@ class RoundStart:
     walls: list[dict]  #: the walls the stations are to see
     seen: object  #: callable (wall samples (S, 2), their normals (S, 2)) -> (S,) bool
     sensed: np.ndarray  #: the building's occupied cells the robots met in earlier rounds
+    tried: np.ndarray  #: (K, 2, 2) where earlier rounds' stations stood, left and right x-y
 
 
 def _starts(cfg: Config, world: dict, costs: GridCosts) -> dict:
@@ -412,7 +431,8 @@ def plan(
     planner = StationPlanner(cfg, known["walls"], "" if start is None else f"e{start.index}")
     seen = None if start is None else start.seen(planner.points, planner.normals)
     at = [starts[r][:2] for r in ids]
-    stations, share = planner.plan(costs, seen, at) if pcfg.generate_stations else ([], 0.0)
+    tried = None if start is None else start.tried
+    stations, share = planner.plan(costs, seen, at, tried) if pcfg.generate_stations else ([], 0.0)
     tasks = [TaskSpec(s["id"], "station", (s["left"][:2], s["right"][:2])) for s in stations]
     if start is None:
         if pcfg.knowledge != "none":  # observation points stand in rooms the planner knows

@@ -15,10 +15,11 @@ map and cuts its floor plan; the next round then reads that map:
   grid over it (its free and occupied cells; the obstacles met stay; under ``none``
   its floor filled in on the frontier's cells, `frontier.fill_floor`);
 
-and plans stations for the walls not seen (`auction_plan.StationPlanner`), which
-are auctioned to the robots where they stand (the simulator routes each from where
-it truly is; its dead reckoning, so its stations' priors, goes on from its believed
-pose of the last round's end). The rounds stop at ``plan.explore.rounds``, once the
+and plans stations for the walls not seen (`auction_plan.StationPlanner`; none where
+an earlier round's stood, whose images would be the same), which are auctioned to
+the robots where they stand (the simulator routes each from where it truly is; its
+dead reckoning, so its stations' priors, goes on from its believed pose of the last
+round's end). The rounds stop at ``plan.explore.rounds``, once the
 team has driven ``budget_m``, once a round added less than ``min_gain`` of the
 walls' length to what the map has seen (under ``none``: of the free floor the team
 knows after it), or when no station sees a wall not seen.
@@ -165,6 +166,10 @@ def round_start(cfg: Config, world: dict, occupancy: dict, previous: Path, index
         if cfg.plan.knowledge == "none"
         else seen_by(*map_points(previous), seen_tolerance(cfg)),
         sensed=sensed,
+        tried=np.array(
+            [t["points"] for t in rec["tasks"] if t["kind"] == "station" and t.get("done")],
+            dtype=float,
+        ).reshape(-1, 2, 2),
     )
 
 

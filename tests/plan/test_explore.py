@@ -100,6 +100,21 @@ def test_a_round_plans_stations_for_the_walls_its_map_has_not_seen(tiny_world, t
         _round(cfg, tiny_world, 3)
 
 
+def test_a_round_repeats_no_station_an_earlier_round_captured(tiny_world, tiny_cfg):
+    # a map that shows nothing: round 0's stations still see the walls best, but their
+    # images would be the ones the map was made of
+    cfg = _cfg(tiny_cfg)
+    r0 = _round(cfg, tiny_world, 0)
+    _map(cfg, r0, lambda xy: np.zeros(len(xy), dtype=bool))
+    rec1 = read_json(_round(cfg, tiny_world, 1) / "plan" / "plan.json")
+    done = [t for t in rec1["tasks"] if t["kind"] == "station" and t["done"]]
+    first = np.array([t["points"] for t in done if not t["id"].startswith("e")])
+    later = np.array([t["points"] for t in done if t["id"].startswith("e1")])
+    assert len(first) and len(later)
+    apart = np.linalg.norm(later[:, None] - first[None], axis=3).max(axis=2)  # (later, first)
+    assert apart.min() > plan.auction_plan.REPEAT_M
+
+
 def test_the_rounds_stop_at_their_budget_and_their_count(tiny_world, tiny_cfg):
     cfg = _cfg(tiny_cfg, budget_m=1.0)
     r0 = _round(cfg, tiny_world, 0)
