@@ -15,4 +15,9 @@ variants:
   - {name: oracle, plan.knowledge: oracle}
   - {name: outline, plan.knowledge: outline}
   - {name: explore, plan.knowledge: outline, plan.explore.rounds: 3}
-  - {name: blind, plan.knowledge: none, plan.explore.rounds: 6}
+  - name: blind
+    plan.knowledge: none
+    plan.explore.rounds: 6
+    calibrate.refine_stereo.max_num_disparities: 1024
+    dense.max_num_disparities: 1024
+    floorplan.obstacle_min_points: 20
