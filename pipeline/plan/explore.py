@@ -22,7 +22,9 @@ dead reckoning, so its stations' priors, goes on from its believed pose of the l
 round's end). The rounds stop at ``plan.explore.rounds``, once the
 team has driven ``budget_m``, once a round added less than ``min_gain`` of the
 walls' length to what the map has seen (under ``none``: of the free floor the team
-knows after it), or when no station sees a wall not seen.
+knows after it), before a round whose stations would add less than that (by what
+the planner expects them to see; not under ``none``), or when no station sees a
+wall not seen.
 
 Each round's plan folder holds every station so far (its ``stations.json`` is the
 last round's with the new ones after them), the plan record of the whole mission
@@ -321,6 +323,16 @@ def plan_round(cfg: Config, world: dict, occupancy: dict, previous: Path, index:
     free_m2 = frontier.free_area(start.known, float(occupancy["resolution"]))
     stop = stop_reason(cfg, prev, share, free_m2) or (None if start.poses else "no robot is left")
     planned = None if stop else auction_plan.plan(cfg, world, occupancy, start)
+    if planned is not None and share is not None:  # not worth driving for
+        gain = planned[1]["coverage"]["wall_share"] - share
+        if gain < cfg.plan.explore.min_gain:
+            stop, planned = (
+                (
+                    f"plan.explore.min_gain: the round's stations would add {gain:.3f} of the "
+                    f"walls seen, less than {cfg.plan.explore.min_gain:g}"
+                ),
+                None,
+            )
     if stop is None and planned is None:
         stop = (
             "no station sees the frontier"

@@ -115,7 +115,7 @@ def test_a_round_repeats_no_station_an_earlier_round_captured(tiny_world, tiny_c
     assert apart.min() > plan.auction_plan.REPEAT_M
 
 
-def test_the_rounds_stop_at_their_budget_and_their_count(tiny_world, tiny_cfg):
+def test_the_rounds_stop_at_their_budget_their_count_and_their_gain(tiny_world, tiny_cfg):
     cfg = _cfg(tiny_cfg, budget_m=1.0)
     r0 = _round(cfg, tiny_world, 0)
     _map(cfg, r0, lambda xy: xy[:, 1] < 0)
@@ -127,6 +127,17 @@ def test_the_rounds_stop_at_their_budget_and_their_count(tiny_world, tiny_cfg):
     rec = read_json(_round(cfg, tiny_world, 1) / "plan" / "plan.json")
     assert rec["explore"]["done"] and rec["explore"]["stop"] == "plan.explore.rounds: 2 rounds done"
     assert rec["explore"]["rounds"][1]["stations"]  # the last round still captures
+    # a round whose stations would add less than min_gain is not driven
+    cfg = _cfg(tiny_cfg, min_gain=0.99)
+    r0 = _round(cfg, tiny_world, 0)
+    rec0 = read_json(r0 / "plan" / "plan.json")
+    _map(cfg, r0, lambda xy: xy[:, 1] < 0)
+    rec = read_json(_round(cfg, tiny_world, 1) / "plan" / "plan.json")
+    entry = rec["explore"]["rounds"][1]
+    assert rec["explore"]["done"] and entry["stations"] == []
+    would = float(rec["explore"]["stop"].split("would add ")[1].split(" ")[0])
+    assert 0.0 < would <= 1.0 - entry["wall_seen_share_before"] + 1e-3
+    assert rec["team_cost"] == rec0["team_cost"] and rec["tasks"] == rec0["tasks"]
 
 
 def test_rounds_need_the_exploration_and_the_last_rounds_folder(tiny_world, tiny_cfg):
