@@ -302,7 +302,7 @@ properties:
         description: "Exploration in rounds (auction mode): after each round's capture the map is integrated, the walls it has not seen are planned as new stations from where the robots stand, and auctioned."
         properties:
           rounds: {type: integer, minimum: 1, default: 1, description: "Most capture rounds; 1: the mission's own stations alone, no exploration."}
-          min_gain: {type: number, minimum: 0, maximum: 1, default: 0.02, description: "Stop once a round adds less than this share of the walls' length to what the map has seen, or before a round whose stations the planner expects to add less (knowledge none: once a round adds less than this share of the free floor known after it)."}
+          min_gain: {type: number, minimum: 0, maximum: 1, default: 0.02, description: "Stop once a round adds less than this share of the walls' length to what the map has seen, or before a round whose stations the planner expects to add less (knowledge none: once a round's map finds less than this share of the free floor known after it as new floor)."}
           budget_m:
             type: [number, "null"]
             exclusiveMinimum: 0

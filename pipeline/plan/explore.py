@@ -19,12 +19,12 @@ and plans stations for the walls not seen (`auction_plan.StationPlanner`; none w
 an earlier round's stood, whose images would be the same), which are auctioned to
 the robots where they stand (the simulator routes each from where it truly is; its
 dead reckoning, so its stations' priors, goes on from its believed pose of the last
-round's end). The rounds stop at ``plan.explore.rounds``, once the
-team has driven ``budget_m``, once a round added less than ``min_gain`` of the
-walls' length to what the map has seen (under ``none``: of the free floor the team
-knows after it), before a round whose stations would add less than that (by what
-the planner expects them to see; not under ``none``), or when no station sees a
-wall not seen.
+round's end). The rounds stop at ``plan.explore.rounds``, once the team has driven
+``budget_m``, once a round added less than ``min_gain`` of the walls' length to what
+the map has seen (under ``none``: its map found less than that share of the free
+floor the team knows after it), before a round whose stations would add less than
+that (by what the planner expects them to see; not under ``none``), or when no
+station sees a wall not seen.
 
 Each round's plan folder holds every station so far (its ``stations.json`` is the
 last round's with the new ones after them), the plan record of the whole mission
@@ -186,19 +186,24 @@ def seen_share(cfg: Config, world: dict, start: RoundStart) -> float | None:
     return float(lengths[start.seen(points, normals)].sum() / lengths.sum())
 
 
-def stop_reason(cfg: Config, rec: dict, share: float | None, free_m2: float) -> str | None:
+def stop_reason(
+    cfg: Config, rec: dict, share: float | None, free_m2: float, found_m2: float = 0.0
+) -> str | None:
     """Why the exploration ends before round ``len(rounds)``, or None.
 
     ``share``: of the known walls the map shows now (`seen_share`); ``free_m2``: the
-    free floor the team knows now.
+    free floor the team knows now; ``found_m2``: of it, the floor the team did not
+    know free at the last round's end (the last round's map found it). The floor the
+    map shows blocked that was known free does not count against a round: it is
+    mostly the first maps' floor along the walls that a later map corrects.
     """
     e = cfg.plan.explore
     last = rec["explore"]["rounds"][-1]
     if e.budget_m is not None and rec["team_cost"] >= e.budget_m:
         return f"plan.explore.budget_m: {rec['team_cost']:.1f} m driven of {e.budget_m:g}"
-    if cfg.plan.knowledge == "none":  # the share of the free floor known now it added
-        before, what = last.get("free_m2_before"), "of the free floor known"
-        gain = None if before is None or not free_m2 else 1.0 - before / free_m2
+    if cfg.plan.knowledge == "none":  # the share of the free floor known now it found
+        what = "of the free floor known"
+        gain = found_m2 / free_m2 if free_m2 else None
     else:
         before, what = last["wall_seen_share_before"], "of the walls seen"
         gain = None if before is None else share - before
@@ -321,7 +326,11 @@ def plan_round(cfg: Config, world: dict, occupancy: dict, previous: Path, index:
     start = round_start(cfg, world, occupancy, previous, index)
     share = seen_share(cfg, world, start)
     free_m2 = frontier.free_area(start.known, float(occupancy["resolution"]))
-    stop = stop_reason(cfg, prev, share, free_m2) or (None if start.poses else "no robot is left")
+    found = np.where(state["known"] == cv.FREE, cv.UNKNOWN, start.known)
+    found_m2 = frontier.free_area(found, float(occupancy["resolution"]))
+    stop = stop_reason(cfg, prev, share, free_m2, found_m2) or (
+        None if start.poses else "no robot is left"
+    )
     planned = None if stop else auction_plan.plan(cfg, world, occupancy, start)
     if planned is not None and share is not None:  # not worth driving for
         gain = planned[1]["coverage"]["wall_share"] - share

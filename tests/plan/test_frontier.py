@@ -202,6 +202,23 @@ def test_blind_rounds_look_past_the_frontier_from_the_starts_then_from_the_map(
     assert rec2["explore"]["stop"].endswith("of the free floor known, less than 0.02")
 
 
+def test_a_blind_rounds_gain_is_the_floor_its_map_found(tiny_cfg):
+    # the default building's blind run: round 1's map found 2.3 m² of new floor, and
+    # showed 3.5 m² known free blocked (mostly the first map's floor along the walls)
+    from pipeline.plan.explore import stop_reason
+
+    cfg = _blind(tiny_cfg)
+    rec = {
+        "team_cost": 30.0,
+        "explore": {"rounds": [{"free_m2_before": 4.4}, {"free_m2_before": 19.7}]},
+    }
+    assert stop_reason(cfg, rec, None, 18.5, 2.3) is None
+    why = stop_reason(cfg, rec, None, 18.5, 0.3)
+    assert why == (
+        "plan.explore.min_gain: the last round added 0.016 of the free floor known, less than 0.02"
+    )
+
+
 def test_blind_knowledge_knows_no_rooms_to_stand_observation_points_in():
     with pytest.raises(ConfigError, match="plan.knowledge: none knows no rooms"):
         config_mod.from_dict(
