@@ -48,22 +48,32 @@ def traversable(
     """
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     stood = np.asarray(stood, dtype=np.float64).reshape(-1, 2)
-    xy = np.vstack([points[:, :2], stood])
+    z = points[:, 2]
+    # the cells that mark something: an obstacle's (min_points band points) or floor;
+    # the grid spans them and where the robots stood, not every stray point (a pixel
+    # matched at nearly zero disparity lands kilometres off)
+    cells, counts_in = np.unique(
+        np.floor(points[(z >= band[0]) & (z <= band[1]), :2] / resolution),
+        axis=0,
+        return_counts=True,
+    )
+    ob_xy = (cells[counts_in >= min_points] + 0.5) * resolution
+    fl_xy = points[np.abs(z) <= floor_tolerance, :2]
+    xy = np.vstack([ob_xy, fl_xy, stood])
     margin = robot_radius + 2 * resolution
     if not len(xy):
         return np.full((1, 1), UNKNOWN, np.uint8), np.zeros(2)
-    origin = xy.min(axis=0) - margin
+    origin = np.floor((xy.min(axis=0) - margin) / resolution) * resolution  # cells on `cells`'
     shape = tuple(np.ceil((xy.max(axis=0) + margin - origin) / resolution).astype(int)[::-1])
 
-    def counts(pts):
-        out = np.zeros(shape, np.int32)
+    def mask(pts):
+        out = np.zeros(shape, bool)
         ij = cv.world_to_grid(pts, origin, resolution)
-        np.add.at(out, (ij[:, 1], ij[:, 0]), 1)
+        out[ij[:, 1], ij[:, 0]] = True
         return out
 
-    z = points[:, 2]
-    obstacles = counts(points[(z >= band[0]) & (z <= band[1]), :2]) >= min_points
-    floor = counts(points[np.abs(z) <= floor_tolerance, :2]) > 0
+    obstacles = mask(ob_xy)
+    floor = mask(fl_xy)
     grid = np.full(shape, UNKNOWN, np.uint8)
     grid[floor] = FREE
     grid[ndimage.binary_dilation(obstacles, _disk(robot_radius / resolution))] = OCCUPIED

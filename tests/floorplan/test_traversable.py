@@ -56,6 +56,13 @@ def test_floor_is_free_an_obstacle_grows_by_the_radius_and_the_rest_is_unknown()
     # a robot stood at (3.5, 3.5): half its radius around it is free
     assert _state(grid, origin, (3.5 + 0.5 * RADIUS - RES / 2, 3.5)) == FREE
     assert _state(grid, origin, (3.5 + 0.5 * RADIUS + RES, 3.5)) == UNKNOWN
+    # points matched at nearly zero disparity, kilometres off, mark nothing: the grid
+    # does not span them (a 15 km one once asked for a 252 GiB grid)
+    strays = np.array([[540.9, 774.3, 141.9], [10721.9, 15737.4, 251.5], [5000.0, 5000.0, 0.3]])
+    again = traversable(
+        np.vstack([points, strays]), [[3.5, 3.5]], RES, RADIUS, (0.05, 1.0), 0.03, 2
+    )
+    assert np.array_equal(again[0], grid) and np.allclose(again[1], origin)
 
 
 def test_traversability_and_routes_are_scored_against_the_gt():
