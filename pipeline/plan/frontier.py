@@ -9,9 +9,9 @@ free floor no robot reaches counts as unknown); every side of a free
 coarse cell that borders an unknown region of at least `MIN_UNKNOWN_M2` is
 frontier (a smaller one is a hole in the map, not the way on). A straight run of
 such sides is one face, laid out as world.json's walls (``p0``, ``p1``, its free
-side on the left), that the stations are chosen to see. The outline of the map's
-obstacles, on its own cells and shrunk back by the robot's radius, is faces too,
-``jamb`` ones, which block sight lines and are not to be seen.
+side on the left), that the stations are chosen to see; the sides of free cells
+that border occupied ones are faces too, ``jamb`` ones, which block sight lines
+and are not to be seen.
 
 The robots know the building only around their starts at first: within the range
 they sense (`pipeline.plan.mission.SENSE_RANGE_M`), as `start_grid` lays it out.
@@ -59,7 +59,12 @@ def coarse(known: np.ndarray, resolution: float, grown_m: float = 0.0) -> tuple[
     """
     f = max(1, int(round(CELL_M / resolution)))
     occupied = known == cv.OCCUPIED
-    core = _core(known, resolution, grown_m)
+    core = occupied
+    if grown_m > 0:
+        r = int(np.ceil(grown_m / resolution))
+        yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
+        disk = xx**2 + yy**2 <= (grown_m / resolution) ** 2
+        core = ndimage.binary_erosion(occupied, disk, border_value=1)
     h, w = known.shape
     H, W = -(-h // f) * f, -(-w // f) * f
 
@@ -74,17 +79,6 @@ def coarse(known: np.ndarray, resolution: float, grown_m: float = 0.0) -> tuple[
     grid[roomy & free.any(axis=(1, 3))] = cv.FREE
     grid[blocks(core).any(axis=(1, 3))] = cv.OCCUPIED
     return grid, f
-
-
-def _core(known: np.ndarray, resolution: float, grown_m: float) -> np.ndarray:
-    """``known``'s obstacles eroded by ``grown_m``: the obstacles before they were grown."""
-    occupied = known == cv.OCCUPIED
-    if grown_m <= 0:
-        return occupied
-    r = int(np.ceil(grown_m / resolution))
-    yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
-    disk = xx**2 + yy**2 <= (grown_m / resolution) ** 2
-    return ndimage.binary_erosion(occupied, disk, border_value=1)
 
 
 def fill_floor(known: np.ndarray, floor: np.ndarray, resolution: float) -> np.ndarray:
@@ -129,49 +123,37 @@ def faces(
 
     ``at``: (N, 2) where the robots stand: free floor no robot can reach (a stray map
     point's, outside the building) counts as unknown. None: all free floor counts.
-    ``grown_m``: how much ``known``'s obstacles are grown by (`coarse`). The frontier
-    is read on the coarse cells; the obstacles are outlined on ``known``'s own cells,
-    shrunk back by ``grown_m``, so that a sight line through a doorway passes as near
-    its jambs as the map shows them (a 1 m doorway is 0.5 m of free coarse cells
-    where its jambs fall just inside two cells).
+    ``grown_m``: how much ``known``'s obstacles are grown by (`coarse`).
     """
     grid, f = coarse(known, resolution, grown_m)
-    origin = np.asarray(origin, dtype=float)
+    size = f * resolution
+    x0, y0 = np.asarray(origin, dtype=float)
     if at is not None:
-        grid = _reachable(grid, np.asarray(at, dtype=float).reshape(-1, 2), origin, f * resolution)
+        grid = _reachable(grid, np.asarray(at, dtype=float).reshape(-1, 2), (x0, y0), size)
     unknown = np.pad(grid == cv.UNKNOWN, 1, constant_values=True)  # beyond the grid: unknown
     labels, _ = ndimage.label(unknown)
-    area = np.bincount(labels.ravel()) * (f * resolution) ** 2
+    area = np.bincount(labels.ravel()) * size * size
     open_unknown = (labels > 0) & (area[labels] >= MIN_UNKNOWN_M2)
-    core = _core(known, resolution, grown_m)
-    return _sides(grid == cv.FREE, open_unknown, origin, f * resolution, "frontier") + _sides(
-        ~core, np.pad(core, 1), origin, resolution, "obstacle"
-    )
-
-
-def _sides(inside: np.ndarray, beyond: np.ndarray, origin, size: float, kind: str) -> list[dict]:
-    """The sides of the ``inside`` cells whose neighbour is ``beyond``, in straight runs.
-
-    ``beyond`` is padded by a cell all round; each run is laid out with ``inside`` on
-    its left.
-    """
-    x0, y0 = origin
-    h, w = inside.shape
+    kinds = {"frontier": open_unknown, "obstacle": np.pad(grid == cv.OCCUPIED, 1)}
+    free = grid == cv.FREE
+    h, w = grid.shape
     out = []
-    for dy, dx in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-        edge = inside & beyond[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
-        if dx == 0:  # a side across y, runs along x; its inside at -dy
-            for iy, a, b in _runs(edge):
-                y = y0 + (iy + (dy > 0)) * size
-                xa, xb = x0 + a * size, x0 + (b + 1) * size
-                p0, p1 = ((xb, y), (xa, y)) if dy > 0 else ((xa, y), (xb, y))
-                out.append(_face(p0, p1, kind))
-        else:  # a side across x, runs along y; its inside at -dx
-            for ix, a, b in _runs(edge.T):
-                x = x0 + (ix + (dx > 0)) * size
-                ya, yb = y0 + a * size, y0 + (b + 1) * size
-                p0, p1 = ((x, ya), (x, yb)) if dx > 0 else ((x, yb), (x, ya))
-                out.append(_face(p0, p1, kind))
+    for kind, beyond in kinds.items():
+        for dy, dx in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            # free cells whose neighbour (dy, dx) is of this kind
+            edge = free & beyond[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
+            if dx == 0:  # a side across y, runs along x; its free side at -dy
+                for iy, a, b in _runs(edge):
+                    y = y0 + (iy + (dy > 0)) * size
+                    xa, xb = x0 + a * size, x0 + (b + 1) * size
+                    p0, p1 = ((xb, y), (xa, y)) if dy > 0 else ((xa, y), (xb, y))
+                    out.append(_face(p0, p1, kind))
+            else:  # a side across x, runs along y; its free side at -dx
+                for ix, a, b in _runs(edge.T):
+                    x = x0 + (ix + (dx > 0)) * size
+                    ya, yb = y0 + a * size, y0 + (b + 1) * size
+                    p0, p1 = ((x, ya), (x, yb)) if dx > 0 else ((x, yb), (x, ya))
+                    out.append(_face(p0, p1, kind))
     return out
 
 

@@ -33,17 +33,15 @@ def test_the_frontier_is_where_known_free_floor_meets_unknown_space():
     known[10:30, 16:20] = OCC
     known[15:25, 35:45] = U  # a hole in the map (0.25 m²), not the way on
     faces = frontier.faces(known, origin=(0.0, 0.0), resolution=0.05)
-    # the floor's north, south and east sides are frontier; the obstacle is outlined all
-    # round, on the map's own cells
+    # the floor's north, south and east sides are frontier, its west side an obstacle
     assert _length(faces, "frontier") == pytest.approx(2 + 2 + 1)
-    assert _length(faces, "obstacle") == pytest.approx(1 + 1 + 0.2 + 0.2)
-    assert [f["jamb"] for f in faces if f["room"] == "obstacle"] == [True] * 4
-    # a frontier face's left is the floor, an obstacle's face's left is off the obstacle
-    for kind, left in (("frontier", [F]), ("obstacle", [F, U])):
-        mine = np.array([[*f["p0"], *f["p1"]] for f in faces if f["room"] == kind])
-        pts, normals, _ = wall_samples(mine, 0.025)
-        ix, iy = np.floor((pts + 0.01 * normals) / 0.05).astype(int).T
-        assert np.isin(known[iy, ix], left).all()
+    assert _length(faces, "obstacle") == pytest.approx(1)
+    assert [f["jamb"] for f in faces if f["room"] == "obstacle"] == [True]
+    # every face's free side is its left: the samples' normals point into the floor
+    pts, normals, _ = wall_samples(np.array([[*f["p0"], *f["p1"]] for f in faces]), 0.25)
+    inside = pts + 0.1 * normals
+    ix, iy = np.floor(inside / 0.05).astype(int).T
+    assert (known[iy, ix] == F).all()
     # a floor walled all round: no frontier (beyond the grid is unknown)
     walled = np.full((40, 80), OCC, np.uint8)
     walled[4:-4, 4:-4] = F
@@ -77,29 +75,6 @@ def test_a_wall_the_known_area_cuts_off_stays_an_obstacle_and_a_mapped_doorway_s
     mids = [np.add(f["p0"], f["p1"]) / 2 for f in faces if f["room"] == "frontier"]
     in_wall = [m for m in mids if 1.0 + 1e-9 < m[1] < 1.4 - 1e-9]
     assert not in_wall  # no frontier inside the wall
-
-
-def test_a_doorways_jambs_block_sight_lines_where_the_map_shows_them():
-    # 0.05 m cells: a wall 0.15 m thick at y = 1 m with a 0.9 m doorway, x 0.8 to 1.7 m,
-    # its jambs just inside two 0.25 m coarse cells; the map's obstacles grown by 0.2 m
-    from scipy import ndimage
-
-    from pipeline.plan.stations import _blocked
-
-    wall = np.zeros((40, 60), bool)
-    wall[20:23, :16] = wall[20:23, 34:] = True
-    yy, xx = np.mgrid[-4:5, -4:5]
-    known = np.where(ndimage.binary_dilation(wall, xx**2 + yy**2 <= 16), OCC, F).astype(np.uint8)
-    faces = frontier.faces(known, (0, 0), 0.05, grown_m=0.2)
-    jambs = np.array([[*f["p0"], *f["p1"]] for f in faces if f["jamb"]])
-
-    def blocked(a, b):
-        return bool(_blocked(np.array([a]), np.array([b]), jambs)[0])
-
-    assert not blocked((0.82, 1.075), (1.68, 1.075))  # the whole opening, along the wall
-    assert blocked((0.7, 1.075), (1.2, 1.075)) and blocked((1.2, 1.075), (1.8, 1.075))
-    assert not blocked((0.3, 0.2), (1.45, 2.0))  # just past the west jamb
-    assert blocked((0.3, 0.2), (1.38, 2.0))
 
 
 def test_no_frontier_left_plans_no_station(tiny_cfg):
