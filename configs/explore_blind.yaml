@@ -48,6 +48,11 @@ dense:
   # (about -70 px past the views' meeting point 8 m out) and the floor 0.7 m ahead at the
   # bottom of its images (about 720 px) span more than the 800 px the default searches
   max_num_disparities: 1024
+  # No plane sweep: a frontier station looks through doorways, and the sweep gives the
+  # pixels only the left camera sees past a jamb (the jamb outside the left view or past
+  # the disparity range) a wrong plane, a fronto-parallel sheet across the opening
+  # (docs/results.md, *Exploring blind*)
+  plane_sweep: false
 floorplan:
   # Mismatched stereo at a doorway's jambs leaves a few points hanging in the opening,
   # 10 to 20 to a 5 cm cell, which at the default 2 shut the doors to the robots

@@ -20,4 +20,5 @@ variants:
     plan.explore.rounds: 6
     calibrate.refine_stereo.max_num_disparities: 1024
     dense.max_num_disparities: 1024
+    dense.plane_sweep: false
     floorplan.obstacle_min_points: 20
