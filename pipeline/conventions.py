@@ -347,6 +347,9 @@ def grid_to_world(ij: np.ndarray, origin: np.ndarray, resolution: float) -> np.n
     return np.asarray(origin, dtype=np.float64) + (ij + 0.5) * resolution
 
 
+CORNER_TOL = 1e-9  #: `segment_cells`: crossings this near (in a segment's length) meet at a corner
+
+
 def segment_cells(a, b, origin, resolution: float) -> tuple[np.ndarray, np.ndarray]:
     """Every grid cell a straight segment passes through, and its length in each.
 
@@ -377,9 +380,13 @@ def segment_cells(a, b, origin, resolution: float) -> tuple[np.ndarray, np.ndarr
     lengths = np.diff(t) * float(np.linalg.norm(d)) * resolution
     if len(t) == 1:  # a point
         cells, lengths = np.floor(p0)[None].astype(np.int64), np.zeros(1)
-    corners = np.intersect1d(per_axis[0], per_axis[1])
+    # a corner: both grid lines crossed at once, to round-off (a leg at 45 degrees
+    # through cell corners, cut short by a stop, shifts by 1e-12 m either side of them)
+    tx, ty = per_axis
+    near = np.abs(tx[:, None] - ty[None]) <= CORNER_TOL if len(tx) and len(ty) else None
+    corners = tx[near.any(axis=1)] if near is not None else np.empty(0)
     if len(corners):
-        eps = 1e-9
+        eps = 2 * CORNER_TOL
         before = np.floor(p0 + (corners - eps)[:, None] * d).astype(np.int64)
         after = np.floor(p0 + (corners + eps)[:, None] * d).astype(np.int64)
         touched = np.vstack(

@@ -297,6 +297,12 @@ def test_segment_cells_are_every_cell_crossed_with_its_length():
     cells, lengths = segment_cells([0.5, 0.5], [1.5, 1.5], origin, 1.0)
     assert sorted(map(tuple, cells.tolist())) == [(0, 0), (0, 1), (1, 0), (1, 1)]
     assert dict(zip(map(tuple, cells.tolist()), lengths, strict=True))[(1, 0)] == 0.0
+    # a corner missed by round-off only, either side, is touched all the same (a leg
+    # of branched_105 at 45 degrees, cut short by a stop: 1e-12 m one way, collision,
+    # the other way, none)
+    for off in (1e-12, -1e-12):
+        cells, _ = segment_cells([0.5, 0.5], [1.5 + off, 1.5], origin, 1.0)
+        assert sorted(set(map(tuple, cells.tolist()))) == [(0, 0), (0, 1), (1, 0), (1, 1)]
 
 
 def test_a_route_through_an_obstacle_is_measured_and_one_around_it_is_clear():
