@@ -10,7 +10,8 @@ point's ``station``, for the sight lines through gaps in the walls), the cameras
   world x-y; ``rooms`` with polygons), plus ``status``, ``reason`` and what the
   extraction found (dominant orientation, bands, the map's heights, counts);
 - ``floorplan.svg``: the plan as vector graphics;
-- ``occupancy.npz`` and ``occupancy.png``: the band's points per raster cell.
+- ``occupancy.npz`` and ``occupancy.png``: the band's points per raster cell, over the
+  cells that hold two or more and a cell round them (a lone point far off is left out);
 - ``traversable.npz`` and ``traversable.png``: where a robot may drive, from the
   map's points (`pipeline.floorplan.traversable`: 0 free, 1 occupied, 2 unknown; an
   occupancy grid as `pipeline.io.write_occupancy` writes, for `GridCosts`).

@@ -42,15 +42,24 @@ MIN_LOW_BAND_WALL = 1.0
 
 
 def occupancy(xy: np.ndarray, resolution: float) -> tuple[np.ndarray, np.ndarray]:
-    """(grid of point counts (H, W), origin (x, y) of cell (0, 0)) of 2-D points."""
+    """(grid of point counts (H, W), origin (x, y) of cell (0, 0)) of 2-D points.
+
+    The grid spans the cells that hold two points or more, and a cell round them: a
+    lone point far off (a pixel matched at nearly zero disparity lands kilometres
+    away) does not stretch it, and is left out.
+    """
     if len(xy) == 0:
         return np.zeros((1, 1), np.int32), np.zeros(2)
-    origin = xy.min(axis=0) - resolution
-    ij = np.floor((xy - origin) / resolution).astype(int)
-    shape = ij.max(axis=0)[::-1] + 2
-    grid = np.zeros(shape, np.int32)
-    np.add.at(grid, (ij[:, 1], ij[:, 0]), 1)
-    return grid, origin
+    cells = np.floor(np.asarray(xy, dtype=np.float64) / resolution).astype(np.int64)
+    keys, counts = np.unique(cells, axis=0, return_counts=True)
+    if (counts >= 2).any():
+        keys = keys[counts >= 2]
+    lo, hi = keys.min(axis=0) - 1, keys.max(axis=0) + 1
+    ij = cells - lo
+    inside = ((ij >= 0) & (ij <= hi - lo)).all(axis=1)
+    grid = np.zeros((hi - lo + 1)[::-1], np.int32)
+    np.add.at(grid, (ij[inside, 1], ij[inside, 0]), 1)
+    return grid, lo * resolution
 
 
 def plan_svg(plan: dict, margin: float = 0.5, scale: float = 50.0) -> str:

@@ -473,3 +473,16 @@ def test_a_corridor_crossing_the_line_of_two_rooms_walls_stays_open():
     # a partition meeting the line from one side only (a T) is no passage
     stub = Face(np.array([1.0, 0.0]), 4.0, 4.1, 8.0, 0)
     assert _passages(span, [stub, east]) == []
+
+
+def test_the_band_raster_counts_the_points_and_a_lone_far_one_does_not_stretch_it():
+    from pipeline.floorplan.stage import occupancy
+
+    near = np.array([[0.01, 0.01], [0.02, 0.02], [0.31, 0.12], [0.32, 0.13], [0.33, 0.14]])
+    grid, origin = occupancy(near, 0.05)
+    assert grid.sum() == 5 and grid.max() == 3
+    ix, iy = np.floor((near[-1] - origin) / 0.05).astype(int)
+    assert grid[iy, ix] == 3  # the cell of (0.31 .. 0.33, 0.12 .. 0.14)
+    # a point 7 km off (nearly zero disparity): the same raster, the stray left out
+    again, origin2 = occupancy(np.vstack([near, [[5000.0, 5000.0]]]), 0.05)
+    assert np.array_equal(again, grid) and np.allclose(origin2, origin)
