@@ -63,7 +63,7 @@ def traversable(
     margin = robot_radius + 2 * resolution
     if not len(xy):
         return np.full((1, 1), UNKNOWN, np.uint8), np.zeros(2)
-    origin = np.floor((xy.min(axis=0) - margin) / resolution) * resolution  # cells on `cells`'
+    origin = np.floor((xy.min(axis=0) - margin) / resolution) * resolution  # on `cells`' lattice
     shape = tuple(np.ceil((xy.max(axis=0) + margin - origin) / resolution).astype(int)[::-1])
 
     def mask(pts):

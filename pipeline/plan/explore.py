@@ -187,7 +187,7 @@ def seen_share(cfg: Config, world: dict, start: RoundStart) -> float | None:
 
 
 def stop_reason(
-    cfg: Config, rec: dict, share: float | None, free_m2: float, found_m2: float = 0.0
+    cfg: Config, rec: dict, share: float | None, free_m2: float, found_m2: float
 ) -> str | None:
     """Why the exploration ends before round ``len(rounds)``, or None.
 
@@ -335,13 +335,11 @@ def plan_round(cfg: Config, world: dict, occupancy: dict, previous: Path, index:
     if planned is not None and share is not None:  # not worth driving for
         gain = planned[1]["coverage"]["wall_share"] - share
         if gain < cfg.plan.explore.min_gain:
-            stop, planned = (
-                (
-                    f"plan.explore.min_gain: the round's stations would add {gain:.3f} of the "
-                    f"walls seen, less than {cfg.plan.explore.min_gain:g}"
-                ),
-                None,
+            stop = (
+                f"plan.explore.min_gain: the round's stations would add {gain:.3f} of the "
+                f"walls seen, less than {cfg.plan.explore.min_gain:g}"
             )
+            planned = None
     if stop is None and planned is None:
         stop = (
             "no station sees the frontier"
