@@ -623,7 +623,7 @@ properties:
         type: number
         minimum: 0
         default: 0.2
-        description: "Share of the sparse points' disparity range added on both sides of the search range (at least 16 px)."
+        description: "Share of the sparse points' disparity range added on both sides of the search range (at least 16 px; never past 2 px short of infinity)."
       max_num_disparities:
         type: integer
         minimum: 16

@@ -126,7 +126,7 @@ def _feature_range(K, rect, m_left, m_right, stereo):
     """
     ul = cv.pixels_to_rectified(m_left, K, rect.R1, rect.P1)[:, 0]
     ur = cv.pixels_to_rectified(m_right, K, rect.R2, rect.P2)[:, 0]
-    return search_range(np.percentile(ul - ur, [5, 95]), np.zeros(0), stereo)
+    return search_range(np.percentile(ul - ur, [5, 95]), np.zeros(0), stereo, rect.dcx)
 
 
 def refine_dense(

@@ -174,7 +174,7 @@ def run(cfg: Config, station_id: str) -> Path:
                 if params.floor_plane
                 else floor_disparities(rect, K, w, h, T, up, height)
             )
-            lo, n = search_range(d_sparse, d_floor, params)
+            lo, n = search_range(d_sparse, d_floor, params, rect.dcx)
             rec["rectification"] = {
                 "alpha": rect.alpha,
                 "focal_px": rect.focal,

@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 
 from pipeline import conventions as cv
+from pipeline.vision.stereo import MIN_PARALLAX_PX
 
 ALPHAS = (0.0, 0.25, 0.5, 0.75, 1.0)
 
@@ -130,7 +131,8 @@ def depth_in_left(rect: Rectification, disp: np.ndarray, K, width, height) -> np
     disparity is read where the ray lands: bilinearly where the four rectified
     neighbours are valid and agree within a pixel (a slanted surface), else at
     the nearest rectified pixel (no blending across depth edges). The point it
-    gives is expressed back in the left camera.
+    gives is expressed back in the left camera. A disparity within
+    ``stereo.MIN_PARALLAX_PX`` of infinity gives none.
     """
     rays = cv.pixel_rays(K, width, height).reshape(-1, 3)
     rr = rays @ rect.R1.T  # rays in the rectified left frame
@@ -148,8 +150,9 @@ def depth_in_left(rect: Rectification, disp: np.ndarray, K, width, height) -> np
     smooth = np.isfinite(blended) & (spread <= 1.0)
     d = np.where(smooth, blended, nearest).astype(np.float64)
     fb = rect.focal * rect.baseline
+    parallax = d - rect.dcx
     with np.errstate(divide="ignore", invalid="ignore"):
-        z_rect = fb / (d - rect.dcx)
+        z_rect = np.where(parallax >= MIN_PARALLAX_PX, fb / parallax, np.nan)
         z = z_rect / rr[:, 2].reshape(height, width)  # left rays have z = 1: the left z-depth
     ok = np.isfinite(z) & (z > 0)
     return np.where(ok, z, 0.0).astype(np.float32)

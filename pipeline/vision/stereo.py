@@ -28,6 +28,12 @@ from pipeline.vision.zncc import zncc_map
 #: side of the window the match confidence (ZNCC) is measured over, px
 CONFIDENCE_WINDOW = 9
 
+#: a match nearer infinity than this (rectified disparity minus its value at infinity)
+#: gives no depth: at 0.25 px of matching noise its depth is uncertain by over 12 %, and
+#: at or past infinity it has none (a search padded past infinity returned points
+#: kilometres away, GT 0.5 m)
+MIN_PARALLAX_PX = 2.0
+
 MODES = {
     "sgbm": cv2.STEREO_SGBM_MODE_SGBM,
     "hh": cv2.STEREO_SGBM_MODE_HH,
@@ -41,17 +47,22 @@ def num_disparities_for(width: float) -> int:
     return int(16 * max(1, np.ceil(width / 16.0)))
 
 
-def search_range(sparse: np.ndarray, floor: np.ndarray, params: MatcherConfig) -> tuple[int, int]:
+def search_range(
+    sparse: np.ndarray, floor: np.ndarray, params: MatcherConfig, infinity: float
+) -> tuple[int, int]:
     """(min disparity, number of disparities) covering the scene with a margin.
 
     The scene is the sparse points (1st to 99th percentile: a stray wrong point does
-    not stretch the range) and the floor both cameras see.
+    not stretch the range) and the floor both cameras see. The margin stops
+    `MIN_PARALLAX_PX` short of ``infinity``, the rectified disparity of a point at
+    infinity (`Rectification.dcx`): nothing lies beyond it.
     """
     lo, hi = np.percentile(sparse, [1, 99]) if len(sparse) else (np.inf, -np.inf)
     if len(floor):
         lo, hi = min(lo, floor.min()), max(hi, floor.max())
     pad = max(16.0, params.disparity_margin * (hi - lo))
-    lo, hi = np.floor(lo - pad), np.ceil(hi + pad)
+    lo = max(np.floor(lo - pad), np.ceil(infinity + MIN_PARALLAX_PX))
+    hi = np.ceil(hi + pad)
     return int(lo), num_disparities_for(hi - lo)
 
 

@@ -17,7 +17,7 @@ from pipeline.io import write_image
 from pipeline.vision.floor import floor_homography
 from pipeline.vision.planes import plane_homography
 from pipeline.vision.rectify import depth_in_left, epipole_check, rectify, rectify_images
-from pipeline.vision.stereo import disparity
+from pipeline.vision.stereo import MIN_PARALLAX_PX, disparity, search_range
 
 PARAMS = config_mod.from_dict({"run": "t"}).dense
 W, H = 320, 240
@@ -149,6 +149,25 @@ def test_verged_pair_gives_the_plane_depth_in_the_left_camera():
     assert valid.mean() > 0.6
     rel = np.abs(depth[valid] / z_true[valid] - 1)
     assert np.median(rel) < 0.005 and np.percentile(rel, 95) < 0.02
+
+
+def test_nothing_lies_at_or_beyond_infinity():
+    """A verged pair's disparity at infinity is dcx, not 0: the search stops short of it,
+    and a disparity within MIN_PARALLAX_PX of it gives no depth (a search padded past it
+    returned points kilometres away whose truth was 0.5 m)."""
+    _, _, _, T = _verged_plane_pair()
+    rect, _ = rectify(K, W, H, T, 0.5, 40.0)
+    assert rect.dcx < -20  # toed in: far points have negative disparities
+    far_scene = rect.dcx + np.array([3.0, 4.0, 60.0])  # sparse points from 3 px of parallax
+    lo, n = search_range(far_scene, np.zeros(0), PARAMS, rect.dcx)
+    assert lo == math.ceil(rect.dcx + MIN_PARALLAX_PX) and lo + n > far_scene.max()
+    near_scene = rect.dcx + np.array([40.0, 60.0])  # the margin stays where it fits
+    assert search_range(near_scene, np.zeros(0), PARAMS, rect.dcx)[0] < rect.dcx + 40 - 15
+    for parallax, some_depth in ((-5.0, False), (0.0, False), (1.9, False), (2.1, True)):
+        depth = depth_in_left(rect, np.full((H, W), rect.dcx + parallax, np.float32), K, W, H)
+        assert (depth > 0).any() == some_depth, parallax
+    depth = depth_in_left(rect, np.full((H, W), rect.dcx + 2.1, np.float32), K, W, H)
+    assert depth.max() < rect.focal * rect.baseline / 2.1 * 1.5  # z-depth of ~2 px parallax
 
 
 @pytest.mark.parametrize("interpolation", ["nearest", "cubic", "lanczos4"])
