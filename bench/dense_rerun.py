@@ -42,6 +42,8 @@ KEYS = (
     "rms_over_theory_trimmed_median",
     "rms_over_theory_max",
     "num_judged_bins",
+    "floor_within_5pct_median",
+    "floor_plane_share_median",
 )
 
 

@@ -8,6 +8,14 @@ image's floor onto the right image's. Where the right image, warped by it,
 agrees with the left one (windowed ZNCC above a threshold), the pixel shows the
 floor and takes the plane's depth; where it does not (furniture, walls,
 occlusions), nothing is claimed.
+
+Agreement alone is not enough where the texture runs along the baseline (brick
+courses, mortar lines): a wall standing just above the floor's junction, whose
+true disparity is a few pixels off the floor's, still correlates under the floor's
+warp. So the floor's warp must also score about best among its neighbours:
+shifted `PEAK_SHIFT_PX` either way along the baseline, the score must not rise by
+more than `PEAK_MARGIN`. Where it does, the window matches better at another depth,
+and it counts as a failure of the floor test.
 """
 
 from __future__ import annotations
@@ -15,7 +23,15 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from pipeline.vision.floor import floor_region, floor_z, floor_zncc
+from pipeline.vision.floor import floor_homography, floor_region, floor_z
+from pipeline.vision.planes import plane_zncc
+
+#: the floor's warp must score about best against itself shifted this far either way along
+#: the baseline (right-image pixels; the robots' baselines are level, so horizontally)
+PEAK_SHIFT_PX = 2.0
+#: ... by more than this ZNCC (render noise moves a flat peak: at 0, 3.3 points of the
+#: default mission's floor went, at 0.05 0.6 points; docs/config.md, dense.floor_plane)
+PEAK_MARGIN = 0.05
 
 
 def floor_depth(
@@ -34,7 +50,12 @@ def floor_depth(
     region = floor_region(K, (h, w), up_left, height, max_range)
     a = cv2.GaussianBlur(grey_left.astype(np.float64), (0, 0), 0.8)
     b = cv2.GaussianBlur(grey_right.astype(np.float64), (0, 0), 0.8)
-    ncc = floor_zncc(a, b, K, T_left_right, up_left, height, region, window)
+    Hm = floor_homography(K, T_left_right, up_left, height)
+    ncc = plane_zncc(a, b, Hm, region, window)
+    for shift in (-PEAK_SHIFT_PX, PEAK_SHIFT_PX):
+        moved = np.array([[1.0, 0.0, shift], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]) @ Hm
+        off_peak = plane_zncc(a, b, moved, region, window) > ncc + PEAK_MARGIN
+        ncc[off_peak] = -1.0  # a failure: the window matches better at another depth
     floor = np.nan_to_num(ncc, nan=-1.0) >= min_zncc
     # A window that straddles the floor and a wall or a cabinet's foot can pass the test
     # while its centre pixel is on the other surface: the claim stops half a window short

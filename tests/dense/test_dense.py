@@ -274,6 +274,67 @@ def test_points_below_the_floor_are_flagged():
     assert not below_floor(depth, K, up, 0.4)[: H // 2].any()  # upward rays never go below
 
 
+def _floor_and_brick_wall(baseline, height=0.4, wall_z=2.0):
+    """A level pair (right camera ``baseline`` to the right) over a textured floor, facing
+    a brick wall, whose courses run along the baseline: (left, right, the left's GT
+    z-depth, the left's wall pixels)."""
+    rng = np.random.default_rng(3)
+    floor_tex = _texture(rng)
+    # bricks: 16-texel courses, a joint every 40 texels, staggered by half a brick
+    rows, cols = np.mgrid[0:1024, 0:1024]
+    course = rows // 16
+    joint = (cols + 20 * (course % 2)) % 40 < 4
+    bricks = np.where((rows % 16 < 4) | joint, 60.0, 200.0)
+    wall_tex = cv2.GaussianBlur(
+        (bricks + 0.2 * (_texture(rng) - 128)).astype(np.float32), (0, 0), 1
+    )
+
+    def view(x):
+        rays = cv.pixel_rays(K, W, H)
+        to_floor = np.where(rays[..., 1] > 1e-9, height / np.maximum(rays[..., 1], 1e-9), np.inf)
+        to_wall = wall_z / rays[..., 2]
+        wall = to_wall < to_floor
+        X = np.array([x, 0.0, 0.0]) + np.minimum(to_wall, to_floor)[..., None] * rays
+        u = ((X[..., 0] / 4.0 + 0.5) * 1024).astype(np.float32)
+        on_floor = cv2.remap(
+            floor_tex, u, (X[..., 2] / 4.0 * 1024).astype(np.float32), cv2.INTER_LINEAR
+        )
+        on_wall = cv2.remap(
+            wall_tex, u, ((X[..., 1] + 1.5) / 4.0 * 1024).astype(np.float32), cv2.INTER_LINEAR
+        )
+        return np.where(wall, on_wall, on_floor).clip(0, 255).astype(np.uint8), X[..., 2], wall
+
+    left, z_true, wall = view(0.0)
+    right = view(baseline)[0]
+    return left, right, z_true, wall
+
+
+def test_the_floor_test_claims_no_wall_whose_courses_run_along_the_baseline(monkeypatch):
+    """Under the floor's warp such a wall still correlates a few pixels of disparity off
+    (baselines mission, 0.1 m pair: the floor's depth given to a side wall 30 % too far);
+    the floor's score must peak at the floor's disparity."""
+    from pipeline.dense import floor as floor_mod
+
+    B = 0.1
+    left, right, z_true, wall = _floor_and_brick_wall(B)
+    T = np.eye(4)
+    T[0, 3] = B
+    up = np.array([0.0, -1.0, 0.0])  # a level camera: y points down
+
+    def claims():
+        z = floor_mod.floor_depth(left, right, K, T, up, 0.4, 0.6)
+        wrong = (z > 0) & wall & (np.abs(z / z_true - 1) > 0.05)
+        return (z > 0)[~wall].mean(), wrong.sum()
+
+    floor_share, wrong = claims()
+    monkeypatch.setattr(floor_mod, "PEAK_SHIFT_PX", 0.0)  # no peak test: agreement alone
+    wrong_before = claims()[1]
+    # measured: 989 px against 3539 of the wall's 56 000; the floor 0.843 against 0.912,
+    # the rows of floor half a window from the wall, which now fails the test
+    assert wrong_before > 0.05 * wall.sum() and wrong < 0.35 * wrong_before
+    assert floor_share > 0.8
+
+
 def test_dense_stage_writes_its_files_and_fails_after_a_failed_calibration(
     tiny_run, tmp_path, monkeypatch
 ):
