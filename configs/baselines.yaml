@@ -14,7 +14,10 @@ camera:
   height: 480
   hfov_deg: 60
 render:
-  spp: 64
+  # the default mission's renderer: 16 samples per pixel denoised, two bounces
+  spp: 16
+  denoiser: oidn
+  max_depth: 3
 plan:
   mode: manual
   stations:
@@ -33,3 +36,8 @@ plan:
     - id: b200
       left: {robot: r0, x: 10.282, y: 6.552, yaw_deg: -130.4}
       right: {robot: r1, x: 8.758, y: 7.848, yaw_deg: -130.4}
+# and its stereo: no left-right check (configs/default.yaml)
+calibrate:
+  refine_stereo: {lr_max_diff: null}
+dense:
+  lr_max_diff: null
