@@ -54,6 +54,10 @@ SEEN_TOLERANCE_M = 0.15  # across the wall, plus twice the outline's error
 SEEN_ALONG_M = 0.125  # along the wall: half the samples' spacing
 SEEN_NORMAL_DEG = 45.0
 SEEN_MIN_POINTS = 20
+#: a wall sample is hidden when the map shows a surface facing the same way up to this
+#: far in front of its seen band (a shelf or cabinet against the wall): no station in
+#: the room sees the wall behind it, so it is not worth driving for
+HIDDEN_DEPTH_M = 0.6
 ROBOT_CLEARANCE_CELLS = 1.5  # the cells a robot stands on are free, whatever the map says
 
 
@@ -105,27 +109,29 @@ def map_points(round_dir: Path) -> tuple[np.ndarray, np.ndarray]:
 def seen_by(points: np.ndarray, normals: np.ndarray, tolerance: float):
     """A callable: which wall samples the map's ``points`` (with their ``normals``) show.
 
-    It takes the (S, 2) samples and their (S, 2) inward normals, returns (S,) bool.
+    It takes the (S, 2) samples and their (S, 2) inward normals, returns (S,) bool. A
+    sample counts as shown when the map has points on it, or when it is hidden behind a
+    surface the map shows standing before it (`HIDDEN_DEPTH_M`).
     """
     tree = cKDTree(points[:, :2]) if len(points) else None
     cos = np.cos(np.radians(SEEN_NORMAL_DEG))
+    reach = tolerance + HIDDEN_DEPTH_M
 
     def seen(samples: np.ndarray, inward: np.ndarray) -> np.ndarray:
         out = np.zeros(len(samples), dtype=bool)
         if tree is None:
             return out
-        near = tree.query_ball_point(samples, np.hypot(tolerance, SEEN_ALONG_M))
+        near = tree.query_ball_point(samples, np.hypot(reach, SEEN_ALONG_M))
         for i, (p, n, idx) in enumerate(zip(samples, inward, near, strict=True)):
             if len(idx) < SEEN_MIN_POINTS:
                 continue
             d = points[idx, :2] - p
             along = np.array([-n[1], n[0]])
-            ok = (
-                (np.abs(d @ along) <= SEEN_ALONG_M)
-                & (np.abs(d @ n) <= tolerance)
-                & (normals[idx, :2] @ n >= cos)
-            )
-            out[i] = int(ok.sum()) >= SEEN_MIN_POINTS
+            facing = (np.abs(d @ along) <= SEEN_ALONG_M) & (normals[idx, :2] @ n >= cos)
+            across = d @ n
+            on = facing & (np.abs(across) <= tolerance)
+            before = facing & (across > tolerance) & (across <= reach)
+            out[i] = int(on.sum()) >= SEEN_MIN_POINTS or int(before.sum()) >= SEEN_MIN_POINTS
         return out
 
     return seen
