@@ -14,7 +14,7 @@ camera:
   height: 480
   hfov_deg: 60
 render:
-  # the default mission's renderer: 16 samples per pixel denoised, two bounces
+  # the default mission's renderer: 16 samples per pixel denoised, one indirect bounce
   spp: 16
   denoiser: oidn
   max_depth: 3

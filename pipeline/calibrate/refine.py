@@ -181,6 +181,9 @@ def refine_dense(
             record["reason"] = f"not rectifiable: {why}"
             break
         lo, num = _feature_range(K, rect, m_left, m_right, stereo)
+        if num == 0:
+            record["reason"] = "the inliers lie at or beyond infinity for this pose"
+            break
         if num > stereo.max_num_disparities:
             record["reason"] = (
                 f"disparity range {num} px exceeds calibrate.refine_stereo.max_num_disparities"

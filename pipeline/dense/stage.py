@@ -187,7 +187,13 @@ def run(cfg: Config, station_id: str) -> Path:
                 "num": n,
                 "source": f"{len(d_sparse)} sparse points and {len(d_floor)} floor samples",
             }
-            if n > params.max_num_disparities:
+            if n == 0:
+                rec.update(
+                    status="failed",
+                    reason="the sparse points lie at or beyond infinity for this pose: "
+                    "nothing to search",
+                )
+            elif n > params.max_num_disparities:
                 rec.update(
                     status="failed",
                     reason=f"disparity range {n} px exceeds dense.max_num_disparities "

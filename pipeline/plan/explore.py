@@ -58,6 +58,9 @@ SEEN_MIN_POINTS = 20
 #: far in front of its seen band (a shelf or cabinet against the wall): no station in
 #: the room sees the wall behind it, so it is not worth driving for
 HIDDEN_DEPTH_M = 0.6
+#: ... and that surface must stand this high: over a table or a cabinet the cameras see
+#: the wall above it
+HIDDEN_MIN_TOP_M = 1.5
 ROBOT_CLEARANCE_CELLS = 1.5  # the cells a robot stands on are free, whatever the map says
 
 
@@ -111,7 +114,8 @@ def seen_by(points: np.ndarray, normals: np.ndarray, tolerance: float):
 
     It takes the (S, 2) samples and their (S, 2) inward normals, returns (S,) bool. A
     sample counts as shown when the map has points on it, or when it is hidden behind a
-    surface the map shows standing before it (`HIDDEN_DEPTH_M`).
+    surface the map shows standing before it, as tall as a shelf (`HIDDEN_DEPTH_M`,
+    `HIDDEN_MIN_TOP_M`).
     """
     tree = cKDTree(points[:, :2]) if len(points) else None
     cos = np.cos(np.radians(SEEN_NORMAL_DEG))
@@ -131,7 +135,10 @@ def seen_by(points: np.ndarray, normals: np.ndarray, tolerance: float):
             across = d @ n
             on = facing & (np.abs(across) <= tolerance)
             before = facing & (across > tolerance) & (across <= reach)
-            out[i] = int(on.sum()) >= SEEN_MIN_POINTS or int(before.sum()) >= SEEN_MIN_POINTS
+            hidden = int(before.sum()) >= SEEN_MIN_POINTS and (
+                points[idx, 2][before].max() >= HIDDEN_MIN_TOP_M
+            )
+            out[i] = int(on.sum()) >= SEEN_MIN_POINTS or hidden
         return out
 
     return seen

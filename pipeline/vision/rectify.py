@@ -102,6 +102,11 @@ def rectify(K, width, height, T_left_right, max_epipole_margin, max_rotation_deg
         if best is None or score > best[0] + 1e-9:
             best = (score, a, cov, R1, R2, P1, P2)
     _, alpha, cov, R1, R2, P1, P2 = best
+    if -P2[0, 3] / P2[0, 0] <= 0:  # disparities would run below infinity's, not above
+        return None, (
+            "the right camera stands to the left of the left one: the pair's left and "
+            "right are swapped"
+        )
     for name, R in (("left", R1), ("right", R2)):
         angle = cv.rotation_angle_deg(R)
         if angle > max_rotation_deg:

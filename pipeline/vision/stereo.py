@@ -55,7 +55,8 @@ def search_range(
     The scene is the sparse points (1st to 99th percentile: a stray wrong point does
     not stretch the range) and the floor both cameras see. The margin stops
     `MIN_PARALLAX_PX` short of ``infinity``, the rectified disparity of a point at
-    infinity (`Rectification.dcx`): nothing lies beyond it.
+    infinity (`Rectification.dcx`): nothing lies beyond it. A scene all beyond that
+    (a wrong pose) gives 0 disparities: there is nothing to search.
     """
     lo, hi = np.percentile(sparse, [1, 99]) if len(sparse) else (np.inf, -np.inf)
     if len(floor):
@@ -63,7 +64,7 @@ def search_range(
     pad = max(16.0, params.disparity_margin * (hi - lo))
     lo = max(np.floor(lo - pad), np.ceil(infinity + MIN_PARALLAX_PX))
     hi = np.ceil(hi + pad)
-    return int(lo), num_disparities_for(hi - lo)
+    return int(lo), num_disparities_for(hi - lo) if hi > lo else 0
 
 
 def matcher(min_disparity: int, num_disparities: int, params: MatcherConfig, channels: int = 1):

@@ -168,6 +168,11 @@ def test_nothing_lies_at_or_beyond_infinity():
         assert (depth > 0).any() == some_depth, parallax
     depth = depth_in_left(rect, np.full((H, W), rect.dcx + 2.1, np.float32), K, W, H)
     assert depth.max() < rect.focal * rect.baseline / 2.1 * 1.5  # z-depth of ~2 px parallax
+    # a scene all beyond infinity (a wrong pose): nothing to search
+    assert search_range(rect.dcx - np.array([40.0, 60.0]), np.zeros(0), PARAMS, rect.dcx)[1] == 0
+    # left and right swapped: its disparities would run below infinity's; refused
+    swapped, why = rectify(K, W, H, np.linalg.inv(T), 0.5, 40.0)
+    assert swapped is None and "swapped" in why
 
 
 @pytest.mark.parametrize("interpolation", ["nearest", "cubic", "lanczos4"])

@@ -162,8 +162,8 @@ def test_a_wall_behind_a_surface_standing_before_it_counts_as_seen():
     """A shelf against a wall hides it from every station in the room: the default
     building's round 1 drove 27.7 m to look behind two shelves and added 0.2 % of the walls.
     The map's points on a wall show it; so do points of a surface facing the same way up
-    to HIDDEN_DEPTH_M before its seen band; a surface farther off, or facing the other
-    way (the back of a partition), does not."""
+    to HIDDEN_DEPTH_M before its seen band, as tall as a shelf; a lower surface, one
+    farther off, or one facing the other way (the back of a partition), does not."""
     from pipeline.plan.explore import HIDDEN_DEPTH_M, seen_by
 
     tolerance = 0.35
@@ -173,16 +173,17 @@ def test_a_wall_behind_a_surface_standing_before_it_counts_as_seen():
     )  # a wall along x, room at y > 0
     rng = np.random.default_rng(0)
 
-    def surface(y, facing=1.0, n=50):  # points of a face parallel to the wall, at y
-        pts = np.stack([rng.uniform(-0.1, 0.1, n), np.full(n, y), rng.uniform(0.2, 2.0, n)], 1)
+    def surface(y, facing, top, n=50):  # points of a face parallel to the wall, at y
+        pts = np.stack([rng.uniform(-0.1, 0.1, n), np.full(n, y), rng.uniform(0.2, top, n)], 1)
         return pts, np.tile([0.0, facing, 0.0], (n, 1))
 
-    def shown(y, facing=1.0):
-        return bool(seen_by(*surface(y, facing), tolerance)(samples, inward)[0])
+    def shown(y, facing=1.0, top=1.9):
+        return bool(seen_by(*surface(y, facing, top), tolerance)(samples, inward)[0])
 
     assert shown(0.05)  # on the wall, within the outline's tolerance
     assert shown(tolerance + 0.3)  # a shelf's front, 0.65 m before the outline's line
-    assert not shown(tolerance + HIDDEN_DEPTH_M + 0.1)  # a table in the room: look past it
+    assert not shown(tolerance + 0.3, top=0.75)  # a desk: the wall above it is in sight
+    assert not shown(tolerance + HIDDEN_DEPTH_M + 0.005)  # a shelf in the room: look past it
     assert not shown(0.5, facing=-1.0)  # facing the wall, not the room
     assert not shown(-0.5)  # behind the wall: another room's
     assert not seen_by(np.empty((0, 3)), np.empty((0, 3)), tolerance)(samples, inward).any()
