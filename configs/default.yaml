@@ -37,3 +37,7 @@ calibrate:
   refine_stereo: {lr_max_diff: null}
 dense:
   lr_max_diff: null
+targets:
+  # issue 17's: the mission through the report in 6 minutes on 2 cores (docs/results.md,
+  # Runtime of the default mission)
+  runtime_min: 6.0

@@ -400,13 +400,20 @@ def test_tiny_mission_through_snakemake(tiny_workflow):
     )
     assert n == len([s for s in sources if not s.endswith(".js")])
     assert missing == [] and problems == []
-    assert plotly == bool(metrics["map"]["num_map_points"])  # the 3-D view's script ran
+    assert plotly == (2 if metrics["map"]["num_map_points"] else 0)  # the 3-D view drew
     assert shot.stat().st_size > 10000
 
 
 MISSING_IMAGES = (
     "Array.from(document.images).filter(i => !(i.complete && i.naturalWidth > 0))"
     ".map(i => i.getAttribute('src'))"
+)
+
+
+#: the traces the 3-D view drew (the GT mesh and the map: 2), 0 without the view or Plotly
+THREE_D_TRACES = (
+    "(typeof Plotly !== 'undefined' && document.getElementById('map3d'))"
+    " ? document.getElementById('map3d').data.length : 0"
 )
 
 
@@ -418,7 +425,7 @@ def check_in_browser(page, screenshot):
     try:
         b.open(page)
         missing = b.evaluate(MISSING_IMAGES)
-        plotly = b.evaluate("typeof Plotly !== 'undefined'")
+        plotly = b.evaluate(THREE_D_TRACES)
         problems = b.problems()  # a script that does not load is a failed load here
         n_images = b.evaluate("document.images.length")
         b.screenshot(screenshot)

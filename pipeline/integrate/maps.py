@@ -8,6 +8,7 @@ from __future__ import annotations
 import itertools
 import logging
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -20,9 +21,10 @@ from pipeline.io import read_json, read_station
 log = logging.getLogger(__name__)
 
 FLOOR_CLEARANCE = 0.05
+#: threads of the stage's per-station work (the workflow's integrate rule gives it these)
+THREADS = 2
 #: stations farther apart than this are not tested for overlap, m
 MAX_OVERLAP_DISTANCE = 15.0
-#: why a mission without stereo stations has no map
 
 
 def without_floor(cloud, T_world_cam: np.ndarray, clearance: float = FLOOR_CLEARANCE):
@@ -107,20 +109,27 @@ def visual_factors(
     from pipeline.integrate.visual import sift, station_map, visible_share
 
     p = cfg.integrate
-    maps, lefts, size = {}, {}, {}
-    for sid in stations_ok:
+
+    def station(sid):  # its left view's SIFT, its image size, and its map
         pair = read_station(cfg.renders_dir / sid)
         cams, K = pair["cameras"], pair["K"]
         views = [sift(pair["grey"][s]) for s in ("left", "right")]
-        lefts[sid] = views[0]
-        size[sid] = (K, cams["left"]["width"], cams["left"]["height"])
-        if sid not in unscaled:
-            T_lr = np.asarray(calibs[sid]["T_left_right"])
-            m = station_map(*views, K, T_lr, p.visual_ratio)
-            # the pair factor's translation std over its baseline: the map's scale's
-            trans_sigma = math.sqrt(pair_covariance(calibs[sid]["num_inliers"], p)[5, 5])
-            m.scale_sigma = trans_sigma / float(np.linalg.norm(T_lr[:3, 3]))
-            maps[sid] = m
+        size = (K, cams["left"]["width"], cams["left"]["height"])
+        if sid in unscaled:
+            return views[0], size, None
+        T_lr = np.asarray(calibs[sid]["T_left_right"])
+        m = station_map(*views, K, T_lr, p.visual_ratio)
+        # the pair factor's translation std over its baseline: the map's scale's
+        trans_sigma = math.sqrt(pair_covariance(calibs[sid]["num_inliers"], p)[5, 5])
+        m.scale_sigma = trans_sigma / float(np.linalg.norm(T_lr[:3, 3]))
+        return views[0], size, m
+
+    # OpenCV's SIFT lets go of the GIL: the stations two at a time, in order
+    with ThreadPoolExecutor(max_workers=THREADS) as pool:
+        done = dict(zip(stations_ok, pool.map(station, stations_ok), strict=True))
+    lefts = {sid: d[0] for sid, d in done.items()}
+    size = {sid: d[1] for sid, d in done.items()}
+    maps = {sid: d[2] for sid, d in done.items() if d[2] is not None}
     edges = []
     for a, b in itertools.combinations(sorted(lefts), 2):
         T_ab = cv.relative_pose(poses[keys[f"{a}/left"]], poses[keys[f"{b}/left"]])
@@ -210,7 +219,7 @@ def fuse(
     pts = np.asarray(merged.points)
     station = np.zeros(len(pts), np.uint16)
     if len(pts):
-        station = np.concatenate(owner)[cKDTree(source).query(pts)[1]]
+        station = np.concatenate(owner)[cKDTree(source).query(pts, workers=THREADS)[1]]
     normals = np.asarray(merged.normals) if merged.has_normals() else np.zeros_like(pts)
     colours = (
         np.clip(np.asarray(merged.colors) * 255 + 0.5, 0, 255).astype(np.uint8)

@@ -12,7 +12,6 @@ def map_view_html(map_ply: str, mesh_ply: str, max_points: int = 40000) -> str:
 
     The page loads ``assets/plotly.min.js`` (written beside it), so it works offline.
     """
-    import plotly.graph_objects as go
     import plotly.io as pio
 
     pts, colours = read_ply_points(map_ply)
@@ -21,38 +20,39 @@ def map_view_html(map_ply: str, mesh_ply: str, max_points: int = 40000) -> str:
         pts, colours = pts[keep], colours[keep]
     V, F = read_ply_mesh(mesh_ply)
     rgb = [f"rgb({r},{g},{b})" for r, g, b in colours]
-    fig = go.Figure(
-        [
-            go.Mesh3d(
-                x=V[:, 0],
-                y=V[:, 1],
-                z=V[:, 2],
-                i=F[:, 0],
-                j=F[:, 1],
-                k=F[:, 2],
-                color="lightgrey",
-                opacity=0.25,
-                name="GT mesh",
-                showlegend=True,
-            ),
-            go.Scatter3d(
-                x=pts[:, 0],
-                y=pts[:, 1],
-                z=pts[:, 2],
-                mode="markers",
-                marker={"size": 1.5, "color": rgb},
-                name="global map",
-            ),
-        ]
-    )
-    fig.update_layout(
-        scene={
+    mesh = {
+        "type": "mesh3d",
+        "x": V[:, 0],
+        "y": V[:, 1],
+        "z": V[:, 2],
+        "i": F[:, 0],
+        "j": F[:, 1],
+        "k": F[:, 2],
+        "color": "lightgrey",
+        "opacity": 0.25,
+        "name": "GT mesh",
+        "showlegend": True,
+    }
+    cloud = {
+        "type": "scatter3d",
+        # to the millimetre: the page carries them as text (a 2-cm voxel map)
+        **{a: np.round(pts[:, n], 3) for n, a in enumerate("xyz")},
+        "mode": "markers",
+        "marker": {"size": 1.5, "color": rgb},
+        "name": "global map",
+    }
+    layout = {
+        "scene": {
             "aspectmode": "data",
-            "xaxis_title": "x (m)",
-            "yaxis_title": "y (m)",
-            "zaxis_title": "z (m)",
+            "xaxis": {"title": {"text": "x (m)"}},
+            "yaxis": {"title": {"text": "y (m)"}},
+            "zaxis": {"title": {"text": "z (m)"}},
         },
-        margin={"l": 0, "r": 0, "t": 0, "b": 0},
-        height=600,
-    )
-    return pio.to_html(fig, include_plotlyjs=False, full_html=False, div_id="map3d")
+        "margin": {"l": 0, "r": 0, "t": 0, "b": 0},
+        "height": 600,
+        "template": pio.templates["plotly"].to_plotly_json(),
+    }
+    # A plain figure dict, not validated: plotly's validators check each of the points'
+    # colours one by one, 2 s of the report's 8 at the mission's tail
+    fig = {"data": [mesh, cloud], "layout": layout}
+    return pio.to_html(fig, include_plotlyjs=False, full_html=False, div_id="map3d", validate=False)

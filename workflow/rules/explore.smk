@@ -64,7 +64,7 @@ if EXPLORING:
             f"{LOGS}/rounds/{{round}}/integrate.log",
         benchmark:
             f"{BENCH}/rounds/{{round}}/integrate.tsv"
-        threads: 1
+        threads: 2  # the stations' SIFT two at a time (pipeline.integrate.maps.THREADS)
         resources:
             mem_mb=1000,
             runtime=5,

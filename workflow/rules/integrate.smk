@@ -21,7 +21,7 @@ rule integrate:
         f"{LOGS}/integrate.log",
     benchmark:
         f"{BENCH}/integrate.tsv"
-    threads: 1
+    threads: 2  # the stations' SIFT two at a time (pipeline.integrate.maps.THREADS)
     resources:
         mem_mb=1000,
         runtime=5,

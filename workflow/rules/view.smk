@@ -14,6 +14,9 @@ rule viewpoints:
     benchmark:
         f"{BENCH}/viewpoints.tsv"
     threads: 1
+    # with the renders' priority, or the GT renders behind it wait for both cores until
+    # the pair stages are done, and take 20 s at the mission's tail
+    priority: 1
     resources:
         mem_mb=1000,
         runtime=5,
