@@ -338,6 +338,36 @@ def test_the_dense_rerun_reproduces_the_run_and_leaves_it_alone(tiny_workflow):
     assert bad.returncode != 0 and "nope" in bad.stderr
 
 
+def test_the_refinement_by_iterations_reproduces_the_calibration(tiny_workflow):
+    """`python -m bench.refine_iterations` refines each pair's features' pose again: with
+    the run's own number of iterations it gives the run's calibrated rotation (the floor's
+    scale does not turn it); the run's files are untouched."""
+    run = tiny_workflow / "results" / "tiny"
+    calib = run / "pairs" / "s00" / "calib.json"
+    before = calib.read_bytes()
+    proc = subprocess.run(
+        [sys.executable, "-m", "bench.refine_iterations", "tiny", "s00", "--iterations", "3"],
+        cwd=tiny_workflow,
+        capture_output=True,
+        text=True,
+        env={**ENV, "PYTHONPATH": str(REPO)},
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = yaml.safe_load(proc.stdout)["s00"]
+    assert [r["iterations"] for r in out["refined"]] == [1, 2, 3]
+    assert all(r["ran"] <= r["iterations"] for r in out["refined"])
+    n = config_mod.load(run / "config" / "effective.yaml").calibrate.dense_refine_iterations
+    own = next(
+        s for s in read_json(run / "metrics" / "calibrate.json")["stations"] if s["id"] == "s00"
+    )
+    refined = out["refined"][n - 1]
+    assert refined["rotation_error_deg"] == pytest.approx(
+        own["methods"]["colony"]["rotation_error_deg"], abs=2e-4
+    )
+    assert calib.read_bytes() == before
+
+
 def test_tiny_mission_through_snakemake(tiny_workflow):
     tmp_path = tiny_workflow
     html = (tmp_path / "reports" / "tiny" / "index.html").read_text()
