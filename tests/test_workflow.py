@@ -302,6 +302,20 @@ def test_the_tiny_mission_keeps_its_quality(tiny_workflow):
     assert summary["wall_clock_s"] > 0 and len(summary["benchmarks"]) > 20
 
 
+def bench_json(workdir, module, *args):
+    """What ``python -m module args`` prints in ``workdir``, read as YAML (JSON is YAML)."""
+    proc = subprocess.run(
+        [sys.executable, "-m", module, *args],
+        cwd=workdir,
+        capture_output=True,
+        text=True,
+        env={**ENV, "PYTHONPATH": str(REPO)},
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return yaml.safe_load(proc.stdout)
+
+
 def test_the_dense_rerun_reproduces_the_run_and_leaves_it_alone(tiny_workflow):
     """`python -m bench.dense_rerun` with the run's own settings gives the run's dense
     metrics; another setting gives others; the run's files are untouched."""
@@ -309,16 +323,7 @@ def test_the_dense_rerun_reproduces_the_run_and_leaves_it_alone(tiny_workflow):
     before = depth.read_bytes()
 
     def rerun(*args):
-        proc = subprocess.run(
-            [sys.executable, "-m", "bench.dense_rerun", "tiny", *args],
-            cwd=tiny_workflow,
-            capture_output=True,
-            text=True,
-            env={**ENV, "PYTHONPATH": str(REPO)},
-            timeout=600,
-        )
-        assert proc.returncode == 0, proc.stderr[-3000:]
-        return yaml.safe_load(proc.stdout)
+        return bench_json(tiny_workflow, "bench.dense_rerun", "tiny", *args)
 
     own = read_json(tiny_workflow / "results" / "tiny" / "metrics" / "dense.json")
     same = rerun()
@@ -345,16 +350,8 @@ def test_the_refinement_by_iterations_reproduces_the_calibration(tiny_workflow):
     run = tiny_workflow / "results" / "tiny"
     calib = run / "pairs" / "s00" / "calib.json"
     before = calib.read_bytes()
-    proc = subprocess.run(
-        [sys.executable, "-m", "bench.refine_iterations", "tiny", "s00", "--iterations", "3"],
-        cwd=tiny_workflow,
-        capture_output=True,
-        text=True,
-        env={**ENV, "PYTHONPATH": str(REPO)},
-        timeout=600,
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    out = yaml.safe_load(proc.stdout)["s00"]
+    args = ("tiny", "s00", "--iterations", "3")
+    out = bench_json(tiny_workflow, "bench.refine_iterations", *args)["s00"]
     assert [r["iterations"] for r in out["refined"]] == [1, 2, 3]
     assert all(r["ran"] <= r["iterations"] for r in out["refined"])
     n = config_mod.load(run / "config" / "effective.yaml").calibrate.dense_refine_iterations
