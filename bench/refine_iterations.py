@@ -9,11 +9,13 @@ iterations (`pipeline.calibrate.refine.refine_dense`; the calibration itself sto
 rotation and direction errors against the GT relative pose, and the pixels the last
 iteration used. The run itself is not touched.
 
-This is how docs/results.md's figures on the refinement's noise on the hard mission and
-the explored default building were measured.
+This is how docs/results.md's figures on the refinement, iteration by iteration, were
+measured (the hard mission, the explored default building, corridor_106, the default and
+tune missions).
 """
 
 import argparse
+import inspect
 import json
 import tempfile
 from pathlib import Path
@@ -54,16 +56,16 @@ def iterations(run: str, stations: list[str], most: int) -> dict:
             if "args" not in captured:
                 out[sid] = {"refined": None, "reason": "the calibration did not refine"}
                 continue
-            args = list(captured["args"])
-            params, baseline, mount = args[3], args[4], args[7]
+            call = inspect.signature(refine_dense).bind(*captured["args"])
+            params, baseline, mount = (call.arguments[k] for k in ("params", "baseline", "mount"))
             cams = read_cameras(cfg.renders_dir / sid, truth=True)
             T_gt = cv.relative_pose(
                 *(np.array(cams[side]["T_world_cam"]) for side in ("left", "right"))
             )
             rows = []
             for n in range(1, most + 1):
-                args[-1] = n
-                p, rec = refine_dense(*args)
+                call.arguments["iterations"] = n
+                p, rec = refine_dense(*call.args, **call.kwargs)
                 rows.append(
                     {
                         "iterations": n,
@@ -74,7 +76,7 @@ def iterations(run: str, stations: list[str], most: int) -> dict:
                 )
             out[sid] = {
                 "features": _errors(pose.rig_pose(params, baseline, mount), T_gt),
-                "inliers": len(args[5]),
+                "inliers": len(call.arguments["m_left"]),
                 "refined": rows,
             }
     finally:

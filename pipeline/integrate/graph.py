@@ -173,7 +173,7 @@ def optimise(graph: PoseGraph, robust: str, huber_k: float, inlier_p: float):
     # GNC says which factors it dropped; without it, those beyond the inlier quantile
     rejected = []
     for n, f in enumerate(graph.factors):
-        # the chi-square quantile (scipy.stats takes a second to import on the serial tail)
+        # the chi-square quantile (scipy.stats takes 0.8 s to import, on the mission's serial tail)
         limit = math.sqrt(2.0 * gammaincinv(0.5 * f.dim, inlier_p))
         out = weights[n] < 0.5 if weights is not None else errors[n] > limit
         if f.kind not in KNOWN_INLIER_KINDS and out:

@@ -53,6 +53,6 @@ def map_view_html(map_ply: str, mesh_ply: str, max_points: int = 40000) -> str:
         "template": pio.templates["plotly"].to_plotly_json(),
     }
     # A plain figure dict, not validated: plotly's validators check each of the points'
-    # colours one by one, 2 s of the report's 8 at the mission's tail
+    # colours one by one (1.5 s against 0.3 s for this view, at the mission's tail)
     fig = {"data": [mesh, cloud], "layout": layout}
     return pio.to_html(fig, include_plotlyjs=False, full_html=False, div_id="map3d", validate=False)
