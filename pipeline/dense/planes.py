@@ -38,7 +38,10 @@ that plane the warped windows agree. This is multi-direction plane sweeping
    failed patch of 6x6 px or more and 5 px from one a window wide (a doorway);
    pixels with a matched pixel within 5 px that lies 5 % nearer or farther and
    off their plane (the window straddles a depth edge: a table's rim, a door
-   jamb); claims under 50 px.
+   jamb); pixels whose row or column has matched pixels on both sides of them within
+   25 px, both 20 % nearer (the claim would be seen through a gap in a nearer
+   surface narrower than 50 px: a table leg SGBM left empty, which the far wall's
+   plane warps onto another leg of the same table); claims under 50 px.
 
 The pixels are matched (their offset comes from the images, not from a known
 height), so they count as stereo in the evaluation; ``dense.json`` says how many.
@@ -71,6 +74,8 @@ MIN_CLAIM_AREA = 50  #: smaller connected claims are dropped, px
 EDGE_MARGIN = 0.05  #: matched depth beside a claim this much nearer or farther marks a depth edge
 AMBIGUITY_MARGIN = 0.05  #: another plane scoring within this of the best makes a pixel ambiguous
 AMBIGUITY_DEPTH = 0.05  #: ... when its depth differs by more than this share
+GAP_PX = 25  #: matched pixels both sides of a claim within this, px, ...
+GAP_MARGIN = 0.2  #: ... both this share nearer, hide it (no 50-px gap shows what lies behind)
 OUTSIDE = -1e4  #: marks warped pixels outside the other view
 GREY_CENTRE = 128.0  #: subtracted from grey levels before the windows' sums
 HORIZONTAL_MAX_UP = 0.15  #: |n · up| below this is a wall's normal
@@ -428,6 +433,9 @@ def _claims(candidates, scored, matched, free, min_zncc, rays):
     edge = _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, rays, r)
     dropped["beside_depth_edge"] = int((claim & edge).sum())
     claim &= ~edge
+    hidden = _behind_both_sides(np.where(claim, best_depth, 0.0), matched)
+    dropped["behind_nearer_sides"] = int((claim & hidden).sum())
+    claim &= ~hidden
     _, labels, stats, _ = cv2.connectedComponentsWithStats(claim.astype(np.uint8), connectivity=4)
     small = stats[:, cv2.CC_STAT_AREA] < MIN_CLAIM_AREA
     small[0] = False
@@ -471,6 +479,30 @@ def _beside_depth_edge(claim, candidates, best_plane, best_depth, matched, rays,
     edge = np.zeros((h, w), bool)
     edge[ys[hit], xs[hit]] = True
     return edge
+
+
+def _behind_both_sides(depth: np.ndarray, matched: np.ndarray) -> np.ndarray:
+    """(H, W) bool: ``depth`` pixels with nearer matched surfaces on both sides of them.
+
+    Along the pixel's row or its column, the nearest matched pixel before it and the
+    nearest after it both lie within `GAP_PX` and both more than `GAP_MARGIN` nearer
+    than the pixel's depth: the pixel would show a far surface through a gap of under
+    ``2 GAP_PX`` px in a nearer one. A doorway or the space between a table's legs is
+    wider; a gap that narrow is a thin object SGBM left empty (a table leg), whose
+    texture a far plane's warp can match with another one like it.
+    """
+    h, w = depth.shape
+    out = np.zeros((h, w), bool)
+    seen = matched > 0
+    for axis, n in ((1, w), (0, h)):
+        at = np.arange(n).reshape((1, n) if axis == 1 else (n, 1))
+        before = np.maximum.accumulate(np.where(seen, at, -n), axis=axis)
+        after = np.flip(np.minimum.accumulate(np.flip(np.where(seen, at, 2 * n), axis), axis), axis)
+        near = (at - before <= GAP_PX) & (after - at <= GAP_PX)
+        z_before = np.take_along_axis(matched, np.clip(before, 0, n - 1), axis)
+        z_after = np.take_along_axis(matched, np.clip(after, 0, n - 1), axis)
+        out |= near & (depth > np.maximum(z_before, z_after) * (1 + GAP_MARGIN))
+    return out & (depth > 0)
 
 
 def _box(mask: np.ndarray, window: int) -> tuple[int, int, int, int]:

@@ -500,6 +500,38 @@ def test_depth_edges_are_matched_neighbours_off_the_plane_at_another_depth():
     assert not edge(np.zeros((H, W)))
 
 
+def test_a_claim_seen_through_a_narrow_gap_in_a_nearer_surface_is_hidden():
+    """A far plane's claim between matched pixels of a nearer wall 15 px apart is a thin
+    object's (hard mission s02: a table leg at 2.5 m claimed on a wall 8.4 m away, 651 px);
+    through a doorway 60 px wide, 10 % behind (a bookcase's back), or with the nearer
+    surface on one side only, it stands.
+    """
+    from pipeline.dense.planes import _behind_both_sides
+
+    y, x = 120, 100
+
+    def hidden(gap, behind=2.5, sides=(True, True), axis=1):
+        matched = np.zeros((H, W))
+        lo, hi = x - gap // 2, x + gap - gap // 2
+        if axis == 1:
+            matched[:, :lo] = 3.0 if sides[0] else 0.0
+            matched[:, hi:] = 3.2 if sides[1] else 0.0
+        else:
+            matched[:lo, :] = 3.0 if sides[0] else 0.0
+            matched[hi:, :] = 3.2 if sides[1] else 0.0
+        depth = np.zeros((H, W))
+        at = (y, x) if axis == 1 else (x, y)
+        depth[at] = 3.2 * behind
+        return _behind_both_sides(depth, matched)[at]
+
+    assert hidden(15)  # the leg
+    assert hidden(15, axis=0)  # a rail: the gap along the column
+    assert not hidden(60)  # a doorway
+    assert not hidden(15, behind=1.1)  # the back of a bookcase between its boards
+    assert not hidden(15, sides=(True, False))  # the edge of the nearer wall
+    assert not hidden(15, sides=(False, True))
+
+
 def test_plane_sweep_claims_nothing_where_the_views_disagree():
     left, _, T, _, z_true, _ = _wall_pair()
     other = _texture(np.random.default_rng(99), 512)[:H, :W].astype(np.uint8)
