@@ -571,6 +571,18 @@ def test_an_exploring_mission_plans_each_round_from_the_last_rounds_map(tmp_path
     assert _planned_jobs(tmp_path, config) == {}  # the rounds stand as they are
 
 
+def test_the_route_check_declares_the_gt_occupancy_it_reads(tmp_path):
+    """evaluate_plan checks the driven routes against the world's occupancy grid, so it
+    declares it: undeclared, a study's evaluate_plan ran before its shared world was
+    copied in and failed ("occupancy grid file not found").
+    """
+    proc = _snakemake(tmp_path, TINY, extra=("--dry-run",))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    job = (proc.stdout + proc.stderr).split("rule evaluate_plan:", 1)[1].split("\n\n", 1)[0]
+    declared = job.split("input:", 1)[1].splitlines()[0]
+    assert "results/tiny/world/occupancy.npz" in declared
+
+
 def test_the_workflow_lints_clean():
     """`snakemake --lint` finds nothing but the missing conda/container directives (the
     workflow installs into one venv, `make setup`)."""

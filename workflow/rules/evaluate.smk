@@ -29,10 +29,11 @@ rule evaluate_plan:
         plan=rules.plan.output.plan,
         stations=rules.plan.output.stations,
         stations_gt=rules.plan.output.stations_gt,
+        occupancy=rules.world.output.occupancy,  # the driven routes are checked against it
     output:
         metrics=f"{RESULTS}/metrics/plan.json",
     params:
-        folders=folders(plan="input.plan:1", metrics="output.metrics:1"),
+        folders=folders(world="input.occupancy:1", plan="input.plan:1", metrics="output.metrics:1"),
     log:
         f"{LOGS}/evaluate_plan.log",
     benchmark:
