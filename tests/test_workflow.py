@@ -571,16 +571,25 @@ def test_an_exploring_mission_plans_each_round_from_the_last_rounds_map(tmp_path
     assert _planned_jobs(tmp_path, config) == {}  # the rounds stand as they are
 
 
-def test_the_route_check_declares_the_gt_occupancy_it_reads(tmp_path):
-    """evaluate_plan checks the driven routes against the world's occupancy grid, so it
-    declares it: undeclared, a study's evaluate_plan ran before its shared world was
-    copied in and failed ("occupancy grid file not found").
+def test_the_evaluations_declare_the_gt_they_read(tiny_workflow):
+    """evaluate_plan checks the driven routes against the world's occupancy grid and
+    evaluate_integrate scores the map over the surface the views' GT depth shows, so both
+    declare those files: undeclared, a study's evaluate_plan ran before its shared world
+    was copied in and failed ("occupancy grid file not found").
     """
-    proc = _snakemake(tmp_path, TINY, extra=("--dry-run",))
+    rules = ("evaluate_plan", "evaluate_integrate")
+    proc = _snakemake(tiny_workflow, TINY, extra=("--dry-run", "--forcerun", *rules))
     assert proc.returncode == 0, proc.stderr[-3000:]
-    job = (proc.stdout + proc.stderr).split("rule evaluate_plan:", 1)[1].split("\n\n", 1)[0]
-    declared = job.split("input:", 1)[1].splitlines()[0]
-    assert "results/tiny/world/occupancy.npz" in declared
+    out = proc.stdout + proc.stderr
+
+    def declared(rule):
+        job = out.split(f"rule {rule}:", 1)[1].split("\n\n", 1)[0]
+        return job.split("input:", 1)[1].splitlines()[0].replace(",", " ").split()
+
+    assert "results/tiny/world/occupancy.npz" in declared("evaluate_plan")
+    for sid in STATIONS:
+        for side in ("left", "right"):
+            assert f"renders/tiny/{sid}/{side}_depth_gt.npy" in declared("evaluate_integrate")
 
 
 def test_the_workflow_lints_clean():

@@ -39,8 +39,8 @@ that plane the warped windows agree. This is multi-direction plane sweeping
    pixels with a matched pixel within 5 px that lies 5 % nearer or farther and
    off their plane (the window straddles a depth edge: a table's rim, a door
    jamb); pixels whose row or column has matched pixels on both sides of them within
-   25 px, both 20 % nearer (the claim would be seen through a gap in a nearer
-   surface narrower than 50 px: a table leg SGBM left empty, which the far wall's
+   25 px, the claim more than 20 % beyond both (it would be seen through a gap in a
+   nearer surface narrower than 50 px: a table leg SGBM left empty, which the far wall's
    plane warps onto another leg of the same table); claims under 50 px.
 
 The pixels are matched (their offset comes from the images, not from a known
@@ -75,7 +75,7 @@ EDGE_MARGIN = 0.05  #: matched depth beside a claim this much nearer or farther 
 AMBIGUITY_MARGIN = 0.05  #: another plane scoring within this of the best makes a pixel ambiguous
 AMBIGUITY_DEPTH = 0.05  #: ... when its depth differs by more than this share
 GAP_PX = 25  #: matched pixels both sides of a claim within this, px, ...
-GAP_MARGIN = 0.2  #: ... both this share nearer, hide it (no 50-px gap shows what lies behind)
+GAP_MARGIN = 0.2  #: ... with the claim this share beyond both, hide it (a gap under 50 px)
 OUTSIDE = -1e4  #: marks warped pixels outside the other view
 GREY_CENTRE = 128.0  #: subtracted from grey levels before the windows' sums
 HORIZONTAL_MAX_UP = 0.15  #: |n · up| below this is a wall's normal
@@ -485,9 +485,9 @@ def _behind_both_sides(depth: np.ndarray, matched: np.ndarray) -> np.ndarray:
     """(H, W) bool: ``depth`` pixels with nearer matched surfaces on both sides of them.
 
     Along the pixel's row or its column, the nearest matched pixel before it and the
-    nearest after it both lie within `GAP_PX` and both more than `GAP_MARGIN` nearer
-    than the pixel's depth: the pixel would show a far surface through a gap of under
-    ``2 GAP_PX`` px in a nearer one. A doorway or the space between a table's legs is
+    nearest after it both lie within `GAP_PX` of it, and the pixel's depth is more than
+    `GAP_MARGIN` beyond both of theirs: the pixel would show a far surface through a
+    gap of under ``2 GAP_PX`` px in a nearer one. A doorway or the space between a table's legs is
     wider; a gap that narrow is a thin object SGBM left empty (a table leg), whose
     texture a far plane's warp can match with another one like it.
     """
@@ -496,8 +496,11 @@ def _behind_both_sides(depth: np.ndarray, matched: np.ndarray) -> np.ndarray:
     seen = matched > 0
     for axis, n in ((1, w), (0, h)):
         at = np.arange(n).reshape((1, n) if axis == 1 else (n, 1))
-        before = np.maximum.accumulate(np.where(seen, at, -n), axis=axis)
-        after = np.flip(np.minimum.accumulate(np.flip(np.where(seen, at, 2 * n), axis), axis), axis)
+        # the nearest matched index before and after each pixel; a side with none lies
+        # farther than GAP_PX
+        before = np.maximum.accumulate(np.where(seen, at, -GAP_PX - 1), axis=axis)
+        after = np.where(seen, at, n + GAP_PX)
+        after = np.flip(np.minimum.accumulate(np.flip(after, axis), axis), axis)
         near = (at - before <= GAP_PX) & (after - at <= GAP_PX)
         z_before = np.take_along_axis(matched, np.clip(before, 0, n - 1), axis)
         z_after = np.take_along_axis(matched, np.clip(after, 0, n - 1), axis)

@@ -506,30 +506,41 @@ def test_a_claim_seen_through_a_narrow_gap_in_a_nearer_surface_is_hidden():
     through a doorway 60 px wide, 10 % behind (a bookcase's back), or with the nearer
     surface on one side only, it stands.
     """
-    from pipeline.dense.planes import _behind_both_sides
+    from pipeline.dense.planes import GAP_MARGIN, GAP_PX, _behind_both_sides
 
     y, x = 120, 100
 
-    def hidden(gap, behind=2.5, sides=(True, True), axis=1):
+    def hidden(before, after, behind=2.5, sides=(3.0, 3.2), axis=1):
+        """The claim at ``x``, ``behind`` times the far side's depth, with the nearer
+        surface ``before`` px before it and ``after`` px after it (0: none that side)."""
         matched = np.zeros((H, W))
-        lo, hi = x - gap // 2, x + gap - gap // 2
+        lo, hi = x - before, x + after
         if axis == 1:
-            matched[:, :lo] = 3.0 if sides[0] else 0.0
-            matched[:, hi:] = 3.2 if sides[1] else 0.0
+            matched[:, : lo + 1] = sides[0] if before else 0.0
+            matched[:, hi:] = sides[1] if after else 0.0
         else:
-            matched[:lo, :] = 3.0 if sides[0] else 0.0
-            matched[hi:, :] = 3.2 if sides[1] else 0.0
+            matched[: lo + 1, :] = sides[0] if before else 0.0
+            matched[hi:, :] = sides[1] if after else 0.0
         depth = np.zeros((H, W))
         at = (y, x) if axis == 1 else (x, y)
-        depth[at] = 3.2 * behind
+        depth[at] = max(sides) * behind
         return _behind_both_sides(depth, matched)[at]
 
-    assert hidden(15)  # the leg
-    assert hidden(15, axis=0)  # a rail: the gap along the column
-    assert not hidden(60)  # a doorway
-    assert not hidden(15, behind=1.1)  # the back of a bookcase between its boards
-    assert not hidden(15, sides=(True, False))  # the edge of the nearer wall
-    assert not hidden(15, sides=(False, True))
+    assert hidden(7, 8)  # the leg
+    assert hidden(7, 8, axis=0)  # a rail: the gap along the column
+    assert hidden(GAP_PX, GAP_PX) and not hidden(GAP_PX + 1, 5) and not hidden(5, GAP_PX + 1)
+    assert not hidden(30, 30)  # a doorway
+    assert not hidden(7, 8, behind=1.1)  # the back of a bookcase between its boards
+    assert hidden(7, 8, behind=1 + GAP_MARGIN + 0.01)
+    assert not hidden(7, 8, behind=1 + GAP_MARGIN - 0.01)
+    # far beyond one side, 5 % beyond the other: the far wall's edge
+    assert not hidden(7, 8, behind=1.05, sides=(3.0, 7.0))
+    assert not hidden(7, 0) and not hidden(0, 8)  # the nearer surface on one side only
+    # an image narrower than the gap: nothing matched in the row is no side
+    small = np.zeros((5, 10))
+    claim = np.zeros((5, 10))
+    claim[2, 5] = 8.0
+    assert not _behind_both_sides(claim, small).any()
 
 
 def test_plane_sweep_claims_nothing_where_the_views_disagree():

@@ -170,6 +170,9 @@ rule evaluate_integrate:
         mesh=rules.world.output.mesh,
         cameras=station_files(rules.render.output.cameras),
         cameras_gt=station_files(rules.render.output.cameras_gt),
+        # the GT surface the views saw, which the map's completeness is over
+        left_gt=station_files(rules.render.output.left_depth_gt),
+        right_gt=station_files(rules.render.output.right_depth_gt),
     output:
         metrics=f"{RESULTS}/metrics/integrate.json",
     params:
