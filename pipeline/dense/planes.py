@@ -487,9 +487,9 @@ def _behind_both_sides(depth: np.ndarray, matched: np.ndarray) -> np.ndarray:
     Along the pixel's row or its column, the nearest matched pixel before it and the
     nearest after it both lie within `GAP_PX` of it, and the pixel's depth is more than
     `GAP_MARGIN` beyond both of theirs: the pixel would show a far surface through a
-    gap of under ``2 GAP_PX`` px in a nearer one. A doorway or the space between a table's legs is
-    wider; a gap that narrow is a thin object SGBM left empty (a table leg), whose
-    texture a far plane's warp can match with another one like it.
+    gap of under ``2 GAP_PX`` px in a nearer one. A doorway or the space between a
+    table's legs is wider; a gap that narrow is a thin object SGBM left empty (a table
+    leg), whose texture a far plane's warp can match with another one like it.
     """
     h, w = depth.shape
     out = np.zeros((h, w), bool)
