@@ -14,7 +14,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from pipeline import config as config_mod
-from pipeline.io import InputError
+from pipeline.io import READ_LOG_ENV, InputError, log_reads
 
 log = logging.getLogger("pipeline")
 
@@ -647,6 +647,8 @@ def main(argv: list[str] | None = None) -> int:
         stream=sys.stderr,
     )
     _job_threads()
+    if os.environ.get(READ_LOG_ENV):
+        log_reads(os.environ[READ_LOG_ENV])
     try:
         _enter(args)
         wants_config = args.command in NEEDS_CONFIG or (

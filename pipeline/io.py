@@ -5,10 +5,12 @@ JSON with a schema field, PLY meshes and clouds, images and depth maps.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import json
 import os
 import shutil
+import sys
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -21,6 +23,55 @@ SCHEMA_VERSION = 1
 
 class InputError(ValueError):
     """An input file is missing, corrupt or of the wrong form."""
+
+
+#: a folder: each ``colony`` process writes there which files it read (`log_reads`)
+READ_LOG_ENV = "COLONY_READ_LOG"
+_WRITES = os.O_WRONLY | os.O_RDWR | os.O_CREAT | os.O_APPEND
+
+
+def declare_read(path: str | Path) -> None:
+    """Tell the read log of a file a library reads outside Python's ``open``.
+
+    OpenCV, Open3D and Mitsuba open their files in C++, where the log's audit hook
+    cannot see them; their readers here announce each path instead.
+    """
+    sys.audit("colony.read", os.fspath(path))
+
+
+def log_reads(folder: str | Path) -> Path:
+    """Record every file this process reads; at exit write them to ``folder/<pid>.json``.
+
+    The record holds the command line (``argv``), the working folder (``cwd``, at exit)
+    and the absolute paths read (``read``): every ``open`` for reading (an audit hook,
+    PEP 578) and every `declare_read`. The workflow's test compares them with the files
+    each job declares (docs/DESIGN.md, *Snakemake owns the data flow*).
+    """
+    folder = Path(folder).resolve()
+    read: set[str] = set()
+
+    def hook(event: str, args: tuple) -> None:
+        if event == "open":
+            path, mode, flags = args
+            if isinstance(path, int) or path is None:
+                return  # an open file descriptor: its file was logged when opened
+            if isinstance(mode, str):
+                writes = any(c in mode for c in "wax+")
+            else:
+                writes = bool((flags or 0) & _WRITES)
+            if not writes:
+                read.add(os.path.abspath(os.fsdecode(path)))
+        elif event == "colony.read":
+            read.add(os.path.abspath(args[0]))
+
+    def write() -> None:
+        record = {"argv": sys.argv, "cwd": os.getcwd(), "read": sorted(read)}
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / f"{os.getpid()}.json").write_text(json.dumps(record, indent=1))
+
+    sys.addaudithook(hook)
+    atexit.register(write)
+    return folder / f"{os.getpid()}.json"
 
 
 def _to_plain(obj):
@@ -297,6 +348,14 @@ def read_ply_points(path: str | Path, colours: bool = True) -> tuple[np.ndarray,
     return xyz, rgb.astype(np.uint8)
 
 
+def read_open3d_cloud(path: str | Path):
+    """A PLY point cloud as an ``open3d.geometry.PointCloud`` (empty if the file has no points)."""
+    import open3d as o3d
+
+    declare_read(path)
+    return o3d.io.read_point_cloud(str(path))
+
+
 def read_image(path: str | Path) -> np.ndarray:
     """Read an 8-bit image as (H, W, 3) uint8 RGB.
 
@@ -306,6 +365,7 @@ def read_image(path: str | Path) -> np.ndarray:
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: image not found")
+    declare_read(path)
     img = cv2.imread(str(path), cv2.IMREAD_COLOR)
     if img is None:
         raise InputError(f"{path}: cannot decode image (corrupt or not an image)")

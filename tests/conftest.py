@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 
 from pipeline import config as config_mod
+from pipeline.io import READ_LOG_ENV
 
 REPO = Path(__file__).resolve().parent.parent
 TINY = REPO / "configs" / "tiny.yaml"
@@ -55,10 +56,12 @@ def auction_study(tmp_path_factory):
     (work / "tstudy.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
     old = os.getcwd()
     os.chdir(work)
+    os.environ[READ_LOG_ENV] = str(work / ".reads")  # its jobs log what they read
     try:
         study.run_workflow(work / "tstudy.yaml", 2, "the auction study")
     finally:
         os.chdir(old)
+        del os.environ[READ_LOG_ENV]
     return work, work / "tstudy.yaml", work / "reports" / "tstudy" / "index.html"
 
 

@@ -1,7 +1,10 @@
 """End to end: the tiny config through Snakemake produces the report."""
 
+import base64
+import json
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -12,14 +15,14 @@ import pytest
 import yaml
 
 from pipeline import config as config_mod
-from pipeline.io import read_json
+from pipeline.io import READ_LOG_ENV, read_json
 
 from .conftest import REPO, TINY
 
 ENV = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
 
 
-def _snakemake(workdir, *configfiles, cores=2, extra=()):
+def _snakemake(workdir, *configfiles, cores=2, extra=(), env=None):
     return subprocess.run(
         [
             sys.executable,
@@ -39,7 +42,7 @@ def _snakemake(workdir, *configfiles, cores=2, extra=()):
         ],
         capture_output=True,
         text=True,
-        env=ENV,
+        env={**ENV, **(env or {})},
         timeout=900,
     )
 
@@ -58,9 +61,13 @@ def _planned_jobs(workdir, *configfiles, extra=()):
 
 @pytest.fixture(scope="module")
 def tiny_workflow(tmp_path_factory):
-    """The tiny mission run through Snakemake once, in a scratch directory."""
+    """The tiny mission run through Snakemake once, in a scratch directory.
+
+    Each ``colony`` process logs the files it read into ``.reads/``
+    (`test_every_job_reads_only_what_it_declares`).
+    """
     work = tmp_path_factory.mktemp("tiny_workflow")
-    proc = _snakemake(work, TINY)
+    proc = _snakemake(work, TINY, env={READ_LOG_ENV: str(work / ".reads")})
     assert proc.returncode == 0, proc.stderr[-3000:]
     return work
 
@@ -474,6 +481,12 @@ def test_the_browser_check_sees_a_broken_page(tmp_path):
     assert (tmp_path / "shot.png").stat().st_size > 0
 
 
+def test_every_study_job_reads_only_what_it_declares(auction_study):
+    """A study's jobs too: those a variant runs itself read only what they declare (the
+    jobs it copies from another variant, `share_<rule>`, run no ``colony``)."""
+    _assert_reads_declared(auction_study[0])
+
+
 def test_auctioned_stations_fan_out_to_renders(auction_study):
     """configs/tiny_auction.yaml run to its report: the failure study's variant that loses
     r2 at 20 s is that config under another run name (shared, so the suite runs it once)."""
@@ -547,8 +560,9 @@ def test_an_exploring_mission_plans_each_round_from_the_last_rounds_map(tmp_path
     """configs/tiny_explore.yaml: round 0 on the outline, then round 1's stations for the walls
     round 0's map missed, rendered once planned; the mission's plan is the last round's."""
     config = REPO / "configs" / "tiny_explore.yaml"
-    proc = _snakemake(tmp_path, config)
+    proc = _snakemake(tmp_path, config, env={READ_LOG_ENV: str(tmp_path / ".reads")})
     assert proc.returncode == 0, proc.stderr[-3000:]
+    _assert_reads_declared(tmp_path)  # the rounds' jobs too
     run = tmp_path / "results" / "tiny_explore"
     r0 = read_json(run / "rounds" / "0" / "plan" / "stations.json")["stations"]
     r1 = read_json(run / "rounds" / "1" / "plan" / "stations.json")["stations"]
@@ -590,6 +604,89 @@ def test_the_evaluations_declare_the_gt_they_read(tiny_workflow):
     for sid in STATIONS:
         for side in ("left", "right"):
             assert f"renders/tiny/{sid}/{side}_depth_gt.npy" in declared("evaluate_integrate")
+
+
+def _declared_jobs(workdir: Path) -> dict[tuple, tuple[set, set]]:
+    """Each ``colony`` command of a finished run: {its arguments: (declared inputs, outputs)}.
+
+    From Snakemake's records (``.snakemake/metadata``: a file per output, its name the
+    output's path in base64, split into folders where long, holding the job's ``input``
+    and ``shellcmd``).
+    """
+    jobs: dict[tuple, tuple[set, set]] = {}
+    meta = workdir / ".snakemake" / "metadata"
+    for path in meta.rglob("*"):
+        if not path.is_file():
+            continue
+        record = json.loads(path.read_text())
+        output = base64.urlsafe_b64decode("".join(path.relative_to(meta).parts)).decode()
+        for command in re.split(r"&&|;", record.get("shellcmd") or ""):
+            words = shlex.split(command.split(">", 1)[0])
+            if words[:1] == ["colony"]:
+                inputs, outputs = jobs.setdefault(tuple(words[1:]), (set(record["input"]), set()))
+                outputs.update([output, *record.get("log", [])])
+    return jobs
+
+
+def _undeclared_reads(workdir: Path, log: dict, declared: tuple[set, set]) -> list[str]:
+    """The run's files a ``colony`` process read (`pipeline.io.log_reads`) that its job
+    neither declares as input nor writes. Allowed: its inputs and what lies under its input
+    folders, its outputs and logs, the folders they lie in, and its own scratch folders
+    (``X/.name.*`` of an output ``X/name``)."""
+    inputs, outputs = declared
+    allowed = inputs | outputs
+    found = []
+    for path in log["read"]:
+        rel = os.path.relpath(path, workdir)
+        if rel.split(os.sep, 1)[0] not in ("results", "renders", "reports"):
+            continue  # the code, the Python installation, the temp folder
+        # a stage writes into X/.name.<random> and moves it to X/name on success
+        parts = [re.sub(r"^\.(.+)\.[^.]+$", r"\1", q) for q in Path(rel).parts]
+        rel = str(Path(*parts))
+        under = any(rel == a or rel.startswith(a.rstrip("/") + "/") for a in allowed)
+        above = any(o.startswith(rel + "/") for o in outputs)  # listing its own output folder
+        if not (under or above):
+            found.append(rel)
+    return found
+
+
+def _read_logs(workdir: Path) -> list[dict]:
+    return [json.loads(p.read_text()) for p in sorted((workdir / ".reads").glob("*.json"))]
+
+
+def _assert_reads_declared(workdir: Path) -> None:
+    """Every ``colony`` process of a finished run was one of its jobs, and read only what
+    that job declares (`_undeclared_reads`)."""
+    jobs = _declared_jobs(workdir)
+    logs = _read_logs(workdir)
+    assert len(jobs) >= 10 and len(logs) >= len(jobs)
+    undeclared, unknown = {}, []
+    for log in logs:
+        argv = tuple(log["argv"][1:])
+        if argv not in jobs:
+            unknown.append(argv)
+            continue
+        found = _undeclared_reads(workdir, log, jobs[argv])
+        if found:
+            undeclared[" ".join(argv[:1] + argv[-2:])] = found
+    assert not unknown, unknown[:3]
+    assert undeclared == {}, undeclared
+
+
+def test_every_job_reads_only_what_it_declares(tiny_workflow):
+    """Every ``colony`` job of the tiny mission read only its declared inputs and its own
+    outputs: Snakemake runs a job once its inputs exist, a study copies a job whose inputs
+    agree with another variant's, and a cluster's node holds only what the job declares,
+    so an undeclared read works here by luck (another job wrote the file first) and
+    fails there. The storage-plugin rerun misses a read of a file another job declares;
+    this sees every read (Python's audit hook, and the C++ readers' `declare_read`)."""
+    # the log sees Python's reads and the C++ readers' (OpenCV, Open3D, Mitsuba)
+    logs = _read_logs(tiny_workflow)
+    read = {os.path.relpath(p, tiny_workflow) for log in logs for p in log["read"]}
+    for name in ("pairs/s00/calib.json", "pairs/s00/dense.ply", "world/parts/floor_corridor.ply"):
+        assert f"results/tiny/{name}" in read, name
+    assert "renders/tiny/s00/left.png" in read
+    _assert_reads_declared(tiny_workflow)
 
 
 def test_the_workflow_lints_clean():

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import logging
 
-import cv2
 import numpy as np
 
 from pipeline import conventions as cv
@@ -46,6 +45,7 @@ from pipeline.io import (
     read_cameras,
     read_depth,
     read_json,
+    read_mask,
     read_stations,
 )
 
@@ -239,7 +239,7 @@ def station_metrics(cfg: Config, station_id: str) -> tuple[dict, dict]:
     if info["status"] != "ok":
         return out, {}
     depth = read_depth(pdir / "depth.npy")
-    mask = cv2.imread(str(pdir / "mask.png"), cv2.IMREAD_GRAYSCALE)
+    mask = read_mask(pdir / "mask.png")
     stereo, from_plane = mask == 255, (mask > 0) & (mask < 255)
     focal = info["rectification"]["focal_px"]
     baseline_gt = float(np.linalg.norm(T_r[:3, 3] - T_l[:3, 3]))

@@ -16,7 +16,7 @@ from pipeline import conventions as cv
 from pipeline.config import Config
 from pipeline.integrate.factors import pair_covariance
 from pipeline.integrate.graph import Factor, PoseGraph
-from pipeline.io import read_json, read_station
+from pipeline.io import read_json, read_open3d_cloud, read_station
 
 log = logging.getLogger(__name__)
 
@@ -208,7 +208,7 @@ def fuse(
         info_path = cfg.pairs_dir / sid / "dense.json"
         if not info_path.is_file() or read_json(info_path)["status"] != "ok":
             continue
-        pcd = o3d.io.read_point_cloud(str(cfg.pairs_dir / sid / "dense.ply"))
+        pcd = read_open3d_cloud(cfg.pairs_dir / sid / "dense.ply")
         pcd.scale((scales or {}).get(sid, 1.0), center=np.zeros(3))
         pcd.transform(poses_by_name[f"{sid}/left"])
         merged += pcd

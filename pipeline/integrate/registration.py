@@ -22,6 +22,7 @@ import numpy as np
 import open3d as o3d
 
 from pipeline import conventions as cv
+from pipeline.io import read_open3d_cloud
 
 ROUNDS = (1.0, 0.5, 0.25)  #: correspondence distance of each ICP round, share of the first
 #: an information eigenvalue below this share of the largest marks an unconstrained direction
@@ -34,7 +35,7 @@ MIN_CONSTRAINED_DOF = 3
 
 def load_cloud(path, voxel: float, scale: float = 1.0):
     """A pair cloud (its own left camera frame, times ``scale``) downsampled to ``voxel``."""
-    pcd = o3d.io.read_point_cloud(str(path))
+    pcd = read_open3d_cloud(path)
     pcd.scale(scale, center=np.zeros(3))
     pcd = pcd.voxel_down_sample(voxel)
     if len(pcd.points) > 20:  # stray wrong-depth points make overlap where there is none

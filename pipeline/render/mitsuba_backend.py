@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline import conventions as cv
-from pipeline.io import space_doors
+from pipeline.io import declare_read, space_doors
 
 log = logging.getLogger(__name__)
 
@@ -150,6 +150,8 @@ def scene_dict(world: dict, world_dir: Path, focus_rooms: set[str] | None = None
             },
         }
     for name, mat in sorted(world["materials"].items()):
+        declare_read(world_dir / mat["part"])  # Mitsuba opens them in C++
+        declare_read(world_dir / mat["texture"])
         scene[name] = {
             "type": "ply",
             "filename": str(world_dir / mat["part"]),

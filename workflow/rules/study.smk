@@ -20,9 +20,15 @@ if STUDY is not None:
             metrics=expand(
                 f"{RESULTS}/metrics/{{stage}}.json", run=MISSIONS, stage=[*STAGES, "summary"]
             ),
-            # what the jobs took, for the cost of the study against its variants run alone
+            # what the jobs took, for the cost of the study against its variants run alone:
+            # the summary's (which it does not read itself) and the report's too
             benchmarks=lambda wildcards: [
-                f for run in MISSIONS for f in benchmark_files(types.SimpleNamespace(run=run))
+                f
+                for run in MISSIONS
+                for f in [
+                    *benchmark_files(types.SimpleNamespace(run=run)),
+                    *(f"{BENCH.format(run=run)}/{job}.tsv" for job in ("evaluate_summary", "report")),
+                ]
             ],
             reports=expand("reports/{run}/index.html", run=MISSIONS),
         output:
