@@ -27,7 +27,6 @@ class InputError(ValueError):
 
 #: a folder: each ``colony`` process writes there which files it read (`log_reads`)
 READ_LOG_ENV = "COLONY_READ_LOG"
-_WRITES = os.O_WRONLY | os.O_RDWR | os.O_CREAT | os.O_APPEND
 
 
 def declare_read(path: str | Path) -> None:
@@ -39,30 +38,48 @@ def declare_read(path: str | Path) -> None:
     sys.audit("colony.read", os.fspath(path))
 
 
+def _opens_to_read(mode, flags) -> bool:
+    """Whether an ``open`` audit event may read the file's content.
+
+    ``open()`` gives the file's normalised mode (``r``, ``r+``, ``w+``, ``a+`` ...),
+    ``os.open`` no mode and its flags. A file opened to be truncated or created anew
+    (``w``, ``w+``, ``x``) holds nothing to read.
+    """
+    if isinstance(mode, str):
+        return "r" in mode or mode.startswith("a") and "+" in mode
+    flags = flags or 0
+    return (flags & os.O_ACCMODE) != os.O_WRONLY and not flags & (os.O_TRUNC | os.O_EXCL)
+
+
 def log_reads(folder: str | Path) -> Path:
     """Record every file this process reads; at exit write them to ``folder/<pid>.json``.
 
     The record holds the command line (``argv``), the working folder (``cwd``, at exit)
-    and the absolute paths read (``read``): every ``open`` for reading (an audit hook,
-    PEP 578) and every `declare_read`. The workflow's test compares them with the files
-    each job declares (docs/DESIGN.md, *Snakemake owns the data flow*).
+    and the absolute paths of the files read (``read``): every ``open`` that may read a
+    file (an audit hook, PEP 578) and every `declare_read`. Not seen: existence checks
+    and folder listings (no such events), folders opened (left out), and processes
+    this one starts (none of the stages does). The workflow's tests hold the records
+    against the files each job declares (docs/DESIGN.md).
     """
     folder = Path(folder).resolve()
     read: set[str] = set()
 
     def hook(event: str, args: tuple) -> None:
-        if event == "open":
-            path, mode, flags = args
-            if isinstance(path, int) or path is None:
-                return  # an open file descriptor: its file was logged when opened
-            if isinstance(mode, str):
-                writes = any(c in mode for c in "wax+")
+        if event not in ("open", "colony.read"):
+            return
+        try:
+            if event == "open":
+                path, mode, flags = args
+                if isinstance(path, int) or path is None or not _opens_to_read(mode, flags):
+                    return  # a file descriptor (logged when opened), or a write
+                path = os.fsdecode(path)
             else:
-                writes = bool((flags or 0) & _WRITES)
-            if not writes:
-                read.add(os.path.abspath(os.fsdecode(path)))
-        elif event == "colony.read":
-            read.add(os.path.abspath(args[0]))
+                path = args[0]
+            path = os.path.abspath(path)
+            if not os.path.isdir(path):
+                read.add(path)
+        except Exception:  # the hook must never break the open it watches
+            return
 
     def write() -> None:
         record = {"argv": sys.argv, "cwd": os.getcwd(), "read": sorted(read)}

@@ -56,12 +56,13 @@ def auction_study(tmp_path_factory):
     (work / "tstudy.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
     old = os.getcwd()
     os.chdir(work)
-    os.environ[READ_LOG_ENV] = str(work / ".reads")  # its jobs log what they read
+    mp = pytest.MonkeyPatch()
+    mp.setenv(READ_LOG_ENV, str(work / ".reads"))  # its jobs log what they read
     try:
         study.run_workflow(work / "tstudy.yaml", 2, "the auction study")
     finally:
         os.chdir(old)
-        del os.environ[READ_LOG_ENV]
+        mp.undo()
     return work, work / "tstudy.yaml", work / "reports" / "tstudy" / "index.html"
 
 

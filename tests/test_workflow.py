@@ -619,7 +619,8 @@ def _declared_jobs(workdir: Path) -> dict[tuple, tuple[set, set]]:
         if not path.is_file():
             continue
         record = json.loads(path.read_text())
-        output = base64.urlsafe_b64decode("".join(path.relative_to(meta).parts)).decode()
+        parts = (q.lstrip("@") for q in path.relative_to(meta).parts)  # "@": a folder's chunk
+        output = base64.urlsafe_b64decode("".join(parts)).decode()
         for command in re.split(r"&&|;", record.get("shellcmd") or ""):
             words = shlex.split(command.split(">", 1)[0])
             if words[:1] == ["colony"]:
@@ -631,23 +632,24 @@ def _declared_jobs(workdir: Path) -> dict[tuple, tuple[set, set]]:
 def _undeclared_reads(workdir: Path, log: dict, declared: tuple[set, set]) -> list[str]:
     """The run's files a ``colony`` process read (`pipeline.io.log_reads`) that its job
     neither declares as input nor writes. Allowed: its inputs and what lies under its input
-    folders, its outputs and logs, the folders they lie in, and its own scratch folders
-    (``X/.name.*`` of an output ``X/name``)."""
+    folders, its outputs and logs, and its own scratch folders (`pipeline.io.staged_outputs`
+    writes ``X/name`` into ``X/.name.<8 random characters>`` first)."""
     inputs, outputs = declared
     allowed = inputs | outputs
     found = []
-    for path in log["read"]:
-        rel = os.path.relpath(path, workdir)
-        if rel.split(os.sep, 1)[0] not in ("results", "renders", "reports"):
-            continue  # the code, the Python installation, the temp folder
-        # a stage writes into X/.name.<random> and moves it to X/name on success
-        parts = [re.sub(r"^\.(.+)\.[^.]+$", r"\1", q) for q in Path(rel).parts]
+    for path in _run_files(workdir, log):
+        parts = [re.sub(r"^\.(.+)\.[a-z0-9_]{8}$", r"\1", q) for q in Path(path).parts]
         rel = str(Path(*parts))
-        under = any(rel == a or rel.startswith(a.rstrip("/") + "/") for a in allowed)
-        above = any(o.startswith(rel + "/") for o in outputs)  # listing its own output folder
-        if not (under or above):
+        if not any(rel == a or rel.startswith(a.rstrip("/") + "/") for a in allowed):
             found.append(rel)
     return found
+
+
+def _run_files(workdir: Path, log: dict) -> list[str]:
+    """The files of the run a logged process read, relative to the run's folder (not the
+    code, the Python installation or the temp folder)."""
+    rel = (os.path.relpath(p, workdir) for p in log["read"])
+    return [r for r in rel if r.split(os.sep, 1)[0] in ("results", "renders", "reports")]
 
 
 def _read_logs(workdir: Path) -> list[dict]:
@@ -655,20 +657,22 @@ def _read_logs(workdir: Path) -> list[dict]:
 
 
 def _assert_reads_declared(workdir: Path) -> None:
-    """Every ``colony`` process of a finished run was one of its jobs, and read only what
-    that job declares (`_undeclared_reads`)."""
+    """Every ``colony`` job of a finished run left a log, every ``colony`` process was one
+    of its jobs, and each read only what its job declares (`_undeclared_reads`)."""
     jobs = _declared_jobs(workdir)
     logs = _read_logs(workdir)
-    assert len(jobs) >= 10 and len(logs) >= len(jobs)
+    assert len(jobs) >= 10
+    assert set(jobs) <= {tuple(log["argv"][1:]) for log in logs}  # each job ran and logged
     undeclared, unknown = {}, []
     for log in logs:
         argv = tuple(log["argv"][1:])
         if argv not in jobs:
             unknown.append(argv)
             continue
+        assert _run_files(workdir, log), argv  # it read its config at least: the log sees it
         found = _undeclared_reads(workdir, log, jobs[argv])
         if found:
-            undeclared[" ".join(argv[:1] + argv[-2:])] = found
+            undeclared[" ".join(argv)] = found
     assert not unknown, unknown[:3]
     assert undeclared == {}, undeclared
 

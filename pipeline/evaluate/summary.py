@@ -29,16 +29,22 @@ ROOM_FOUND_IOU = 0.5
 NAMED = 3
 
 
-def read_benchmarks(bench_dir: Path) -> list[dict]:
-    """Rows of Snakemake ``benchmark:`` TSV files: job, seconds, CPU seconds, max RSS (MB)."""
+def read_benchmarks(bench_dir: Path, skip: tuple[str, ...] = ()) -> list[dict]:
+    """Rows of Snakemake ``benchmark:`` TSV files: job, seconds, CPU seconds, max RSS (MB).
+
+    ``skip``: jobs whose files are left unread (a job's name is its file's path in
+    ``bench_dir`` without ``.tsv``).
+    """
     rows = []
     for path in sorted(bench_dir.rglob("*.tsv")):
+        job = str(path.relative_to(bench_dir).with_suffix(""))
+        if job in skip:
+            continue
         with open(path) as f:
             records = list(csv.DictReader(f, delimiter="\t"))
         if not records:
             continue
         rec = records[-1]
-        job = str(path.relative_to(bench_dir).with_suffix(""))
 
         def _num(key, rec=rec):
             try:
@@ -531,7 +537,7 @@ def summary_metrics(cfg: Config) -> dict:
     # the jobs the summary waits for: not itself, nor what runs beside or after it (a file
     # of theirs may be there from an earlier run, and is not the summary's declared input)
     beside = ("evaluate_summary", "export", "report")
-    benchmarks = [b for b in read_benchmarks(cfg.benchmarks_dir) if b["job"] not in beside]
+    benchmarks = read_benchmarks(cfg.benchmarks_dir, skip=beside)
     wall_clock = mission_wall_clock(benchmarks)
     rows = scorecard(metrics, cfg.targets) + [runtime_row(wall_clock, cfg.targets, benchmarks)]
     return {

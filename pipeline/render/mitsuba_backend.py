@@ -121,6 +121,14 @@ def rooms_at(world: dict, points_xy) -> set[str]:
     return found
 
 
+def _files_of(node) -> list[str]:
+    """The ``filename`` values anywhere in a Mitsuba scene dict (its meshes, its textures)."""
+    if not isinstance(node, dict):
+        return []
+    own = [node["filename"]] if isinstance(node.get("filename"), str) else []
+    return own + [f for value in node.values() for f in _files_of(value)]
+
+
 def scene_dict(world: dict, world_dir: Path, focus_rooms: set[str] | None = None) -> dict:
     """Mitsuba scene description of a world record.
 
@@ -150,8 +158,6 @@ def scene_dict(world: dict, world_dir: Path, focus_rooms: set[str] | None = None
             },
         }
     for name, mat in sorted(world["materials"].items()):
-        declare_read(world_dir / mat["part"])  # Mitsuba opens them in C++
-        declare_read(world_dir / mat["texture"])
         scene[name] = {
             "type": "ply",
             "filename": str(world_dir / mat["part"]),
@@ -286,6 +292,8 @@ class Renderer:
             import drjit as dr
 
             dr.set_thread_count(int(threads))
+        for path in _files_of(scene):  # Mitsuba opens them in C++
+            declare_read(path)
         self.scene = self.mi.load_dict(_with_transforms(self.mi, scene), optimize=False)
         self.path = self.mi.load_dict({"type": "path", "max_depth": int(max_depth)})
         self.depth = self.mi.load_dict({"type": "aov", "aovs": "dd:depth"})

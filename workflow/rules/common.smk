@@ -190,8 +190,6 @@ def benchmark_files(wildcards):
         files += [f"{bench}/rounds/{k}/plan.tsv" for k in range(last + 1)]
         files += [f"{bench}/rounds/{k}/{s}.tsv" for k in range(last) for s in ("integrate", "floorplan")]
     files += [f"{bench}/{s}.tsv" for s in ("viewpoints", "render_views")]
-    if STUDY is None:  # a mission exports (rule all); a study's variants do not
-        files.append(f"{bench}/export.tsv")
     files += [f"{bench}/{s}/{station}.tsv" for s in PER_STATION for station in stations]
     return files + [f"{bench}/evaluate_{s}.tsv" for s in STAGES]
 
