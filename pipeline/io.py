@@ -51,7 +51,7 @@ def _opens_to_read(mode, flags) -> bool:
     return (flags & os.O_ACCMODE) != os.O_WRONLY and not flags & (os.O_TRUNC | os.O_EXCL)
 
 
-def log_reads(folder: str | Path) -> Path:
+def log_reads(folder: str | Path) -> None:
     """Record every file this process reads; at exit write them to ``folder/<pid>.json``.
 
     The record holds the command line (``argv``), the working folder (``cwd``, at exit)
@@ -88,7 +88,6 @@ def log_reads(folder: str | Path) -> Path:
 
     sys.addaudithook(hook)
     atexit.register(write)
-    return folder / f"{os.getpid()}.json"
 
 
 def _to_plain(obj):

@@ -624,7 +624,7 @@ def _declared_jobs(workdir: Path) -> dict[tuple, tuple[set, set]]:
         for command in re.split(r"&&|;", record.get("shellcmd") or ""):
             words = shlex.split(command.split(">", 1)[0])
             if words[:1] == ["colony"]:
-                inputs, outputs = jobs.setdefault(tuple(words[1:]), (set(record["input"]), set()))
+                _, outputs = jobs.setdefault(tuple(words[1:]), (set(record["input"]), set()))
                 outputs.update([output, *record.get("log", [])])
     return jobs
 
