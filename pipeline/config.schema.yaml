@@ -473,9 +473,9 @@ properties:
         type: object
         additionalProperties: false
         default: {}
-        description: "The dense refinement's matcher: the dense section's matching and rectification keys, with the dense section's schema defaults. Its own, not the mission's dense section, so a dense setting (a stereo study) does not calibrate again."
+        description: "The dense refinement's matcher: the dense section's matching and rectification keys, with the dense section's schema defaults but block_size 5 (dense's before it went to 7). Its own, not the mission's dense section, so a dense setting (a stereo study) does not calibrate again."
         properties:
-          block_size: {$ref: "#/properties/dense/properties/block_size"}
+          block_size: {$ref: "#/properties/dense/properties/block_size", default: 5}  # the dense default before the stereo study set 7: the calibrations stay as they were
           p1: {$ref: "#/properties/dense/properties/p1"}
           p2: {$ref: "#/properties/dense/properties/p2"}
           mode: {$ref: "#/properties/dense/properties/mode"}
@@ -529,8 +529,8 @@ properties:
         type: integer
         minimum: 1
         maximum: 31
-        default: 5
-        description: SGBM matching block side, pixels (odd).
+        default: 7
+        description: SGBM matching block side, pixels (odd). 7 since 2026-12-25, from the stereo study (docs/config.md).
       p1:
         type: integer
         minimum: 0

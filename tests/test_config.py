@@ -118,16 +118,17 @@ def test_a_moved_key_is_refused_with_where_it_went(tmp_path):
 
 
 def test_the_refinement_matches_with_its_own_settings_not_the_dense_sections():
-    """calibrate.refine_stereo: the dense matcher's keys and schema defaults, whatever the
-    mission's dense section says; only the matcher's keys, typed and checked like dense's."""
+    """calibrate.refine_stereo: the dense matcher's keys and schema defaults (but its window,
+    which stayed at 5 when dense's went to 7), whatever the mission's dense section says;
+    only the matcher's keys, typed and checked like dense's."""
     cfg = config_mod.from_dict({"run": "t", "dense": {"block_size": 9, "mode": "sgbm"}})
     refine = cfg.calibrate.refine_stereo
     assert (refine.block_size, refine.mode) == (5, "hh")  # the schema's, not the mission's
     assert refine.interpolation == "linear" and refine.rectify_alpha == "auto"
     own = config_mod.from_dict(
-        {"run": "t", "calibrate": {"refine_stereo": {"block_size": 7, "lr_max_diff": None}}}
+        {"run": "t", "calibrate": {"refine_stereo": {"block_size": 3, "lr_max_diff": None}}}
     )
-    assert own.calibrate.refine_stereo.block_size == 7 and own.dense.block_size == 5
+    assert own.calibrate.refine_stereo.block_size == 3 and own.dense.block_size == 7
     assert own.calibrate.refine_stereo.lr_max_diff is None and own.dense.lr_max_diff == 1.0
     for bad, message in (
         ({"block_size": "7"}, "calibrate.refine_stereo.block_size: '7' is not of type"),

@@ -18,13 +18,13 @@ missions: [configs/worlds]
 variants:
   - {name: defaults}
   - {name: window3, dense.block_size: 3}
-  - {name: window7, dense.block_size: 7}
+  - {name: window5, dense.block_size: 5}
   - {name: window9, dense.block_size: 9}
   - {name: nearest, dense.interpolation: nearest}
   - {name: cubic, dense.interpolation: cubic}
   - {name: lanczos4, dense.interpolation: lanczos4}
-  - {name: soft, dense.p1: 100, dense.p2: 400}  # half the automatic penalties at window 5
-  - {name: stiff, dense.p1: 400, dense.p2: 1600}  # twice them
+  - {name: soft, dense.p1: 196, dense.p2: 784}  # half the automatic penalties at window 7
+  - {name: stiff, dense.p1: 784, dense.p2: 3136}  # twice them
   - {name: sgbm5dir, dense.mode: sgbm}
   - {name: sgbm3way, dense.mode: sgbm_3way}
   - {name: alpha0, dense.rectify_alpha: 0.0}

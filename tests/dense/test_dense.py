@@ -393,18 +393,22 @@ def test_hole_rims_remove_the_foreground_smeared_past_a_depth_edge():
     right = far[:H, 100 + d_far : 100 + d_far + W].copy()
     left[:, :edge] = tex[:H, 100 : 100 + edge]
     right[:, : edge - d_near] = tex[:H, 100 + d_near : 100 + edge]
-    # the search range holds only the near plane: the far side is a hole, as at a doorway
-    kept = disparity(left, right, 24, 32, PARAMS)
-    no_rim = disparity(left, right, 24, 32, dataclasses.replace(PARAMS, hole_rim_px=(0, 0)))
     truth = np.where(np.arange(W) < edge, d_near, d_far)[None, :].repeat(H, 0)
 
     def gross(d):
         ok = np.isfinite(d)
         return int((ok & (np.abs(d - truth) > 3)).sum())
 
-    assert gross(no_rim) > 0  # SGBM smears the near disparity past the edge
-    assert gross(kept) < 0.35 * gross(no_rim)  # measured: 569 -> 137
-    assert np.isfinite(kept[:, 60 : edge - 10]).mean() > 0.9  # the near plane stays
+    # measured: 1648 -> 712 at the default window (7), 569 -> 137 at 5 (the rims are in
+    # pixels, so a larger window's wider smear keeps more of itself)
+    for block, share in ((PARAMS.block_size, 0.5), (5, 0.35)):
+        params = dataclasses.replace(PARAMS, block_size=block)
+        # the search range holds only the near plane: the far side is a hole, as at a doorway
+        kept = disparity(left, right, 24, 32, params)
+        no_rim = disparity(left, right, 24, 32, dataclasses.replace(params, hole_rim_px=(0, 0)))
+        assert gross(no_rim) > 0  # SGBM smears the near disparity past the edge
+        assert gross(kept) < share * gross(no_rim), block
+        assert np.isfinite(kept[:, 60 : edge - 10]).mean() > 0.9  # the near plane stays
 
 
 def _wall_pair(seed=5):
